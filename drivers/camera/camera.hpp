@@ -17,14 +17,14 @@ namespace rangesift::camera {
 enum class TriggerMode : std::uint8_t { free_run, software, hardware };
 
 struct Settings {
-  std::int32_t width = 0;   // 0 = camera default
+  std::int32_t width = 0;  // 0 = camera default
   std::int32_t height = 0;
   PixelFormat format = PixelFormat::bgr8;  // what the pipeline wants; the driver converts from the wire format
   double fps = 0;                          // 0 = camera default
   double exposure_us = 0;                  // 0 = auto / leave
   double gain_db = -1;                     // < 0 = leave
   TriggerMode trigger = TriggerMode::free_run;
-  Nanos frame_timeout_ns = 0;              // dequeue timeout; 0 = derived from fps and trigger mode by the driver
+  Nanos frame_timeout_ns = 0;  // dequeue timeout; 0 = derived from fps and trigger mode by the driver
 };
 
 struct Stats {

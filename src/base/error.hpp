@@ -1,9 +1,10 @@
 #pragma once
 // Error values that cross module boundaries: what failed, on which value, and errno where relevant.
-#include <expected>
 #include <string>
 #include <string_view>
 #include <utility>
+
+#include "base/expected.hpp"
 
 namespace rangesift {
 
@@ -11,9 +12,9 @@ enum class Errc {
   invalid_argument,  // a caller passed something out of range
   bad_input,         // a file, frame or datagram is malformed
   not_found,
-  io,                // a system call failed (errno set)
+  io,  // a system call failed (errno set)
   unsupported,
-  exhausted,         // a pool or queue is out of room
+  exhausted,  // a pool or queue is out of room
   timeout,
   busy,
   internal,

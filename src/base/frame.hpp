@@ -24,15 +24,15 @@ enum class FrameStatus : std::uint8_t { ok, incomplete, corrupt, timeout };
 
 struct FrameMeta {
   std::uint32_t camera_id = 0;
-  std::uint64_t frame_id = 0;   // per camera, from the source; gaps are drops
-  Nanos t_capture_ns = 0;       // sensor exposure time mapped to CLOCK_MONOTONIC
-  Nanos t_dequeue_ns = 0;       // when the driver handed it to us
+  std::uint64_t frame_id = 0;  // per camera, from the source; gaps are drops
+  Nanos t_capture_ns = 0;      // sensor exposure time mapped to CLOCK_MONOTONIC
+  Nanos t_dequeue_ns = 0;      // when the driver handed it to us
   PixelFormat format = PixelFormat::grey8;
   FrameStatus status = FrameStatus::ok;
   std::int32_t width = 0;
   std::int32_t height = 0;
-  std::int32_t stride = 0;      // bytes per row
-  float range_unit_mm = 1.0f;   // range_u16 only: millimetres per count
+  std::int32_t stride = 0;                    // bytes per row
+  float range_unit_mm = 1.0f;                 // range_u16 only: millimetres per count
   std::uint16_t range_invalid_high = 0xffff;  // range_u16 only: saturation value meaning "no return"
 };
 

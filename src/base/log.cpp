@@ -35,7 +35,8 @@ bool parse_level(std::string_view name, Level& out) noexcept {
 const std::string& env_spec() {
   // Initialised once, thread-safe (magic static); never modified afterwards.
   static const std::string spec = [] {
-    const char* v = std::getenv("RANGESIFT_LOG");
+    // Read once under the magic-static guard, before other threads could call setenv.
+    const char* v = std::getenv("RANGESIFT_LOG");  // NOLINT(concurrency-mt-unsafe)
     return std::string(v ? v : "");
   }();
   return spec;

@@ -41,8 +41,8 @@ class RateLimit {
 
 }  // namespace rangesift::log
 
-#define RS_LOG(level, category, ...)                                                          \
-  do {                                                                                        \
-    if (::rangesift::log::enabled(::rangesift::log::Level::level, category))                  \
-      ::rangesift::log::write(::rangesift::log::Level::level, category, __VA_ARGS__);         \
+#define RS_LOG(level, category, ...)                                                  \
+  do {                                                                                \
+    if (::rangesift::log::enabled(::rangesift::log::Level::level, category))          \
+      ::rangesift::log::write(::rangesift::log::Level::level, category, __VA_ARGS__); \
   } while (0)

@@ -1,6 +1,7 @@
 #include "base/perf_counter.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace rangesift {
 
@@ -9,7 +10,7 @@ Percentiles percentiles(Nanos* values, std::uint32_t n) noexcept {
   p.samples = n;
   if (n == 0) return p;
   auto at = [&](double q) {
-    const auto k = static_cast<std::uint32_t>(q * static_cast<double>(n - 1) + 0.5);
+    const auto k = static_cast<std::uint32_t>(std::lround(q * static_cast<double>(n - 1)));
     std::nth_element(values, values + k, values + n);
     return values[k];
   };

@@ -2,10 +2,11 @@
 
 #include <pthread.h>
 #include <sched.h>
-#include <sys/mman.h>
 #include <unistd.h>
 
 #include <string>
+
+#include <sys/mman.h>
 
 #include "base/posix.hpp"
 
@@ -25,8 +26,8 @@ Status pin_current_thread(const std::vector<int>& cpus) {
   CPU_ZERO(&set);
   for (int cpu : cpus) {
     if (cpu < 0 || cpu >= CPU_SETSIZE || (online > 0 && cpu >= online)) {
-      return fail(Errc::invalid_argument,
-                  "pin to CPU " + std::to_string(cpu) + ": no such CPU (this machine has " + std::to_string(online) + ")");
+      return fail(Errc::invalid_argument, "pin to CPU " + std::to_string(cpu) + ": no such CPU (this machine has " +
+                                              std::to_string(online) + ")");
     }
     CPU_SET(cpu, &set);
   }

@@ -30,7 +30,8 @@ class FreshestRing {
     std::optional<T> evicted;  // the oldest entry, now owned by the caller again
   };
 
-  explicit FreshestRing(std::size_t capacity) : capacity_(capacity), slots_(std::make_unique<std::atomic<T>[]>(capacity)) {
+  explicit FreshestRing(std::size_t capacity)
+      : capacity_(capacity), slots_(std::make_unique<std::atomic<T>[]>(capacity)) {
     if (capacity == 0) throw std::invalid_argument("FreshestRing capacity must be > 0");
   }
 

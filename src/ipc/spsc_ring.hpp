@@ -24,8 +24,7 @@ class SpscRing {
   static_assert(std::is_nothrow_move_constructible_v<T> && std::is_nothrow_destructible_v<T>);
 
  public:
-  explicit SpscRing(std::size_t capacity)
-      : capacity_(capacity), slots_(std::allocator<Slot>().allocate(capacity + 1)) {
+  explicit SpscRing(std::size_t capacity) : capacity_(capacity), slots_(std::allocator<Slot>().allocate(capacity + 1)) {
     if (capacity == 0) throw std::invalid_argument("SpscRing capacity must be > 0");
   }
   SpscRing(const SpscRing&) = delete;
