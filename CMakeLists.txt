@@ -17,6 +17,8 @@ option(RANGESIFT_WITH_ARAVIS "Aravis (GigE Vision / USB3 Vision / ToF) camera dr
 option(RANGESIFT_WITH_ICEORYX "iceoryx zero-copy taps" ON)
 option(RANGESIFT_WITH_IMGCODECS "Image-file reading for tools (OpenCV imgcodecs)" ON)
 option(RANGESIFT_REFERENCES "Build test/benchmark references (OpenCV features2d SIFT, VLFeat)" ON)
+option(RANGESIFT_FUZZ "Build libFuzzer targets (clang only; see tests/fuzz/)" OFF)
+set(RANGESIFT_FUZZ_SECONDS 60 CACHE STRING "How long each fuzzer runs in CTest")
 set(RANGESIFT_SANITIZE "" CACHE STRING "Sanitizers: '', 'address;undefined', 'thread', 'fuzzer'")
 
 include(RangesiftWarnings)

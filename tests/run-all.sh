@@ -59,6 +59,13 @@ tsan() {
     ctest --preset tsan -j"$jobs" -L concurrency --timeout 900
 }
 
+fuzz() {
+  # libFuzzer targets (clang): each runs for RANGESIFT_FUZZ_SECONDS from its committed seed corpus.
+  cmake --preset fuzz
+  cmake --build --preset fuzz -j"$jobs"
+  ctest --preset fuzz -j"$jobs" --timeout 600
+}
+
 aarch64() {
   cmake --preset aarch64
   cmake --build --preset aarch64 -j"$jobs"
@@ -72,6 +79,7 @@ phase host host
 phase lint lint
 phase asan asan
 phase tsan tsan
+phase fuzz fuzz
 phase aarch64 aarch64
 
 echo "=== phase times"
