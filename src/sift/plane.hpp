@@ -1,0 +1,51 @@
+#pragma once
+// A float image with a SIMD-friendly row stride. Rows are padded so kernels may
+// read and write whole vectors past the last column; resize() only reallocates
+// when the new size needs more room (warm pipelines reuse it).
+#include <cstddef>
+
+#include "hwy/aligned_allocator.h"
+
+namespace rangesift::sift {
+
+class Plane {
+public:
+  // Padding in floats: a multiple of every vector length Highway may choose (up
+  // to 2048-bit SVE).
+  static constexpr std::ptrdiff_t kAlign = 64;
+
+  void resize(int width, int height) {
+    width_ = width;
+    height_ = height;
+    stride_ =
+        (static_cast<std::ptrdiff_t>(width) + kAlign - 1) / kAlign * kAlign +
+        kAlign;
+    const std::size_t need =
+        static_cast<std::size_t>(stride_) * static_cast<std::size_t>(height) +
+        2 * kAlign;
+    if (need > capacity_) {
+      storage_ = hwy::AllocateAligned<float>(need);
+      capacity_ = need;
+    }
+  }
+
+  [[nodiscard]] int width() const noexcept { return width_; }
+  [[nodiscard]] int height() const noexcept { return height_; }
+  [[nodiscard]] std::ptrdiff_t stride() const noexcept { return stride_; }
+  [[nodiscard]] float *row(int y) noexcept {
+    return storage_.get() + kAlign + y * stride_;
+  }
+  [[nodiscard]] const float *row(int y) const noexcept {
+    return storage_.get() + kAlign + y * stride_;
+  }
+  [[nodiscard]] float at(int y, int x) const noexcept { return row(y)[x]; }
+
+private:
+  int width_ = 0;
+  int height_ = 0;
+  std::ptrdiff_t stride_ = 0;
+  std::size_t capacity_ = 0;
+  hwy::AlignedFreeUniquePtr<float[]> storage_;
+};
+
+} // namespace rangesift::sift

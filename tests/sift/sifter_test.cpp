@@ -1,0 +1,360 @@
+// Unit tests of our SIFT: input validation, kernels against the scalar
+// reference, synthetic geometry (blob position and scale, 90-degree rotation),
+// determinism and buffer reuse.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "sift/kernels.hpp"
+#include "sift/sifter.hpp"
+
+namespace rangesift::sift {
+namespace {
+
+cv::Mat textured(int w, int h, unsigned seed) {
+  // Smooth random texture with blob- and corner-like structure at several
+  // scales.
+  cv::Mat noise(h, w, CV_32F);
+  cv::RNG rng(seed);
+  rng.fill(noise, cv::RNG::UNIFORM, 0.0, 255.0);
+  cv::Mat a, b, out;
+  cv::GaussianBlur(noise, a, cv::Size(), 2.0);
+  cv::GaussianBlur(noise, b, cv::Size(), 6.0);
+  cv::Mat mix = 3.0 * (a - 127.0) + 6.0 * (b - 127.0) + 127.0;
+  mix.convertTo(out, CV_8U);
+  return out;
+}
+
+TEST(SiftOptions, ValidateNamesTheField) {
+  EXPECT_TRUE(validate(SiftOptions{}));
+  SiftOptions o;
+  o.first_octave = -2;
+  ASSERT_FALSE(validate(o));
+  EXPECT_NE(validate(o).error().what().find("first_octave -2"),
+            std::string::npos);
+  o = {};
+  o.intervals = 0;
+  EXPECT_NE(validate(o).error().what().find("intervals 0"), std::string::npos);
+  o = {};
+  o.threads = 0;
+  EXPECT_NE(validate(o).error().what().find("threads 0"), std::string::npos);
+  o = {};
+  o.max_keypoints = -1;
+  EXPECT_FALSE(validate(o));
+  Sifter s;
+  EXPECT_FALSE(s.set_options(o));
+  EXPECT_EQ(s.options().max_keypoints, 0); // refused options leave the old ones
+}
+
+TEST(Sifter, RejectsBadImages) {
+  Sifter sifter;
+  Features f;
+  auto r = sifter.process(cv::Mat(), f);
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().what().find("empty"), std::string::npos);
+  r = sifter.process(cv::Mat(15, 100, CV_8UC1, cv::Scalar(0)), f);
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().what().find("100x15 too small"), std::string::npos);
+  r = sifter.process(cv::Mat(64, 64, CV_16UC1, cv::Scalar(0)), f);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code(), Errc::unsupported);
+  r = sifter.process(cv::Mat(64, 64, CV_8UC4, cv::Scalar(0)), f);
+  EXPECT_FALSE(r);
+  r = sifter.process(cv::Mat(64, 64, CV_8UC1, cv::Scalar(0)), f,
+                     cv::Mat(32, 32, CV_8UC1));
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().what().find("mask"), std::string::npos);
+  // The smallest accepted image works, and a flat image has no keypoints.
+  ASSERT_TRUE(sifter.process(cv::Mat(16, 16, CV_8UC1, cv::Scalar(7)), f));
+  EXPECT_EQ(f.size(), 0u);
+}
+
+TEST(Kernels, SimdMatchesScalarReference) {
+  const Kernels &s = scalar_kernels();
+  const Kernels &v = simd_kernels();
+  for (cv::Size size :
+       {cv::Size(37, 23), cv::Size(16, 16), cv::Size(200, 131)}) {
+    cv::Mat img = textured(size.width, size.height, 3);
+    Plane a, b;
+    s.u8_to_float(img.ptr<std::uint8_t>(0),
+                  static_cast<std::ptrdiff_t>(img.step[0]), img.cols, img.rows,
+                  a);
+    v.u8_to_float(img.ptr<std::uint8_t>(0),
+                  static_cast<std::ptrdiff_t>(img.step[0]), img.cols, img.rows,
+                  b);
+    auto max_diff = [](const Plane &p, const Plane &q) {
+      float m = 0;
+      EXPECT_EQ(p.width(), q.width());
+      EXPECT_EQ(p.height(), q.height());
+      for (int y = 0; y < p.height(); ++y)
+        for (int x = 0; x < p.width(); ++x)
+          m = std::max(m, std::abs(p.at(y, x) - q.at(y, x)));
+      return m;
+    };
+    EXPECT_EQ(max_diff(a, b), 0.f);
+    Plane ua, ub, ga, gb, da, db, ma, mb, oa, ob;
+    s.upsample2x(a, ua);
+    v.upsample2x(a, ub);
+    EXPECT_EQ(max_diff(ua, ub), 0.f);
+    KernelScratch sa, sb;
+    for (double sigma : {0.8, 1.6, 3.1}) {
+      const GaussKernel k = make_gauss_kernel(sigma);
+      s.gaussian_blur(ua, ga, k, sa);
+      v.gaussian_blur(ua, gb, k, sb);
+      EXPECT_LT(max_diff(ga, gb), 1e-3f)
+          << "sigma " << sigma << " size " << size;
+    }
+    s.subtract(ga, ua, da);
+    v.subtract(ga, ua, db);
+    EXPECT_EQ(max_diff(da, db), 0.f);
+    s.gradient_polar(ga, ma, oa);
+    v.gradient_polar(ga, mb, ob);
+    EXPECT_LT(max_diff(ma, mb), 1e-3f);
+    // Angles near the 0 / 2pi seam may land on either side: compare on the
+    // circle.
+    float worst = 0;
+    for (int y = 0; y < oa.height(); ++y)
+      for (int x = 0; x < oa.width(); ++x) {
+        const float dd = std::abs(oa.at(y, x) - ob.at(y, x));
+        worst = std::max(worst, std::min(dd, 6.2831853f - dd));
+      }
+    EXPECT_LT(worst, 1e-3f);
+    Plane da2;
+    s.downsample2x(ga, da2);
+    EXPECT_EQ(da2.width(), ga.width() / 2);
+    EXPECT_EQ(da2.at(3, 4), ga.at(6, 8));
+  }
+}
+
+TEST(Kernels, AtanIsAccurate) {
+  for (int i = 0; i < 3600; ++i) {
+    const double a = i * 2 * M_PI / 3600 + 1e-4;
+    const float y = static_cast<float>(std::sin(a) * 3),
+                x = static_cast<float>(std::cos(a) * 3);
+    double expect = std::atan2(y, x);
+    if (expect < 0)
+      expect += 2 * M_PI;
+    double err = std::abs(atan2_positive(y, x) - expect);
+    err = std::min(err, 2 * M_PI - err);
+    EXPECT_LT(err, 2e-4) << a;
+  }
+}
+
+TEST(Kernels, ExtremaSimdMatchesScalar) {
+  cv::Mat img = textured(97, 61, 11);
+  Plane p[3];
+  const Kernels &s = scalar_kernels();
+  const Kernels &v = simd_kernels();
+  for (int i = 0; i < 3; ++i) {
+    cv::Mat f = textured(97, 61, 20 + static_cast<unsigned>(i));
+    s.u8_to_float(f.ptr<std::uint8_t>(0),
+                  static_cast<std::ptrdiff_t>(f.step[0]), f.cols, f.rows, p[i]);
+    for (int y = 0; y < 61; ++y)
+      for (int x = 0; x < 97; ++x)
+        p[i].row(y)[x] -= 127.f;
+  }
+  std::size_t total = 0;
+  for (int y = 1; y < 60; ++y) {
+    std::vector<int> a, b;
+    s.find_extrema_row(p[0], p[1], p[2], y, 1, 96, 1.f, a);
+    v.find_extrema_row(p[0], p[1], p[2], y, 1, 96, 1.f, b);
+    EXPECT_EQ(a, b) << "row " << y;
+    total += a.size();
+  }
+  EXPECT_GT(total, 5u);
+}
+
+struct Blob {
+  double x, y, sigma;
+};
+
+cv::Mat blob_image(int w, int h, const Blob &blob) {
+  cv::Mat img(h, w, CV_8UC1);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const double d2 =
+          (x - blob.x) * (x - blob.x) + (y - blob.y) * (y - blob.y);
+      img.at<std::uint8_t>(y, x) = cv::saturate_cast<std::uint8_t>(
+          30 + 200 * std::exp(-d2 / (2 * blob.sigma * blob.sigma)));
+    }
+  return img;
+}
+
+TEST(Sifter, FindsGaussianBlobAtItsPositionAndScale) {
+  for (const Blob blob :
+       {Blob{64.3, 59.6, 4.0}, Blob{70.8, 66.2, 7.0}, Blob{50.5, 61.25, 2.5}}) {
+    for (int first_octave : {-1, 0}) {
+      SiftOptions o;
+      o.first_octave = first_octave;
+      Sifter sifter(o);
+      Features f;
+      ASSERT_TRUE(sifter.process(blob_image(128, 128, blob), f));
+      ASSERT_GT(f.size(), 0u);
+      // The strongest response is the blob itself.
+      const Keypoint *best = &f.keypoints[0];
+      for (const Keypoint &k : f.keypoints)
+        if (k.response > best->response)
+          best = &k;
+      EXPECT_NEAR(best->x, blob.x, 0.5)
+          << "blob sigma " << blob.sigma << " first octave " << first_octave;
+      EXPECT_NEAR(best->y, blob.y, 0.5)
+          << "blob sigma " << blob.sigma << " first octave " << first_octave;
+      // Keypoint sigma follows Lowe/OpenCV: the lower sigma of the DoG pair. A
+      // DoG between s and k s peaks on a Gaussian blob of sigma b at s = b /
+      // sqrt(k); the pipeline assumes 0.5 px of camera blur the synthetic image
+      // does not have, so b is sqrt(blob^2 - 0.25) in its terms.
+      const double expected = std::sqrt(blob.sigma * blob.sigma - 0.25) /
+                              std::pow(2.0, 1.0 / (2 * o.intervals));
+      EXPECT_NEAR(best->sigma, expected, 0.1 * expected)
+          << "first octave " << first_octave;
+      EXPECT_NEAR(best->sigma * std::pow(2.0, 1.0 / (2 * o.intervals)),
+                  blob.sigma, 0.1 * blob.sigma);
+    }
+  }
+}
+
+TEST(Sifter, RotationBy90DegreesGivesTheSameDescriptors) {
+  cv::Mat img = textured(160, 160, 5), rot;
+  cv::rotate(img, rot, cv::ROTATE_90_CLOCKWISE);
+  Sifter sifter;
+  Features a, b;
+  ASSERT_TRUE(sifter.process(img, a));
+  ASSERT_TRUE(sifter.process(rot, b));
+  ASSERT_GT(a.size(), 50u);
+  int compared = 0, close = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const Keypoint &k = a.keypoints[i];
+    // (x, y) -> (h - 1 - y, x); the orientation turns by -90 degrees (angles
+    // are counter-clockwise, y up).
+    const float px = static_cast<float>(img.rows - 1) - k.y, py = k.x;
+    float want = k.angle - static_cast<float>(M_PI / 2);
+    if (want < 0)
+      want += static_cast<float>(2 * M_PI);
+    for (std::size_t j = 0; j < b.size(); ++j) {
+      const Keypoint &q = b.keypoints[j];
+      float da = std::abs(q.angle - want);
+      da = std::min(da, static_cast<float>(2 * M_PI) - da);
+      if (std::abs(q.x - px) < 0.05f && std::abs(q.y - py) < 0.05f &&
+          da < 0.02f) {
+        double d2 = 0;
+        for (std::size_t t = 0; t < kDescriptorBytes; ++t) {
+          const double dd =
+              double(a.descriptor(i)[t]) - double(b.descriptor(j)[t]);
+          d2 += dd * dd;
+        }
+        ++compared;
+        // Unit descriptors are 512 long; allow 5 % of that.
+        if (std::sqrt(d2) < 0.05 * 512)
+          ++close;
+        break;
+      }
+    }
+  }
+  EXPECT_GT(compared, static_cast<int>(a.size() / 2));
+  EXPECT_GE(close, compared * 95 / 100);
+}
+
+TEST(Sifter, DeterministicAndReusesBuffers) {
+  cv::Mat img = textured(320, 240, 9);
+  cv::Mat colour;
+  cv::cvtColor(img, colour, cv::COLOR_GRAY2BGR);
+  Sifter sifter;
+  Features a, b;
+  ASSERT_TRUE(sifter.process(img, a));
+  const auto *kp_data = a.keypoints.data();
+  ASSERT_TRUE(
+      sifter.process(img, a)); // same size again: the output keeps its storage
+  EXPECT_EQ(a.keypoints.data(), kp_data);
+  ASSERT_TRUE(sifter.process(colour, b));
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(a.descriptors, b.descriptors);
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a.keypoints[i].x, b.keypoints[i].x);
+    EXPECT_EQ(a.keypoints[i].angle, b.keypoints[i].angle);
+  }
+  const Sifter::Timing &t = sifter.last_timing();
+  EXPECT_GT(t.scale_space, 0);
+  EXPECT_GT(t.descriptors, 0);
+}
+
+TEST(Sifter, ScalarReferenceAgreesWithSimd) {
+  cv::Mat img = textured(200, 150, 4);
+  SiftOptions o;
+  Sifter simd(o);
+  o.scalar_reference = true;
+  Sifter scalar(o);
+  Features a, b;
+  ASSERT_TRUE(simd.process(img, a));
+  ASSERT_TRUE(scalar.process(img, b));
+  ASSERT_GT(a.size(), 30u);
+  // FMA rounding may flip a borderline candidate; the rest must coincide.
+  EXPECT_NEAR(static_cast<double>(a.size()), static_cast<double>(b.size()),
+              0.03 * a.size() + 2);
+  int same = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    for (std::size_t j = 0; j < b.size(); ++j) {
+      if (std::abs(a.keypoints[i].x - b.keypoints[j].x) < 1e-2f &&
+          std::abs(a.keypoints[i].y - b.keypoints[j].y) < 1e-2f &&
+          std::abs(a.keypoints[i].angle - b.keypoints[j].angle) < 1e-2f) {
+        int worst = 0;
+        for (std::size_t t = 0; t < kDescriptorBytes; ++t)
+          worst = std::max(worst, std::abs(int(a.descriptor(i)[t]) -
+                                           int(b.descriptor(j)[t])));
+        if (worst <= 2)
+          ++same;
+        break;
+      }
+    }
+  }
+  EXPECT_GE(same, static_cast<int>(a.size() * 95 / 100));
+}
+
+TEST(Sifter, OctaveControlAndLimits) {
+  cv::Mat img = textured(256, 192, 8);
+  Features all, one, limited, masked;
+  SiftOptions o;
+  o.first_octave = 0;
+  Sifter full(o);
+  ASSERT_TRUE(full.process(img, all));
+  o.octaves = 1;
+  Sifter single(o);
+  ASSERT_TRUE(single.process(img, one));
+  ASSERT_GT(one.size(), 0u);
+  EXPECT_LT(one.size(), all.size());
+  for (const Keypoint &k : one.keypoints)
+    EXPECT_EQ(k.octave, 0);
+  o.octaves = 0;
+  o.max_keypoints = 10;
+  Sifter top(o);
+  ASSERT_TRUE(top.process(img, limited));
+  ASSERT_EQ(limited.size(), 10u);
+  for (std::size_t i = 1; i < limited.size(); ++i)
+    EXPECT_GE(limited.keypoints[i - 1].response, limited.keypoints[i].response);
+  float strongest = 0;
+  for (const Keypoint &k : all.keypoints)
+    strongest = std::max(strongest, k.response);
+  EXPECT_EQ(limited.keypoints[0].response, strongest);
+  // A mask keeps only keypoints over its non-zero part.
+  cv::Mat mask(img.size(), CV_8UC1, cv::Scalar(0));
+  mask(cv::Rect(0, 0, 128, 192)).setTo(255);
+  ASSERT_TRUE(full.process(img, masked, mask));
+  ASSERT_GT(masked.size(), 0u);
+  EXPECT_LT(masked.size(), all.size());
+  for (const Keypoint &k : masked.keypoints)
+    EXPECT_LT(k.x, 128.5f);
+  // first_octave 1 starts at half resolution.
+  o = {};
+  o.first_octave = 1;
+  Sifter half(o);
+  Features h;
+  ASSERT_TRUE(half.process(img, h));
+  for (const Keypoint &k : h.keypoints)
+    EXPECT_GE(k.octave, 1);
+}
+
+} // namespace
+} // namespace rangesift::sift
