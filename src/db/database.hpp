@@ -43,6 +43,7 @@ class Database {
   static Result<Database> view(const std::uint8_t* bytes, std::size_t size, std::string name,
                                OpenOptions options = {});
 
+  Database() = default;  // empty: no objects, no descriptors
   Database(Database&& other) noexcept;
   Database& operator=(Database&& other) noexcept;
   Database(const Database&) = delete;
@@ -70,7 +71,6 @@ class Database {
   [[nodiscard]] std::uint64_t created_unix_s() const noexcept { return created_unix_s_; }
 
  private:
-  Database() = default;
   static Result<Database> parse(const std::uint8_t* bytes, std::size_t size, std::string name, OpenOptions options);
   void release() noexcept;
 

@@ -46,6 +46,34 @@ std::uint32_t count_inliers(std::span<const PointMatch> matches, const Eigen::Ma
   return n;
 }
 
+// Least-squares refit (h33 = 1) on every inlier of `h`: normal equations of the 2m x 8 system, no allocation.
+bool refit(std::span<const PointMatch> matches, const Eigen::Matrix3d& h, double thr2, Eigen::Matrix3d& out) {
+  Eigen::Matrix<double, 8, 8> ata = Eigen::Matrix<double, 8, 8>::Zero();
+  Eigen::Matrix<double, 8, 1> atb = Eigen::Matrix<double, 8, 1>::Zero();
+  std::uint32_t used = 0;
+  for (const PointMatch& m : matches) {
+    const double w = h(2, 0) * m.qx + h(2, 1) * m.qy + h(2, 2);
+    if (w <= 1e-9) continue;
+    const double eu = (h(0, 0) * m.qx + h(0, 1) * m.qy + h(0, 2)) / w - m.rx;
+    const double ev = (h(1, 0) * m.qx + h(1, 1) * m.qy + h(1, 2)) / w - m.ry;
+    if (eu * eu + ev * ev > thr2) continue;
+    const double x = m.qx, y = m.qy, u = m.rx, v = m.ry;
+    Eigen::Matrix<double, 8, 1> r1, r2;
+    r1 << x, y, 1, 0, 0, 0, -u * x, -u * y;
+    r2 << 0, 0, 0, x, y, 1, -v * x, -v * y;
+    ata += r1 * r1.transpose() + r2 * r2.transpose();
+    atb += r1 * u + r2 * v;
+    ++used;
+  }
+  if (used < 5) return false;
+  const Eigen::LDLT<Eigen::Matrix<double, 8, 8>> ldlt(ata);
+  if (ldlt.info() != Eigen::Success) return false;
+  const Eigen::Matrix<double, 8, 1> p = ldlt.solve(atb);
+  if (!p.allFinite()) return false;
+  out << p(0), p(1), p(2), p(3), p(4), p(5), p(6), p(7), 1.0;
+  return true;
+}
+
 }  // namespace
 
 std::uint32_t homography_inliers(std::span<const PointMatch> matches, const GeometryOptions& options) {
@@ -68,7 +96,17 @@ std::uint32_t homography_inliers(std::span<const PointMatch> matches, const Geom
     const PointMatch* sample[4] = {&matches[pick[0]], &matches[pick[1]], &matches[pick[2]], &matches[pick[3]]};
     Eigen::Matrix3d h;
     if (!solve_homography(sample, h)) continue;
-    const std::uint32_t inliers = count_inliers(matches, h, thr2);
+    std::uint32_t inliers = count_inliers(matches, h, thr2);
+    // Local optimisation: a minimal sample from noisy points fits its own 4 points best; a refit on all its
+    // inliers recovers the rest.
+    for (int lo = 0; lo < 3 && inliers >= 8; ++lo) {
+      Eigen::Matrix3d refined;
+      if (!refit(matches, h, thr2, refined)) break;
+      const std::uint32_t more = count_inliers(matches, refined, thr2);
+      if (more <= inliers) break;
+      inliers = more;
+      h = refined;
+    }
     if (inliers > best) {
       best = inliers;
       // Adaptive stop: enough iterations for a 99 % chance of one all-inlier sample at this inlier rate.

@@ -84,7 +84,7 @@ Result<Recognition> Searcher::process(const sift::Features& query) {
       }
     const db::ObjectInfo& o = db_->object(best);
     GeometryOptions g;
-    g.threshold_px = std::max(6.f, 0.015f * float(std::max(o.width, o.height)));
+    g.threshold_px = std::max(4.f, 0.008f * float(std::max(o.width, o.height)));
     r.inliers = homography_inliers(matches_, g);
     accept = r.inliers >= options_.min_inliers;
     confidence *= float(r.inliers) / float(r.votes);
