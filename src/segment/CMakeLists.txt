@@ -1,0 +1,10 @@
+# Range segmentation, range->colour projection and segment rescaling (thesis 8.2, 8.3).
+add_library(rangesift_segment calibration.cpp median.cpp segmenter.cpp rescaler.cpp)
+target_include_directories(rangesift_segment PUBLIC ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(rangesift_segment PUBLIC rangesift_base rangesift::opencv_core rangesift::opencv_imgproc
+                      PRIVATE Eigen3::Eigen rangesift_flags)
+
+# Synthetic ToF scenes with known boxes, for tests and benchmarks only (never linked into the product).
+add_library(rangesift_segment_synthetic synthetic_scene.cpp)
+target_include_directories(rangesift_segment_synthetic PUBLIC ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(rangesift_segment_synthetic PUBLIC rangesift_segment PRIVATE rangesift_flags)

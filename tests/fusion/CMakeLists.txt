@@ -1,0 +1,1 @@
+rangesift_test(test_fusion SOURCES fuser_test.cpp LIBS rangesift_fusion)
