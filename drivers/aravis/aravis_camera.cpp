@@ -161,6 +161,15 @@ Status AravisCamera::open() {
   }
   GErrorHolder err;
   impl_->camera = arv_camera_new(dev.empty() ? nullptr : dev.c_str(), err.out());
+  if (!impl_->camera && !dev.empty()) {
+    // Not a device id, physical id or address: try it as a serial number.
+    arv_update_device_list();
+    for (unsigned i = 0; i < arv_get_n_devices() && !impl_->camera; ++i) {
+      const char* serial = arv_get_device_serial_nbr(i);
+      const char* id = arv_get_device_id(i);
+      if (serial && id && dev == serial) impl_->camera = arv_camera_new(id, err.out());
+    }
+  }
   if (!impl_->camera) {
     return fail(Errc::not_found, "camera '" + config_.name + "': Aravis device '" + (dev.empty() ? "(first)" : dev) +
                                      "' not found: " + err.message());
@@ -249,8 +258,9 @@ Status AravisCamera::configure(const Settings& settings) {
   // GigE Vision transport: packet size from params.packet_size, else negotiated (largest that gets through).
   if (arv_camera_is_gv_device(cam)) {
     const double packet = param_or(config_, "packet_size", 0);
-    if (packet > 0) {
-      arv_camera_gv_set_packet_size(cam, static_cast<gint>(packet), err.out());
+    if (packet > 0 || !arv_camera_is_feature_available(cam, "GevSCPSPacketSize", nullptr)) {
+      // No GevSCPSPacketSize node (simple cameras, the simulator): Aravis writes the bootstrap register.
+      if (packet > 0) arv_camera_gv_set_packet_size(cam, static_cast<gint>(packet), err.out());
       if (err) return fail(Errc::invalid_argument, where + "packet_size = " + std::to_string(packet) + ": " + err.message());
     } else {
       arv_camera_gv_auto_packet_size(cam, err.out());

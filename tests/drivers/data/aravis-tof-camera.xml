@@ -113,18 +113,28 @@
     <Address>0x12c</Address><Length>4</Length><AccessMode>RW</AccessMode><pPort>Device</pPort>
     <Sign>Unsigned</Sign><Endianess>BigEndian</Endianess>
   </IntReg>
-  <!-- The fake camera keeps a frame period in microseconds. -->
-  <Converter Name="AcquisitionFrameRate" NameSpace="Standard">
+  <!-- The fake camera keeps a frame period in microseconds; the bounds on the period keep the converter's
+       formula away from a division by zero when Aravis asks for the rate's range. -->
+  <Float Name="AcquisitionFrameRate" NameSpace="Standard">
+    <pValue>AcquisitionFrameRateConverter</pValue>
+  </Float>
+  <Converter Name="AcquisitionFrameRateConverter" NameSpace="Custom">
     <FormulaTo>(1000000 / FROM)</FormulaTo>
     <FormulaFrom>(1000000 / TO)</FormulaFrom>
-    <pValue>AcquisitionFramePeriodRegister</pValue>
+    <pValue>AcquisitionFramePeriod</pValue>
   </Converter>
+  <Integer Name="AcquisitionFramePeriod" NameSpace="Custom">
+    <pValue>AcquisitionFramePeriodRegister</pValue><Min>1000</Min><Max>10000000</Max>
+  </Integer>
   <IntReg Name="AcquisitionFramePeriodRegister" NameSpace="Custom">
     <Address>0x138</Address><Length>4</Length><AccessMode>RW</AccessMode><pPort>Device</pPort>
     <Sign>Unsigned</Sign><Endianess>BigEndian</Endianess>
   </IntReg>
   <!-- Integration time of the ToF sensor, in microseconds (the fake camera's exposure register). -->
-  <Converter Name="ExposureTime" NameSpace="Standard">
+  <Float Name="ExposureTime" NameSpace="Standard">
+    <pValue>ExposureTimeConverter</pValue><Min>10.0</Min><Max>100000.0</Max>
+  </Float>
+  <Converter Name="ExposureTimeConverter" NameSpace="Custom">
     <FormulaTo>FROM</FormulaTo>
     <FormulaFrom>TO</FormulaFrom>
     <pValue>ExposureTimeRegister</pValue>
