@@ -13,9 +13,7 @@ namespace rangesift::sift {
 // weight at offsets +-k.
 struct GaussKernel {
   std::vector<float> taps;
-  [[nodiscard]] int radius() const noexcept {
-    return static_cast<int>(taps.size()) - 1;
-  }
+  [[nodiscard]] int radius() const noexcept { return static_cast<int>(taps.size()) - 1; }
 };
 
 // radius = round(kRadiusPerSigma * sigma), weights computed in double and
@@ -25,43 +23,39 @@ GaussKernel make_gauss_kernel(double sigma);
 // Scratch a kernel call may use; owned by the caller so warm calls allocate
 // nothing.
 struct KernelScratch {
-  Plane row; // one padded row (blur)
+  Plane row;  // one padded row (blur)
 };
 
 struct Kernels {
   // dst = src (8-bit grey, `stride` bytes per row) as float 0..255.
-  void (*u8_to_float)(const std::uint8_t *src, std::ptrdiff_t stride, int width,
-                      int height, Plane &dst);
-  // dst (2w x 2h): even samples copy src, odd samples average their two
-  // neighbours (edge replicated).
-  void (*upsample2x)(const Plane &src, Plane &dst);
+  void (*u8_to_float)(const std::uint8_t* src, std::ptrdiff_t stride, int width, int height, Plane& dst);
+  // dst (2w x 2h), bilinear with aligned pixel centres: dst(X) = src(X / 2 - 0.25), edges replicated.
+  void (*upsample2x)(const Plane& src, Plane& dst, KernelScratch& scratch);
   // dst (w/2 x h/2) = src(2x, 2y).
-  void (*downsample2x)(const Plane &src, Plane &dst);
+  void (*downsample2x)(const Plane& src, Plane& dst);
   // Separable Gaussian, reflect-101 borders. dst must not alias src.
-  void (*gaussian_blur)(const Plane &src, Plane &dst, const GaussKernel &kernel,
-                        KernelScratch &scratch);
+  void (*gaussian_blur)(const Plane& src, Plane& dst, const GaussKernel& kernel, KernelScratch& scratch);
   // out = a - b (same size).
-  void (*subtract)(const Plane &a, const Plane &b, Plane &out);
+  void (*subtract)(const Plane& a, const Plane& b, Plane& out);
   // Central-difference gradient (dx = I(x+1)-I(x-1), dy = I(y-1)-I(y+1), i.e. y
   // up): magnitude and angle in [0, 2pi). The one-pixel frame gets magnitude 0
   // so it never contributes.
-  void (*gradient_polar)(const Plane &img, Plane &mag, Plane &ori);
+  void (*gradient_polar)(const Plane& img, Plane& mag, Plane& ori);
   // Columns x in [x0, x1) of row y of `cur` that are 26-neighbour extrema with
   // |v| > threshold (OpenCV's rule: v > 0 and >= all neighbours, or v < 0 and
   // <= all). Appends to `xs` in increasing order.
-  void (*find_extrema_row)(const Plane &prev, const Plane &cur,
-                           const Plane &next, int y, int x0, int x1,
-                           float threshold, std::vector<int> &xs);
+  void (*find_extrema_row)(const Plane& prev, const Plane& cur, const Plane& next, int y, int x0, int x1,
+                           float threshold, std::vector<int>& xs);
 };
 
-const Kernels &simd_kernels();
-const Kernels &scalar_kernels();
+const Kernels& simd_kernels();
+const Kernels& scalar_kernels();
 // Name of the Highway target simd_kernels() dispatches to on this CPU (e.g.
 // "AVX3", "NEON").
-const char *simd_target_name();
+const char* simd_target_name();
 
 // Polynomial atan2 shared by both paths (max error ~1e-5 rad), result in [0,
 // 2pi).
 float atan2_positive(float y, float x);
 
-} // namespace rangesift::sift
+}  // namespace rangesift::sift

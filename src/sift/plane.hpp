@@ -9,7 +9,7 @@
 namespace rangesift::sift {
 
 class Plane {
-public:
+ public:
   // Padding in floats: a multiple of every vector length Highway may choose (up
   // to 2048-bit SVE).
   static constexpr std::ptrdiff_t kAlign = 64;
@@ -17,12 +17,8 @@ public:
   void resize(int width, int height) {
     width_ = width;
     height_ = height;
-    stride_ =
-        (static_cast<std::ptrdiff_t>(width) + kAlign - 1) / kAlign * kAlign +
-        kAlign;
-    const std::size_t need =
-        static_cast<std::size_t>(stride_) * static_cast<std::size_t>(height) +
-        2 * kAlign;
+    stride_ = (static_cast<std::ptrdiff_t>(width) + kAlign - 1) / kAlign * kAlign + kAlign;
+    const std::size_t need = static_cast<std::size_t>(stride_) * static_cast<std::size_t>(height) + 2 * kAlign;
     if (need > capacity_) {
       storage_ = hwy::AllocateAligned<float>(need);
       capacity_ = need;
@@ -32,15 +28,11 @@ public:
   [[nodiscard]] int width() const noexcept { return width_; }
   [[nodiscard]] int height() const noexcept { return height_; }
   [[nodiscard]] std::ptrdiff_t stride() const noexcept { return stride_; }
-  [[nodiscard]] float *row(int y) noexcept {
-    return storage_.get() + kAlign + y * stride_;
-  }
-  [[nodiscard]] const float *row(int y) const noexcept {
-    return storage_.get() + kAlign + y * stride_;
-  }
+  [[nodiscard]] float* row(int y) noexcept { return storage_.get() + kAlign + y * stride_; }
+  [[nodiscard]] const float* row(int y) const noexcept { return storage_.get() + kAlign + y * stride_; }
   [[nodiscard]] float at(int y, int x) const noexcept { return row(y)[x]; }
 
-private:
+ private:
   int width_ = 0;
   int height_ = 0;
   std::ptrdiff_t stride_ = 0;
@@ -48,4 +40,4 @@ private:
   hwy::AlignedFreeUniquePtr<float[]> storage_;
 };
 
-} // namespace rangesift::sift
+}  // namespace rangesift::sift

@@ -4,9 +4,8 @@
 #include <cmath>
 #include <cstdio>
 #include <numeric>
-#include <string>
-
 #include <opencv2/imgproc.hpp>
+#include <string>
 
 #include "sift/kernels.hpp"
 #include "sift/keypoint_ops.hpp"
@@ -14,66 +13,55 @@
 namespace rangesift::sift {
 namespace {
 
-constexpr float kInputBlur = 0.5f; // assumed blur of the camera image (Lowe)
+constexpr float kInputBlur = 0.5f;  // assumed blur of the camera image (Lowe)
 constexpr int kMinImageSide = 16;
 // An octave smaller than this has no pixel left inside the detection border
 // worth a keypoint.
 constexpr int kMinOctaveSide = 2 * kImageBorder + 2;
 
-std::string fmt(const char *f, auto... args) {
+std::string fmt(const char* f, auto... args) {
   char buf[256];
   std::snprintf(buf, sizeof buf, f, args...);
   return buf;
 }
 
-} // namespace
+}  // namespace
 
-Status validate(const SiftOptions &o) {
+Status validate(const SiftOptions& o) {
   if (o.first_octave < -1 || o.first_octave > 8) {
-    return fail(
-        Errc::invalid_argument,
-        fmt("sift: first_octave %d out of range [-1, 8]", o.first_octave));
+    return fail(Errc::invalid_argument, fmt("sift: first_octave %d out of range [-1, 8]", o.first_octave));
   }
   if (o.octaves < 0 || o.octaves > 32) {
-    return fail(Errc::invalid_argument,
-                fmt("sift: octaves %d out of range [0 (all), 32]", o.octaves));
+    return fail(Errc::invalid_argument, fmt("sift: octaves %d out of range [0 (all), 32]", o.octaves));
   }
   if (o.intervals < 1 || o.intervals > 10) {
-    return fail(Errc::invalid_argument,
-                fmt("sift: intervals %d out of range [1, 10]", o.intervals));
+    return fail(Errc::invalid_argument, fmt("sift: intervals %d out of range [1, 10]", o.intervals));
   }
   if (!(o.sigma >= 0.6f && o.sigma <= 8.f)) {
-    return fail(Errc::invalid_argument,
-                fmt("sift: sigma %g out of range [0.6, 8]",
-                    static_cast<double>(o.sigma)));
+    return fail(Errc::invalid_argument, fmt("sift: sigma %g out of range [0.6, 8]", static_cast<double>(o.sigma)));
   }
   if (!(o.contrast_threshold >= 0.f && o.contrast_threshold <= 1.f)) {
     return fail(Errc::invalid_argument,
-                fmt("sift: contrast_threshold %g out of range [0, 1]",
-                    static_cast<double>(o.contrast_threshold)));
+                fmt("sift: contrast_threshold %g out of range [0, 1]", static_cast<double>(o.contrast_threshold)));
   }
   if (!(o.edge_threshold >= 1.f && o.edge_threshold <= 1000.f)) {
     return fail(Errc::invalid_argument,
-                fmt("sift: edge_threshold %g out of range [1, 1000]",
-                    static_cast<double>(o.edge_threshold)));
+                fmt("sift: edge_threshold %g out of range [1, 1000]", static_cast<double>(o.edge_threshold)));
   }
   if (o.max_keypoints < 0) {
-    return fail(Errc::invalid_argument,
-                fmt("sift: max_keypoints %d must be >= 0 (0 = unlimited)",
-                    o.max_keypoints));
+    return fail(Errc::invalid_argument, fmt("sift: max_keypoints %d must be >= 0 (0 = unlimited)", o.max_keypoints));
   }
   if (o.threads < 1 || o.threads > 64) {
-    return fail(Errc::invalid_argument,
-                fmt("sift: threads %d out of range [1, 64]", o.threads));
+    return fail(Errc::invalid_argument, fmt("sift: threads %d out of range [1, 64]", o.threads));
   }
   return {};
 }
 
 class Sifter::Impl {
-public:
-  explicit Impl(const SiftOptions &options) { configure(options); }
+ public:
+  explicit Impl(const SiftOptions& options) { configure(options); }
 
-  void configure(const SiftOptions &options) {
+  void configure(const SiftOptions& options) {
     opt_ = options;
     kernels_ = opt_.scalar_reference ? &scalar_kernels() : &simd_kernels();
     const int s = opt_.intervals;
@@ -84,83 +72,68 @@ public:
     for (int i = 1; i < s + 3; ++i) {
       const double prev = std::pow(k, i - 1) * opt_.sigma;
       const double total = prev * k;
-      layer_kernels_.push_back(
-          make_gauss_kernel(std::sqrt(total * total - prev * prev)));
+      layer_kernels_.push_back(make_gauss_kernel(std::sqrt(total * total - prev * prev)));
     }
-    const float input_blur =
-        opt_.first_octave < 0 ? 2.f * kInputBlur : kInputBlur;
-    initial_kernel_ = make_gauss_kernel(std::sqrt(
-        std::max(opt_.sigma * opt_.sigma - input_blur * input_blur, 0.01f)));
+    const float input_blur = opt_.first_octave < 0 ? 2.f * kInputBlur : kInputBlur;
+    initial_kernel_ = make_gauss_kernel(std::sqrt(std::max(opt_.sigma * opt_.sigma - input_blur * input_blur, 0.01f)));
     gauss_.resize(static_cast<std::size_t>(s + 3));
     dog_.resize(static_cast<std::size_t>(s + 2));
   }
 
-  Status process(const cv::Mat &image, Features &out, const cv::Mat &mask) {
+  Status process(const cv::Mat& image, Features& out, const cv::Mat& mask) {
     out.clear();
     timing_ = {};
-    if (image.empty())
-      return fail(Errc::invalid_argument, "sift: empty image");
-    if (image.depth() != CV_8U ||
-        (image.channels() != 1 && image.channels() != 3)) {
-      return fail(Errc::unsupported,
-                  fmt("sift: image type %s unsupported (need CV_8UC1 grey or "
-                      "CV_8UC3 BGR)",
-                      cv::typeToString(image.type()).c_str()));
+    if (image.empty()) return fail(Errc::invalid_argument, "sift: empty image");
+    if (image.depth() != CV_8U || (image.channels() != 1 && image.channels() != 3)) {
+      return fail(Errc::unsupported, fmt("sift: image type %s unsupported (need CV_8UC1 grey or "
+                                         "CV_8UC3 BGR)",
+                                         cv::typeToString(image.type()).c_str()));
     }
-    if (image.dims != 2 || image.cols < kMinImageSide ||
-        image.rows < kMinImageSide) {
+    if (image.dims != 2 || image.cols < kMinImageSide || image.rows < kMinImageSide) {
+      return fail(Errc::invalid_argument, fmt("sift: image %dx%d too small (minimum %dx%d)", image.cols, image.rows,
+                                              kMinImageSide, kMinImageSide));
+    }
+    if (!mask.empty() && (mask.type() != CV_8UC1 || mask.size() != image.size())) {
       return fail(Errc::invalid_argument,
-                  fmt("sift: image %dx%d too small (minimum %dx%d)", image.cols,
-                      image.rows, kMinImageSide, kMinImageSide));
-    }
-    if (!mask.empty() &&
-        (mask.type() != CV_8UC1 || mask.size() != image.size())) {
-      return fail(
-          Errc::invalid_argument,
-          fmt("sift: mask %dx%d %s must be CV_8UC1 of the image size %dx%d",
-              mask.cols, mask.rows, cv::typeToString(mask.type()).c_str(),
-              image.cols, image.rows));
+                  fmt("sift: mask %dx%d %s must be CV_8UC1 of the image size %dx%d", mask.cols, mask.rows,
+                      cv::typeToString(mask.type()).c_str(), image.cols, image.rows));
     }
 
     Nanos t = monotonic_ns();
-    const Kernels &kn = *kernels_;
-    const cv::Mat *grey = &image;
+    const Kernels& kn = *kernels_;
+    const cv::Mat* grey = &image;
     if (image.channels() == 3) {
       cv::cvtColor(image, grey_, cv::COLOR_BGR2GRAY);
       grey = &grey_;
     }
-    kn.u8_to_float(grey->ptr<std::uint8_t>(0),
-                   static_cast<std::ptrdiff_t>(grey->step[0]), grey->cols,
-                   grey->rows, input_);
+    kn.u8_to_float(grey->ptr<std::uint8_t>(0), static_cast<std::ptrdiff_t>(grey->step[0]), grey->cols, grey->rows,
+                   input_);
     if (opt_.first_octave < 0) {
-      kn.upsample2x(input_, upsampled_);
+      kn.upsample2x(input_, upsampled_, scratch_);
       kn.gaussian_blur(upsampled_, gauss_[0], initial_kernel_, scratch_);
     } else {
       kn.gaussian_blur(input_, gauss_[0], initial_kernel_, scratch_);
     }
     const int base_octave = std::min(opt_.first_octave, 0);
-    const int skip =
-        std::max(opt_.first_octave,
-                 0); // octaves computed only to reach the first one asked for
+    // Up-sampled pixel X is input pixel X / 2 - 0.25 (aligned pixel centres), and every octave inherits that.
+    const float origin = base_octave < 0 ? -0.25f : 0.f;
+    const int skip = std::max(opt_.first_octave,
+                              0);  // octaves computed only to reach the first one asked for
 
     // How many octaves fit.
     int available = 0;
-    for (int w = gauss_[0].width(), h = gauss_[0].height();
-         std::min(w, h) >= kMinOctaveSide; w /= 2, h /= 2) {
+    for (int w = gauss_[0].width(), h = gauss_[0].height(); std::min(w, h) >= kMinOctaveSide; w /= 2, h /= 2) {
       ++available;
     }
-    const int wanted =
-        opt_.octaves > 0 ? std::min(skip + opt_.octaves, available) : available;
+    const int wanted = opt_.octaves > 0 ? std::min(skip + opt_.octaves, available) : available;
     if (mag_.size() < static_cast<std::size_t>(wanted)) {
       mag_.resize(static_cast<std::size_t>(wanted));
       ori_.resize(static_cast<std::size_t>(wanted));
     }
     const int s = opt_.intervals;
-    const RefineParams params{s, opt_.sigma, opt_.contrast_threshold,
-                              opt_.edge_threshold};
+    const RefineParams params{s, opt_.sigma, opt_.contrast_threshold, opt_.edge_threshold};
     // OpenCV's pre-threshold on the 0..255 scale (floor as in OpenCV).
-    const float threshold = std::floor(0.5f * opt_.contrast_threshold /
-                                       static_cast<float>(s) * 255.f);
+    const float threshold = std::floor(0.5f * opt_.contrast_threshold / static_cast<float>(s) * 255.f);
     candidates_.clear();
     oriented_.clear();
     timing_.scale_space += monotonic_ns() - t;
@@ -172,18 +145,15 @@ public:
         std::swap(gauss_[0], next_base_);
       }
       for (int i = 1; i < s + 3; ++i) {
-        kn.gaussian_blur(gauss_[static_cast<std::size_t>(i - 1)],
-                         gauss_[static_cast<std::size_t>(i)],
-                         layer_kernels_[static_cast<std::size_t>(i - 1)],
-                         scratch_);
+        kn.gaussian_blur(gauss_[static_cast<std::size_t>(i - 1)], gauss_[static_cast<std::size_t>(i)],
+                         layer_kernels_[static_cast<std::size_t>(i - 1)], scratch_);
       }
       if (o < skip) {
         timing_.scale_space += monotonic_ns() - t;
         continue;
       }
       for (int i = 0; i < s + 2; ++i) {
-        kn.subtract(gauss_[static_cast<std::size_t>(i + 1)],
-                    gauss_[static_cast<std::size_t>(i)],
+        kn.subtract(gauss_[static_cast<std::size_t>(i + 1)], gauss_[static_cast<std::size_t>(i)],
                     dog_[static_cast<std::size_t>(i)]);
       }
       Nanos t2 = monotonic_ns();
@@ -191,28 +161,26 @@ public:
       t = t2;
 
       const std::size_t first_candidate = candidates_.size();
+      RefineParams octave_params = params;
+      octave_params.open_below = o == skip;
+      octave_params.open_above = o == wanted - 1;
       const int w = gauss_[0].width(), h = gauss_[0].height();
       const float to_input = std::ldexp(1.f, base_octave + o);
       for (int layer = 1; layer <= s; ++layer) {
-        const Plane &prev = dog_[static_cast<std::size_t>(layer - 1)];
-        const Plane &cur = dog_[static_cast<std::size_t>(layer)];
-        const Plane &next = dog_[static_cast<std::size_t>(layer + 1)];
+        const Plane& prev = dog_[static_cast<std::size_t>(layer - 1)];
+        const Plane& cur = dog_[static_cast<std::size_t>(layer)];
+        const Plane& next = dog_[static_cast<std::size_t>(layer + 1)];
         for (int y = kImageBorder; y < h - kImageBorder; ++y) {
           xs_.clear();
-          kn.find_extrema_row(prev, cur, next, y, kImageBorder,
-                              w - kImageBorder, threshold, xs_);
+          kn.find_extrema_row(prev, cur, next, y, kImageBorder, w - kImageBorder, threshold, xs_);
           for (int x : xs_) {
             Candidate cand;
-            if (!refine_extremum(dog_, params, layer, y, x, cand))
-              continue;
+            if (!refine_extremum(dog_, octave_params, layer, y, x, cand)) continue;
             cand.octave = o;
             if (!mask.empty()) {
-              const int mx = std::clamp(
-                  static_cast<int>(cand.x * to_input + 0.5f), 0, mask.cols - 1);
-              const int my = std::clamp(
-                  static_cast<int>(cand.y * to_input + 0.5f), 0, mask.rows - 1);
-              if (mask.at<std::uint8_t>(my, mx) == 0)
-                continue;
+              const int mx = std::clamp(static_cast<int>(cand.x * to_input + origin + 0.5f), 0, mask.cols - 1);
+              const int my = std::clamp(static_cast<int>(cand.y * to_input + origin + 0.5f), 0, mask.rows - 1);
+              if (mask.at<std::uint8_t>(my, mx) == 0) continue;
             }
             candidates_.push_back(cand);
           }
@@ -224,8 +192,8 @@ public:
 
       // Gradient images of the layers keypoints live on, kept for the
       // descriptor pass after selection.
-      auto &mags = mag_[static_cast<std::size_t>(o)];
-      auto &oris = ori_[static_cast<std::size_t>(o)];
+      auto& mags = mag_[static_cast<std::size_t>(o)];
+      auto& oris = ori_[static_cast<std::size_t>(o)];
       mags.resize(static_cast<std::size_t>(s));
       oris.resize(static_cast<std::size_t>(s));
       std::array<bool, 16> used{};
@@ -233,51 +201,41 @@ public:
         used[static_cast<std::size_t>(candidates_[i].layer)] = true;
       }
       for (int layer = 1; layer <= s; ++layer) {
-        if (!used[static_cast<std::size_t>(layer)])
-          continue;
-        kn.gradient_polar(gauss_[static_cast<std::size_t>(layer)],
-                          mags[static_cast<std::size_t>(layer - 1)],
+        if (!used[static_cast<std::size_t>(layer)]) continue;
+        kn.gradient_polar(gauss_[static_cast<std::size_t>(layer)], mags[static_cast<std::size_t>(layer - 1)],
                           oris[static_cast<std::size_t>(layer - 1)]);
       }
       std::array<float, kOrientationBins> angles{};
       for (std::size_t i = first_candidate; i < candidates_.size(); ++i) {
-        const Candidate &cand = candidates_[i];
+        const Candidate& cand = candidates_[i];
         const auto l = static_cast<std::size_t>(cand.layer - 1);
-        const int n =
-            orientations(mags[l], oris[l], cand.r, cand.c, cand.scale, angles);
-        for (int a = 0; a < n; ++a)
-          oriented_.push_back(
-              {static_cast<int>(i), angles[static_cast<std::size_t>(a)]});
+        const int n = orientations(mags[l], oris[l], cand.r, cand.c, cand.scale, angles);
+        for (int a = 0; a < n; ++a) oriented_.push_back({static_cast<int>(i), angles[static_cast<std::size_t>(a)]});
       }
       timing_.orientation += monotonic_ns() - t;
     }
 
     t = monotonic_ns();
-    if (opt_.max_keypoints > 0 &&
-        oriented_.size() > static_cast<std::size_t>(opt_.max_keypoints)) {
+    if (opt_.max_keypoints > 0 && oriented_.size() > static_cast<std::size_t>(opt_.max_keypoints)) {
       // Strongest first; stable so ties keep detection order (deterministic).
-      std::stable_sort(
-          oriented_.begin(), oriented_.end(),
-          [this](const Oriented &a, const Oriented &b) {
-            return candidates_[static_cast<std::size_t>(a.candidate)].response >
-                   candidates_[static_cast<std::size_t>(b.candidate)].response;
-          });
+      std::stable_sort(oriented_.begin(), oriented_.end(), [this](const Oriented& a, const Oriented& b) {
+        return candidates_[static_cast<std::size_t>(a.candidate)].response >
+               candidates_[static_cast<std::size_t>(b.candidate)].response;
+      });
       oriented_.resize(static_cast<std::size_t>(opt_.max_keypoints));
     }
     out.keypoints.resize(oriented_.size());
     out.descriptors.resize(oriented_.size() * kDescriptorBytes);
     for (std::size_t i = 0; i < oriented_.size(); ++i) {
-      const Candidate &cand =
-          candidates_[static_cast<std::size_t>(oriented_[i].candidate)];
+      const Candidate& cand = candidates_[static_cast<std::size_t>(oriented_[i].candidate)];
       const auto l = static_cast<std::size_t>(cand.layer - 1);
       const auto o = static_cast<std::size_t>(cand.octave);
-      descriptor(mag_[o][l], ori_[o][l], cand.x, cand.y, cand.scale,
-                 oriented_[i].angle,
+      descriptor(mag_[o][l], ori_[o][l], cand.x, cand.y, cand.scale, oriented_[i].angle,
                  out.descriptors.data() + i * kDescriptorBytes, desc_scratch_);
       const float to_input = std::ldexp(1.f, base_octave + cand.octave);
-      Keypoint &kp = out.keypoints[i];
-      kp.x = cand.x * to_input;
-      kp.y = cand.y * to_input;
+      Keypoint& kp = out.keypoints[i];
+      kp.x = cand.x * to_input + origin;
+      kp.y = cand.y * to_input + origin;
       kp.sigma = cand.scale * to_input;
       kp.angle = oriented_[i].angle;
       kp.response = cand.response;
@@ -291,19 +249,19 @@ public:
   SiftOptions opt_;
   Timing timing_;
 
-private:
+ private:
   struct Oriented {
     int candidate;
     float angle;
   };
 
-  const Kernels *kernels_ = nullptr;
+  const Kernels* kernels_ = nullptr;
   GaussKernel initial_kernel_;
   std::vector<GaussKernel> layer_kernels_;
   cv::Mat grey_;
   Plane input_, upsampled_, next_base_;
   std::vector<Plane> gauss_, dog_;
-  std::vector<std::vector<Plane>> mag_, ori_; // [octave][layer - 1]
+  std::vector<std::vector<Plane>> mag_, ori_;  // [octave][layer - 1]
   KernelScratch scratch_;
   DescriptorScratch desc_scratch_;
   std::vector<int> xs_;
@@ -313,25 +271,22 @@ private:
 
 Sifter::Sifter(SiftOptions options) : impl_(std::make_unique<Impl>(options)) {}
 Sifter::~Sifter() = default;
-Sifter::Sifter(Sifter &&) noexcept = default;
-Sifter &Sifter::operator=(Sifter &&) noexcept = default;
+Sifter::Sifter(Sifter&&) noexcept = default;
+Sifter& Sifter::operator=(Sifter&&) noexcept = default;
 
-Status Sifter::process(const cv::Mat &image, Features &out,
-                       const cv::Mat &mask) {
-  if (auto ok = validate(impl_->opt_); !ok)
-    return ok;
+Status Sifter::process(const cv::Mat& image, Features& out, const cv::Mat& mask) {
+  if (auto ok = validate(impl_->opt_); !ok) return ok;
   return impl_->process(image, out, mask);
 }
 
-const SiftOptions &Sifter::options() const { return impl_->opt_; }
+const SiftOptions& Sifter::options() const { return impl_->opt_; }
 
-Status Sifter::set_options(const SiftOptions &options) {
-  if (auto ok = validate(options); !ok)
-    return ok;
+Status Sifter::set_options(const SiftOptions& options) {
+  if (auto ok = validate(options); !ok) return ok;
   impl_->configure(options);
   return {};
 }
 
-const Sifter::Timing &Sifter::last_timing() const { return impl_->timing_; }
+const Sifter::Timing& Sifter::last_timing() const { return impl_->timing_; }
 
-} // namespace rangesift::sift
+}  // namespace rangesift::sift

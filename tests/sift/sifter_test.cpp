@@ -1,16 +1,16 @@
 // Unit tests of our SIFT: input validation, kernels against the scalar
 // reference, synthetic geometry (blob position and scale, 90-degree rotation),
 // determinism and buffer reuse.
+#include "sift/sifter.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <random>
-
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
+#include <random>
 
 #include "sift/kernels.hpp"
-#include "sift/sifter.hpp"
 
 namespace rangesift::sift {
 namespace {
@@ -34,8 +34,7 @@ TEST(SiftOptions, ValidateNamesTheField) {
   SiftOptions o;
   o.first_octave = -2;
   ASSERT_FALSE(validate(o));
-  EXPECT_NE(validate(o).error().what().find("first_octave -2"),
-            std::string::npos);
+  EXPECT_NE(validate(o).error().what().find("first_octave -2"), std::string::npos);
   o = {};
   o.intervals = 0;
   EXPECT_NE(validate(o).error().what().find("intervals 0"), std::string::npos);
@@ -47,7 +46,7 @@ TEST(SiftOptions, ValidateNamesTheField) {
   EXPECT_FALSE(validate(o));
   Sifter s;
   EXPECT_FALSE(s.set_options(o));
-  EXPECT_EQ(s.options().max_keypoints, 0); // refused options leave the old ones
+  EXPECT_EQ(s.options().max_keypoints, 0);  // refused options leave the old ones
 }
 
 TEST(Sifter, RejectsBadImages) {
@@ -64,8 +63,7 @@ TEST(Sifter, RejectsBadImages) {
   EXPECT_EQ(r.error().code(), Errc::unsupported);
   r = sifter.process(cv::Mat(64, 64, CV_8UC4, cv::Scalar(0)), f);
   EXPECT_FALSE(r);
-  r = sifter.process(cv::Mat(64, 64, CV_8UC1, cv::Scalar(0)), f,
-                     cv::Mat(32, 32, CV_8UC1));
+  r = sifter.process(cv::Mat(64, 64, CV_8UC1, cv::Scalar(0)), f, cv::Mat(32, 32, CV_8UC1));
   ASSERT_FALSE(r);
   EXPECT_NE(r.error().what().find("mask"), std::string::npos);
   // The smallest accepted image works, and a flat image has no keypoints.
@@ -74,39 +72,33 @@ TEST(Sifter, RejectsBadImages) {
 }
 
 TEST(Kernels, SimdMatchesScalarReference) {
-  const Kernels &s = scalar_kernels();
-  const Kernels &v = simd_kernels();
-  for (cv::Size size :
-       {cv::Size(37, 23), cv::Size(16, 16), cv::Size(200, 131)}) {
+  const Kernels& s = scalar_kernels();
+  const Kernels& v = simd_kernels();
+  for (cv::Size size : {cv::Size(37, 23), cv::Size(16, 16), cv::Size(200, 131)}) {
     cv::Mat img = textured(size.width, size.height, 3);
     Plane a, b;
-    s.u8_to_float(img.ptr<std::uint8_t>(0),
-                  static_cast<std::ptrdiff_t>(img.step[0]), img.cols, img.rows,
-                  a);
-    v.u8_to_float(img.ptr<std::uint8_t>(0),
-                  static_cast<std::ptrdiff_t>(img.step[0]), img.cols, img.rows,
-                  b);
-    auto max_diff = [](const Plane &p, const Plane &q) {
+    s.u8_to_float(img.ptr<std::uint8_t>(0), static_cast<std::ptrdiff_t>(img.step[0]), img.cols, img.rows, a);
+    v.u8_to_float(img.ptr<std::uint8_t>(0), static_cast<std::ptrdiff_t>(img.step[0]), img.cols, img.rows, b);
+    auto max_diff = [](const Plane& p, const Plane& q) {
       float m = 0;
       EXPECT_EQ(p.width(), q.width());
       EXPECT_EQ(p.height(), q.height());
       for (int y = 0; y < p.height(); ++y)
-        for (int x = 0; x < p.width(); ++x)
-          m = std::max(m, std::abs(p.at(y, x) - q.at(y, x)));
+        for (int x = 0; x < p.width(); ++x) m = std::max(m, std::abs(p.at(y, x) - q.at(y, x)));
       return m;
     };
     EXPECT_EQ(max_diff(a, b), 0.f);
+    KernelScratch sa0;
     Plane ua, ub, ga, gb, da, db, ma, mb, oa, ob;
-    s.upsample2x(a, ua);
-    v.upsample2x(a, ub);
+    s.upsample2x(a, ua, sa0);
+    v.upsample2x(a, ub, sa0);
     EXPECT_EQ(max_diff(ua, ub), 0.f);
     KernelScratch sa, sb;
     for (double sigma : {0.8, 1.6, 3.1}) {
       const GaussKernel k = make_gauss_kernel(sigma);
       s.gaussian_blur(ua, ga, k, sa);
       v.gaussian_blur(ua, gb, k, sb);
-      EXPECT_LT(max_diff(ga, gb), 1e-3f)
-          << "sigma " << sigma << " size " << size;
+      EXPECT_LT(max_diff(ga, gb), 1e-3f) << "sigma " << sigma << " size " << size;
     }
     s.subtract(ga, ua, da);
     v.subtract(ga, ua, db);
@@ -133,11 +125,9 @@ TEST(Kernels, SimdMatchesScalarReference) {
 TEST(Kernels, AtanIsAccurate) {
   for (int i = 0; i < 3600; ++i) {
     const double a = i * 2 * M_PI / 3600 + 1e-4;
-    const float y = static_cast<float>(std::sin(a) * 3),
-                x = static_cast<float>(std::cos(a) * 3);
+    const float y = static_cast<float>(std::sin(a) * 3), x = static_cast<float>(std::cos(a) * 3);
     double expect = std::atan2(y, x);
-    if (expect < 0)
-      expect += 2 * M_PI;
+    if (expect < 0) expect += 2 * M_PI;
     double err = std::abs(atan2_positive(y, x) - expect);
     err = std::min(err, 2 * M_PI - err);
     EXPECT_LT(err, 2e-4) << a;
@@ -147,15 +137,13 @@ TEST(Kernels, AtanIsAccurate) {
 TEST(Kernels, ExtremaSimdMatchesScalar) {
   cv::Mat img = textured(97, 61, 11);
   Plane p[3];
-  const Kernels &s = scalar_kernels();
-  const Kernels &v = simd_kernels();
+  const Kernels& s = scalar_kernels();
+  const Kernels& v = simd_kernels();
   for (int i = 0; i < 3; ++i) {
     cv::Mat f = textured(97, 61, 20 + static_cast<unsigned>(i));
-    s.u8_to_float(f.ptr<std::uint8_t>(0),
-                  static_cast<std::ptrdiff_t>(f.step[0]), f.cols, f.rows, p[i]);
+    s.u8_to_float(f.ptr<std::uint8_t>(0), static_cast<std::ptrdiff_t>(f.step[0]), f.cols, f.rows, p[i]);
     for (int y = 0; y < 61; ++y)
-      for (int x = 0; x < 97; ++x)
-        p[i].row(y)[x] -= 127.f;
+      for (int x = 0; x < 97; ++x) p[i].row(y)[x] -= 127.f;
   }
   std::size_t total = 0;
   for (int y = 1; y < 60; ++y) {
@@ -172,21 +160,19 @@ struct Blob {
   double x, y, sigma;
 };
 
-cv::Mat blob_image(int w, int h, const Blob &blob) {
+cv::Mat blob_image(int w, int h, const Blob& blob) {
   cv::Mat img(h, w, CV_8UC1);
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
-      const double d2 =
-          (x - blob.x) * (x - blob.x) + (y - blob.y) * (y - blob.y);
-      img.at<std::uint8_t>(y, x) = cv::saturate_cast<std::uint8_t>(
-          30 + 200 * std::exp(-d2 / (2 * blob.sigma * blob.sigma)));
+      const double d2 = (x - blob.x) * (x - blob.x) + (y - blob.y) * (y - blob.y);
+      img.at<std::uint8_t>(y, x) =
+          cv::saturate_cast<std::uint8_t>(30 + 200 * std::exp(-d2 / (2 * blob.sigma * blob.sigma)));
     }
   return img;
 }
 
 TEST(Sifter, FindsGaussianBlobAtItsPositionAndScale) {
-  for (const Blob blob :
-       {Blob{64.3, 59.6, 4.0}, Blob{70.8, 66.2, 7.0}, Blob{50.5, 61.25, 2.5}}) {
+  for (const Blob blob : {Blob{64.3, 59.6, 4.0}, Blob{70.8, 66.2, 7.0}, Blob{50.5, 61.25, 2.5}}) {
     for (int first_octave : {-1, 0}) {
       SiftOptions o;
       o.first_octave = first_octave;
@@ -195,24 +181,18 @@ TEST(Sifter, FindsGaussianBlobAtItsPositionAndScale) {
       ASSERT_TRUE(sifter.process(blob_image(128, 128, blob), f));
       ASSERT_GT(f.size(), 0u);
       // The strongest response is the blob itself.
-      const Keypoint *best = &f.keypoints[0];
-      for (const Keypoint &k : f.keypoints)
-        if (k.response > best->response)
-          best = &k;
-      EXPECT_NEAR(best->x, blob.x, 0.5)
-          << "blob sigma " << blob.sigma << " first octave " << first_octave;
-      EXPECT_NEAR(best->y, blob.y, 0.5)
-          << "blob sigma " << blob.sigma << " first octave " << first_octave;
+      const Keypoint* best = &f.keypoints[0];
+      for (const Keypoint& k : f.keypoints)
+        if (k.response > best->response) best = &k;
+      EXPECT_NEAR(best->x, blob.x, 0.5) << "blob sigma " << blob.sigma << " first octave " << first_octave;
+      EXPECT_NEAR(best->y, blob.y, 0.5) << "blob sigma " << blob.sigma << " first octave " << first_octave;
       // Keypoint sigma follows Lowe/OpenCV: the lower sigma of the DoG pair. A
       // DoG between s and k s peaks on a Gaussian blob of sigma b at s = b /
       // sqrt(k); the pipeline assumes 0.5 px of camera blur the synthetic image
       // does not have, so b is sqrt(blob^2 - 0.25) in its terms.
-      const double expected = std::sqrt(blob.sigma * blob.sigma - 0.25) /
-                              std::pow(2.0, 1.0 / (2 * o.intervals));
-      EXPECT_NEAR(best->sigma, expected, 0.1 * expected)
-          << "first octave " << first_octave;
-      EXPECT_NEAR(best->sigma * std::pow(2.0, 1.0 / (2 * o.intervals)),
-                  blob.sigma, 0.1 * blob.sigma);
+      const double expected = std::sqrt(blob.sigma * blob.sigma - 0.25) / std::pow(2.0, 1.0 / (2 * o.intervals));
+      EXPECT_NEAR(best->sigma, expected, 0.1 * expected) << "first octave " << first_octave;
+      EXPECT_NEAR(best->sigma * std::pow(2.0, 1.0 / (2 * o.intervals)), blob.sigma, 0.1 * blob.sigma);
     }
   }
 }
@@ -227,29 +207,25 @@ TEST(Sifter, RotationBy90DegreesGivesTheSameDescriptors) {
   ASSERT_GT(a.size(), 50u);
   int compared = 0, close = 0;
   for (std::size_t i = 0; i < a.size(); ++i) {
-    const Keypoint &k = a.keypoints[i];
+    const Keypoint& k = a.keypoints[i];
     // (x, y) -> (h - 1 - y, x); the orientation turns by -90 degrees (angles
     // are counter-clockwise, y up).
     const float px = static_cast<float>(img.rows - 1) - k.y, py = k.x;
     float want = k.angle - static_cast<float>(M_PI / 2);
-    if (want < 0)
-      want += static_cast<float>(2 * M_PI);
+    if (want < 0) want += static_cast<float>(2 * M_PI);
     for (std::size_t j = 0; j < b.size(); ++j) {
-      const Keypoint &q = b.keypoints[j];
+      const Keypoint& q = b.keypoints[j];
       float da = std::abs(q.angle - want);
       da = std::min(da, static_cast<float>(2 * M_PI) - da);
-      if (std::abs(q.x - px) < 0.05f && std::abs(q.y - py) < 0.05f &&
-          da < 0.02f) {
+      if (std::abs(q.x - px) < 0.05f && std::abs(q.y - py) < 0.05f && da < 0.02f) {
         double d2 = 0;
         for (std::size_t t = 0; t < kDescriptorBytes; ++t) {
-          const double dd =
-              double(a.descriptor(i)[t]) - double(b.descriptor(j)[t]);
+          const double dd = double(a.descriptor(i)[t]) - double(b.descriptor(j)[t]);
           d2 += dd * dd;
         }
         ++compared;
         // Unit descriptors are 512 long; allow 5 % of that.
-        if (std::sqrt(d2) < 0.05 * 512)
-          ++close;
+        if (std::sqrt(d2) < 0.05 * 512) ++close;
         break;
       }
     }
@@ -265,9 +241,8 @@ TEST(Sifter, DeterministicAndReusesBuffers) {
   Sifter sifter;
   Features a, b;
   ASSERT_TRUE(sifter.process(img, a));
-  const auto *kp_data = a.keypoints.data();
-  ASSERT_TRUE(
-      sifter.process(img, a)); // same size again: the output keeps its storage
+  const auto* kp_data = a.keypoints.data();
+  ASSERT_TRUE(sifter.process(img, a));  // same size again: the output keeps its storage
   EXPECT_EQ(a.keypoints.data(), kp_data);
   ASSERT_TRUE(sifter.process(colour, b));
   ASSERT_EQ(a.size(), b.size());
@@ -276,7 +251,7 @@ TEST(Sifter, DeterministicAndReusesBuffers) {
     EXPECT_EQ(a.keypoints[i].x, b.keypoints[i].x);
     EXPECT_EQ(a.keypoints[i].angle, b.keypoints[i].angle);
   }
-  const Sifter::Timing &t = sifter.last_timing();
+  const Sifter::Timing& t = sifter.last_timing();
   EXPECT_GT(t.scale_space, 0);
   EXPECT_GT(t.descriptors, 0);
 }
@@ -292,8 +267,7 @@ TEST(Sifter, ScalarReferenceAgreesWithSimd) {
   ASSERT_TRUE(scalar.process(img, b));
   ASSERT_GT(a.size(), 30u);
   // FMA rounding may flip a borderline candidate; the rest must coincide.
-  EXPECT_NEAR(static_cast<double>(a.size()), static_cast<double>(b.size()),
-              0.03 * a.size() + 2);
+  EXPECT_NEAR(static_cast<double>(a.size()), static_cast<double>(b.size()), 0.03 * a.size() + 2);
   int same = 0;
   for (std::size_t i = 0; i < a.size(); ++i) {
     for (std::size_t j = 0; j < b.size(); ++j) {
@@ -302,10 +276,8 @@ TEST(Sifter, ScalarReferenceAgreesWithSimd) {
           std::abs(a.keypoints[i].angle - b.keypoints[j].angle) < 1e-2f) {
         int worst = 0;
         for (std::size_t t = 0; t < kDescriptorBytes; ++t)
-          worst = std::max(worst, std::abs(int(a.descriptor(i)[t]) -
-                                           int(b.descriptor(j)[t])));
-        if (worst <= 2)
-          ++same;
+          worst = std::max(worst, std::abs(int(a.descriptor(i)[t]) - int(b.descriptor(j)[t])));
+        if (worst <= 2) ++same;
         break;
       }
     }
@@ -325,8 +297,7 @@ TEST(Sifter, OctaveControlAndLimits) {
   ASSERT_TRUE(single.process(img, one));
   ASSERT_GT(one.size(), 0u);
   EXPECT_LT(one.size(), all.size());
-  for (const Keypoint &k : one.keypoints)
-    EXPECT_EQ(k.octave, 0);
+  for (const Keypoint& k : one.keypoints) EXPECT_EQ(k.octave, 0);
   o.octaves = 0;
   o.max_keypoints = 10;
   Sifter top(o);
@@ -335,8 +306,7 @@ TEST(Sifter, OctaveControlAndLimits) {
   for (std::size_t i = 1; i < limited.size(); ++i)
     EXPECT_GE(limited.keypoints[i - 1].response, limited.keypoints[i].response);
   float strongest = 0;
-  for (const Keypoint &k : all.keypoints)
-    strongest = std::max(strongest, k.response);
+  for (const Keypoint& k : all.keypoints) strongest = std::max(strongest, k.response);
   EXPECT_EQ(limited.keypoints[0].response, strongest);
   // A mask keeps only keypoints over its non-zero part.
   cv::Mat mask(img.size(), CV_8UC1, cv::Scalar(0));
@@ -344,17 +314,15 @@ TEST(Sifter, OctaveControlAndLimits) {
   ASSERT_TRUE(full.process(img, masked, mask));
   ASSERT_GT(masked.size(), 0u);
   EXPECT_LT(masked.size(), all.size());
-  for (const Keypoint &k : masked.keypoints)
-    EXPECT_LT(k.x, 128.5f);
+  for (const Keypoint& k : masked.keypoints) EXPECT_LT(k.x, 128.5f);
   // first_octave 1 starts at half resolution.
   o = {};
   o.first_octave = 1;
   Sifter half(o);
   Features h;
   ASSERT_TRUE(half.process(img, h));
-  for (const Keypoint &k : h.keypoints)
-    EXPECT_GE(k.octave, 1);
+  for (const Keypoint& k : h.keypoints) EXPECT_GE(k.octave, 1);
 }
 
-} // namespace
-} // namespace rangesift::sift
+}  // namespace
+}  // namespace rangesift::sift
