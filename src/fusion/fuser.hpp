@@ -23,13 +23,13 @@ struct FuserOptions {
 };
 
 struct FuserStats {
-  std::uint64_t published = 0;        // pairs handed out
-  std::uint64_t rejected_gap = 0;     // publish attempts whose best pair exceeded max_gap_ns
-  std::uint64_t colour_in = 0;        // frames received per stream
+  std::uint64_t published = 0;     // pairs handed out
+  std::uint64_t rejected_gap = 0;  // publish attempts whose best pair exceeded max_gap_ns
+  std::uint64_t colour_in = 0;     // frames received per stream
   std::uint64_t range_in = 0;
   std::uint64_t colour_unpaired = 0;  // frames evicted (a newer one arrived) without ever being in a published pair
   std::uint64_t range_unpaired = 0;
-  std::uint64_t colour_paired = 0;    // distinct frames that went out in at least one pair
+  std::uint64_t colour_paired = 0;  // distinct frames that went out in at least one pair
   std::uint64_t range_paired = 0;
   // Invariant (tested): <stream>_in == <stream>_paired + <stream>_unpaired + Fuser::pending(<stream>).
 };
@@ -42,8 +42,7 @@ concept Shareable = requires(const F& f) {
   { f.share() } -> std::same_as<F>;
 };
 template <class F>
-concept FuserFrame = std::movable<F> && std::default_initializable<F> &&
-                     (Shareable<F> || std::copy_constructible<F>);
+concept FuserFrame = std::movable<F> && std::default_initializable<F> &&(Shareable<F> || std::copy_constructible<F>);
 
 template <FuserFrame Frame>
 class Fuser {

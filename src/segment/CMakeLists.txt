@@ -1,5 +1,5 @@
 # Range segmentation, range->colour projection and segment rescaling (thesis 8.2, 8.3).
-add_library(rangesift_segment calibration.cpp median.cpp segmenter.cpp rescaler.cpp)
+add_library(rangesift_segment calibration.cpp median.cpp segmenter.cpp rescaler.cpp range_decode.cpp)
 target_include_directories(rangesift_segment PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(rangesift_segment PUBLIC rangesift_base rangesift::opencv_core rangesift::opencv_imgproc
                       PRIVATE Eigen3::Eigen rangesift_flags)

@@ -1,10 +1,9 @@
 #include "segment/calibration.hpp"
 
-#include <cmath>
-#include <cstdio>
-
 #include <Eigen/Core>
 #include <Eigen/LU>
+#include <cmath>
+#include <cstdio>
 
 namespace rangesift::segment {
 namespace {
@@ -45,9 +44,12 @@ Status check_intrinsics(const char* which, const PinholeIntrinsics& k) {
 
 std::string_view to_string(Calibration::Mode m) noexcept {
   switch (m) {
-    case Calibration::Mode::colocated: return "colocated";
-    case Calibration::Mode::linear: return "linear";
-    case Calibration::Mode::pinhole: return "pinhole";
+    case Calibration::Mode::colocated:
+      return "colocated";
+    case Calibration::Mode::linear:
+      return "linear";
+    case Calibration::Mode::pinhole:
+      return "pinhole";
   }
   return "?";
 }
@@ -57,7 +59,9 @@ Status validate(const Calibration& c) {
     case Calibration::Mode::colocated:
       return {};
     case Calibration::Mode::linear: {
-      for (auto [name, v] : {std::pair{"scale_x", c.scale_x}, {"scale_y", c.scale_y}, {"offset_x", c.offset_x},
+      for (auto [name, v] : {std::pair{"scale_x", c.scale_x},
+                             {"scale_y", c.scale_y},
+                             {"offset_x", c.offset_x},
                              {"offset_y", c.offset_y}}) {
         if (auto s = check_finite(name, v); !s) return s;
       }
@@ -96,8 +100,7 @@ Status validate(const Calibration& c) {
 
 Status validate(const Calibration& c, cv::Size colour, cv::Size range) {
   if (colour.width <= 0 || colour.height <= 0 || colour.width > kMaxImageSide || colour.height > kMaxImageSide) {
-    return fail(Errc::invalid_argument,
-                fmt("colour image size %gx%g is not in 1..16384", colour.width, colour.height));
+    return fail(Errc::invalid_argument, fmt("colour image size %gx%g is not in 1..16384", colour.width, colour.height));
   }
   if (range.width <= 0 || range.height <= 0 || range.width > kMaxImageSide || range.height > kMaxImageSide) {
     return fail(Errc::invalid_argument, fmt("range image size %gx%g is not in 1..16384", range.width, range.height));

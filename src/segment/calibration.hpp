@@ -8,17 +8,16 @@
 //    colour box is the bounding box of those points. Handles parallax, which the linear modes cannot.
 #include <array>
 #include <cstdint>
-#include <string>
-
 #include <opencv2/core/types.hpp>
+#include <string>
 
 #include "base/error.hpp"
 
 namespace rangesift::segment {
 
 struct PinholeIntrinsics {
-  double fx = 0, fy = 0;  // focal lengths in pixels, > 0
-  double cx = 0, cy = 0;  // principal point in pixels
+  double fx = 0, fy = 0;      // focal lengths in pixels, > 0
+  double cx = 0, cy = 0;      // principal point in pixels
   int width = 0, height = 0;  // the image size these intrinsics belong to (checked against the frames)
 };
 

@@ -2,10 +2,9 @@
 // Median of 16-bit values without sorting: two 256-bucket histogram passes (high byte, then low byte inside the
 // median's high-byte bucket). O(n), 2 KiB of counters on the stack, no allocation.
 #include <cstdint>
+#include <opencv2/core/mat.hpp>
 #include <optional>
 #include <span>
-
-#include <opencv2/core/mat.hpp>
 
 namespace rangesift::segment {
 

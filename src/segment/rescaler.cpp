@@ -2,9 +2,8 @@
 
 #include <cmath>
 #include <cstdio>
-#include <stdexcept>
-
 #include <opencv2/imgproc.hpp>
+#include <stdexcept>
 
 namespace rangesift::segment {
 namespace {
@@ -54,12 +53,13 @@ float Rescaler::scale_for(float distance_mm) const noexcept {
 Result<Rescaled> Rescaler::process(const cv::Mat& colour, const Segment& seg, cv::Mat& buffer) {
   if (colour.empty()) return fail(Errc::bad_input, "rescale: colour image is empty");
   if (colour.type() != CV_8UC3 && colour.type() != CV_8UC1) {
-    return fail(Errc::bad_input, "rescale: colour image type " + cv::typeToString(colour.type()) +
-                                     " is not CV_8UC3 (BGR) or CV_8UC1");
+    return fail(Errc::bad_input,
+                "rescale: colour image type " + cv::typeToString(colour.type()) + " is not CV_8UC3 (BGR) or CV_8UC1");
   }
   const cv::Rect box = seg.box_colour & cv::Rect(0, 0, colour.cols, colour.rows);
   if (box.area() <= 0) {
-    return fail(Errc::bad_input, fmtf("rescale: segment %g box is outside the colour image", static_cast<double>(seg.sid)));
+    return fail(Errc::bad_input,
+                fmtf("rescale: segment %g box is outside the colour image", static_cast<double>(seg.sid)));
   }
   const float d = seg.median_range_mm;
   if (!(std::isfinite(d) && d > 0)) {

@@ -13,8 +13,8 @@ namespace rangesift::segment {
 struct RescaleOptions {
   float reference_distance_mm = 3000;  // distance the database images were taken at, > 0
   bool allow_upscale = false;
-  bool to_grey = true;                 // SIFT works on luminance; converting after shrinking is cheaper
-  int min_side_px = 16;                // a rescaled segment smaller than this on either side is refused
+  bool to_grey = true;   // SIFT works on luminance; converting after shrinking is cheaper
+  int min_side_px = 16;  // a rescaled segment smaller than this on either side is refused
 };
 
 Status validate(const RescaleOptions& options);

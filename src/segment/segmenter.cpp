@@ -1,13 +1,12 @@
 #include "segment/segmenter.hpp"
 
+#include <Eigen/Core>
 #include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdio>
-#include <stdexcept>
-
-#include <Eigen/Core>
 #include <opencv2/imgproc.hpp>
+#include <stdexcept>
 
 #include "segment/median.hpp"
 
@@ -46,18 +45,25 @@ Status validate(const SegmenterOptions& o) {
                                              o.min_range_mm, o.max_range_mm));
   }
   if (!std::isfinite(o.ignore_beyond_mm) || o.ignore_beyond_mm < 0) {
-    return fail(Errc::invalid_argument, fmtf("segment: ignore_beyond_mm = %g, must be >= 0 (0 = off)", o.ignore_beyond_mm));
+    return fail(Errc::invalid_argument,
+                fmtf("segment: ignore_beyond_mm = %g, must be >= 0 (0 = off)", o.ignore_beyond_mm));
   }
   if (!(o.max_area_fraction > 0 && o.max_area_fraction <= 1)) {
-    return fail(Errc::invalid_argument, fmtf("segment: max_area_fraction = %g, must be in (0, 1]", o.max_area_fraction));
+    return fail(Errc::invalid_argument,
+                fmtf("segment: max_area_fraction = %g, must be in (0, 1]", o.max_area_fraction));
   }
-  if (o.min_area_px < 1) return fail(Errc::invalid_argument, fmtf("segment: min_area_px = %g, must be >= 1", o.min_area_px));
+  if (o.min_area_px < 1)
+    return fail(Errc::invalid_argument, fmtf("segment: min_area_px = %g, must be >= 1", o.min_area_px));
   if (o.morph_open < 0 || o.morph_open > 15 || o.morph_close < 0 || o.morph_close > 15) {
     return fail(Errc::invalid_argument,
                 fmtf("segment: morph_open = %g, morph_close = %g, each must be 0..15", o.morph_open, o.morph_close));
   }
   if (!std::isfinite(o.merge_gap_mm) || o.merge_gap_mm < 0) {
     return fail(Errc::invalid_argument, fmtf("segment: merge_gap_mm = %g, must be >= 0", o.merge_gap_mm));
+  }
+  if (!std::isfinite(o.ground_slope) || o.ground_slope < 0 || o.ground_rows < 1 || o.ground_rows > 32) {
+    return fail(Errc::invalid_argument, fmtf("segment: ground_slope = %g (must be >= 0), ground_rows = %g (1..32)",
+                                             o.ground_slope, o.ground_rows));
   }
   if (o.max_segments < 1 || o.max_segments > 4096) {
     return fail(Errc::invalid_argument, fmtf("segment: max_segments = %g, must be 1..4096", o.max_segments));
@@ -132,6 +138,25 @@ std::size_t Segmenter::convert_and_label(const RangeInput& in) {
     }
   }
   return valid;
+}
+
+void Segmenter::suppress_ground() {
+  const int k = options_.ground_rows;
+  const float per_row = options_.ground_slope * 2.0f * static_cast<float>(k);
+  for (int y = k; y < mm_.rows - k; ++y) {
+    const auto* up = mm_.ptr<std::uint16_t>(y - k);
+    const auto* mid = mm_.ptr<std::uint16_t>(y);
+    const auto* down = mm_.ptr<std::uint16_t>(y + k);
+    auto* lab = labels_.ptr<std::uint8_t>(y);
+    for (int x = 0; x < mm_.cols; ++x) {
+      if (lab[x] == kNoBin || up[x] == 0 || down[x] == 0) continue;
+      if (static_cast<float>(up[x]) - static_cast<float>(down[x]) > per_row * static_cast<float>(mid[x])) {
+        masks_[lab[x]].ptr<std::uint8_t>(y)[x] = 0;
+        lab[x] = kNoBin;
+        ++stats_.ground_pixels;
+      }
+    }
+  }
 }
 
 void Segmenter::find_candidates() {
@@ -303,6 +328,7 @@ Result<std::span<const Segment>> Segmenter::process(cv::Size colour_size, const 
     ++stats_.all_invalid;
     return std::span<const Segment>{};
   }
+  if (options_.ground_slope > 0) suppress_ground();
   find_candidates();
   merge_candidates();
 

@@ -7,10 +7,9 @@
 // first frame and reused. cv::findContours and cv::morphologyEx still allocate internally on every call (OpenCV keeps
 // no caller-provided workspace for them); bench/segment counts those allocations per frame.
 #include <cstdint>
+#include <opencv2/core/mat.hpp>
 #include <span>
 #include <vector>
-
-#include <opencv2/core/mat.hpp>
 
 #include "base/clock.hpp"
 #include "base/error.hpp"
@@ -20,34 +19,42 @@
 namespace rangesift::segment {
 
 struct SegmenterOptions {
-  int bins = 9;                  // equal-width bins over [min_range_mm, max_range_mm); 1..64
+  int bins = 9;  // equal-width bins over [min_range_mm, max_range_mm); 1..64
   float min_range_mm = 0, max_range_mm = 8000;
-  float ignore_beyond_mm = 0;    // 0 = off; pixels farther than this never form a segment (background wall)
-  float max_area_fraction = 0.5f;  // a segment whose range box covers more than this fraction of the image is background
-  int min_area_px = 30;          // range pixels a segment needs
+  float ignore_beyond_mm = 0;  // 0 = off; pixels farther than this never form a segment (background wall)
+  float max_area_fraction =
+      0.5f;              // a segment whose range box covers more than this fraction of the image is background
+  int min_area_px = 30;  // range pixels a segment needs
   int morph_open = 0, morph_close = 0;  // kernel radius in range pixels (0 = off); kernel side 2r+1
-  float merge_gap_mm = 150;      // merge adjacent-bin segments with overlapping boxes whose medians differ by <= this
-  int max_segments = 64;         // per frame; beyond it the largest ones are kept (counted in stats)
+  float merge_gap_mm = 150;  // merge adjacent-bin segments with overlapping boxes whose medians differ by <= this
+  int max_segments = 64;     // per frame; beyond it the largest ones are kept (counted in stats)
+  // Ground suppression (beyond the thesis): the floor an object stands on falls in the object's bin and joins it into
+  // one blob. Seen from a camera at height h with focal length f, a floor's range grows upward by about z/(f*h) of
+  // itself per image row, while upright objects change little. Pixels whose range grows upward (over +-ground_rows
+  // rows) by more than this fraction per row are dropped. 0 = off; ~0.0015 suits a Kinect-like camera 0.5-1.5 m up.
+  float ground_slope = 0;
+  int ground_rows = 3;
 };
 
 Status validate(const SegmenterOptions& options);
 
 struct RangeInput {
-  const cv::Mat& range;          // CV_16UC1 in unit_mm per count, or CV_32FC1 in metres
-  float unit_mm = 1.f;           // CV_16UC1 only
+  const cv::Mat& range;                 // CV_16UC1 in unit_mm per count, or CV_32FC1 in metres
+  float unit_mm = 1.f;                  // CV_16UC1 only
   std::uint16_t invalid_high = 0xffff;  // CV_16UC1 only: raw values >= this mean "no return" (saturation); 0 also does
 };
 
 struct SegmenterStats {
-  std::uint64_t frames = 0;          // process() calls that got past input validation
-  std::uint64_t bad_input = 0;       // process() calls rejected with an error
-  std::uint64_t all_invalid = 0;     // frames without a single valid range pixel
-  std::uint64_t segments = 0;        // segments published
-  std::uint64_t merged = 0;          // bin-border merges performed
-  std::uint64_t rejected_small = 0;  // below min_area_px
+  std::uint64_t frames = 0;               // process() calls that got past input validation
+  std::uint64_t bad_input = 0;            // process() calls rejected with an error
+  std::uint64_t all_invalid = 0;          // frames without a single valid range pixel
+  std::uint64_t segments = 0;             // segments published
+  std::uint64_t merged = 0;               // bin-border merges performed
+  std::uint64_t rejected_small = 0;       // below min_area_px
   std::uint64_t rejected_background = 0;  // above max_area_fraction
   std::uint64_t rejected_outside = 0;     // box fell outside the colour image after projection
   std::uint64_t rejected_overflow = 0;    // beyond max_segments
+  std::uint64_t ground_pixels = 0;        // pixels removed by ground suppression
 };
 
 class Segmenter {
@@ -75,7 +82,7 @@ class Segmenter {
   struct Candidate {
     cv::Rect box;
     std::uint64_t bins_mask;
-    int bin;          // bin of the largest part
+    int bin;  // bin of the largest part
     std::uint32_t count;
     std::uint32_t bin_count;  // pixels of `bin` (decides the bin of a merged segment)
     float median_mm;
@@ -83,6 +90,7 @@ class Segmenter {
   };
 
   std::size_t convert_and_label(const RangeInput& in);  // returns the number of valid pixels
+  void suppress_ground();
   void find_candidates();
   void merge_candidates();
   bool project(const Candidate& c, cv::Size colour_size, cv::Rect& out) const;

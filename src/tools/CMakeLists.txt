@@ -4,3 +4,7 @@ target_include_directories(rangesift PRIVATE ${PROJECT_SOURCE_DIR}/src ${CLI11_I
 target_compile_definitions(rangesift PRIVATE RANGESIFT_VERSION="${PROJECT_VERSION}")
 target_link_libraries(rangesift PRIVATE rangesift_base rangesift_flags)
 install(TARGETS rangesift RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# segment verb: range segmentation of one image pair (imgcodecs only when RANGESIFT_WITH_IMGCODECS).
+target_sources(rangesift PRIVATE segment_command.cpp)
+target_link_libraries(rangesift PRIVATE rangesift_segment $<$<BOOL:${RANGESIFT_WITH_IMGCODECS}>:rangesift::opencv_imgcodecs>)
+target_compile_definitions(rangesift PRIVATE RANGESIFT_WITH_IMGCODECS=$<BOOL:${RANGESIFT_WITH_IMGCODECS}>)

@@ -42,7 +42,7 @@ TEST(Calibration, PinholeChecks) {
   auto zero_size = k640();
   zero_size.width = 0;
   EXPECT_FALSE(make_pinhole(zero_size, k640(), kIdentity, {0, 0, 0}));
-  EXPECT_FALSE(make_pinhole(k640(), k640(), {2, 0, 0, 0, 1, 0, 0, 0, 1}, {0, 0, 0}));  // not a rotation
+  EXPECT_FALSE(make_pinhole(k640(), k640(), {2, 0, 0, 0, 1, 0, 0, 0, 1}, {0, 0, 0}));   // not a rotation
   EXPECT_FALSE(make_pinhole(k640(), k640(), {-1, 0, 0, 0, 1, 0, 0, 0, 1}, {0, 0, 0}));  // reflection
   EXPECT_FALSE(make_pinhole(k640(), k640(), kIdentity, {0, std::numeric_limits<double>::infinity(), 0}));
 }

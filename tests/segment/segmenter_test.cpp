@@ -6,9 +6,8 @@
 
 #include <cmath>
 #include <limits>
-#include <set>
-
 #include <opencv2/core.hpp>
+#include <set>
 
 #include "segment/rescaler.hpp"
 #include "segment/synthetic_scene.hpp"
@@ -68,7 +67,8 @@ TEST_P(Posters, BoxMedianAndScaleMatchTruth) {
   EXPECT_NEAR(out->scale, truth_scale, 0.02 * truth_scale);
   EXPECT_NEAR(out->distance_mm, d, 0.01 * d);
   // The rescaled image is as large as the true object box shrunk by the true factor.
-  EXPECT_NEAR(out->image.cols, scene.truth_colour[0].width * truth_scale, 0.05 * scene.truth_colour[0].width * truth_scale);
+  EXPECT_NEAR(out->image.cols, scene.truth_colour[0].width * truth_scale,
+              0.05 * scene.truth_colour[0].width * truth_scale);
   EXPECT_EQ(out->image.type(), CV_8UC1);
 }
 

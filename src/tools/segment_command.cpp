@@ -1,0 +1,218 @@
+// `rangesift segment`: runs range segmentation and rescaling on one colour/range image pair and prints the segments;
+// `--annotate` writes the colour image with boxes, SIDs and ranges drawn, for debugging segmentation by eye.
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "tools/commands.hpp"
+
+#if RANGESIFT_WITH_IMGCODECS
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "segment/range_decode.hpp"
+#include "segment/rescaler.hpp"
+#include "segment/segmenter.hpp"
+#endif
+
+namespace rangesift::tools {
+
+#if RANGESIFT_WITH_IMGCODECS
+namespace {
+
+struct SegmentArgs {
+  std::string colour_path, range_path, unit = "mm", annotate_path;
+  std::vector<double> linear;  // sx sy ox oy
+  bool json = false, byteswap = false, upscale = false;
+  segment::SegmenterOptions seg;
+  float ref_distance_mm = 3000;
+};
+
+// Distinct, saturated BGR colours per bin (readable on most images).
+cv::Scalar bin_colour(int bin) {
+  static const cv::Scalar kColours[] = {{0, 0, 255}, {0, 165, 255}, {0, 255, 255}, {0, 255, 0},   {255, 255, 0},
+                                        {255, 0, 0}, {255, 0, 255}, {128, 0, 255}, {0, 128, 128}, {128, 128, 0}};
+  return kColours[static_cast<std::size_t>(bin) % (sizeof kColours / sizeof kColours[0])];
+}
+
+void draw(cv::Mat& img, const segment::Segment& s, float scale) {
+  const cv::Scalar c = bin_colour(s.bin);
+  const int thick = std::max(2, img.cols / 400);
+  cv::rectangle(img, s.box_colour, cv::Scalar(0, 0, 0), thick + 2);  // dark outline keeps the box visible on bright
+  cv::rectangle(img, s.box_colour, c, thick);
+  char label[96];
+  std::snprintf(label, sizeof label, "#%llu %.2fm b%d s%.2f", static_cast<unsigned long long>(s.sid),
+                static_cast<double>(s.median_range_mm) / 1000.0, s.bin, static_cast<double>(scale));
+  const double font = std::max(0.45, img.cols / 1400.0);
+  int base = 0;
+  const cv::Size ts = cv::getTextSize(label, cv::FONT_HERSHEY_SIMPLEX, font, 1, &base);
+  cv::Point org(s.box_colour.x, s.box_colour.y - 4);
+  if (org.y - ts.height < 0) org.y = s.box_colour.y + ts.height + 4;  // no room above: inside the box
+  org.x = std::clamp(org.x, 0, std::max(0, img.cols - ts.width));
+  cv::rectangle(img, cv::Rect(org.x - 2, org.y - ts.height - 3, ts.width + 4, ts.height + base + 5),
+                cv::Scalar(0, 0, 0), cv::FILLED);
+  cv::putText(img, label, org, cv::FONT_HERSHEY_SIMPLEX, font, c, 1, cv::LINE_AA);
+}
+
+int run(const SegmentArgs& a) {
+  const cv::Mat colour = cv::imread(a.colour_path, cv::IMREAD_COLOR);
+  if (colour.empty()) {
+    std::fprintf(stderr, "rangesift segment: --color %s: cannot read the image\n", a.colour_path.c_str());
+    return 1;
+  }
+  const cv::Mat raw = cv::imread(a.range_path, cv::IMREAD_UNCHANGED);
+  if (raw.empty()) {
+    std::fprintf(stderr, "rangesift segment: --range %s: cannot read the image\n", a.range_path.c_str());
+    return 1;
+  }
+  auto unit = segment::parse_range_unit(a.unit);
+  if (!unit) {
+    std::fprintf(stderr, "rangesift segment: --range-unit: %s\n", unit.error().message().c_str());
+    return 1;
+  }
+  auto decoded = segment::decode_range(raw, *unit, a.byteswap);
+  if (!decoded) {
+    std::fprintf(stderr, "rangesift segment: --range %s: %s\n", a.range_path.c_str(),
+                 decoded.error().message().c_str());
+    return 1;
+  }
+  segment::Calibration cal;
+  if (!a.linear.empty()) {
+    if (a.linear.size() != 4) {
+      std::fprintf(stderr, "rangesift segment: --linear needs 4 numbers SX,SY,OX,OY (got %zu)\n", a.linear.size());
+      return 1;
+    }
+    auto lin = segment::make_linear(a.linear[0], a.linear[1], a.linear[2], a.linear[3]);
+    if (!lin) {
+      std::fprintf(stderr, "rangesift segment: --linear: %s\n", lin.error().message().c_str());
+      return 1;
+    }
+    cal = *lin;
+  }
+  if (auto s = segment::validate(a.seg); !s) {
+    std::fprintf(stderr, "rangesift segment: %s\n", s.error().message().c_str());
+    return 1;
+  }
+  const segment::RescaleOptions ropt{.reference_distance_mm = a.ref_distance_mm, .allow_upscale = a.upscale};
+  if (auto s = segment::validate(ropt); !s) {
+    std::fprintf(stderr, "rangesift segment: --ref-distance: %s\n", s.error().message().c_str());
+    return 1;
+  }
+  segment::Segmenter segmenter(a.seg, cal);
+  segment::Rescaler rescaler(ropt);
+  auto segs = segmenter.process(colour.size(), segment::RangeInput{decoded->range, decoded->unit_mm}, 1, 0, 0);
+  if (!segs) {
+    std::fprintf(stderr, "rangesift segment: %s: %s\n", a.range_path.c_str(), segs.error().message().c_str());
+    return 1;
+  }
+  cv::Mat annotated = a.annotate_path.empty() ? cv::Mat() : colour.clone();
+  cv::Mat buffer;
+  if (a.json) {
+    std::printf(
+        "{\"colour\": {\"width\": %d, \"height\": %d}, \"range\": {\"width\": %d, \"height\": %d}, "
+        "\"segments\": [",
+        colour.cols, colour.rows, decoded->range.cols, decoded->range.rows);
+  } else {
+    std::printf("%zu segment(s); colour %dx%d, range %dx%d\n", segs->size(), colour.cols, colour.rows,
+                decoded->range.cols, decoded->range.rows);
+    std::printf("%4s %3s %9s %8s %-22s %-20s %6s %s\n", "sid", "bin", "median_mm", "pixels", "box_colour x,y,w,h",
+                "box_range x,y,w,h", "scale", "rescaled");
+  }
+  bool first = true;
+  for (const auto& s : *segs) {
+    auto rs = rescaler.process(colour, s, buffer);
+    const float scale = rs ? rs->scale : rescaler.scale_for(s.median_range_mm);
+    const cv::Size out = rs ? rs->image.size() : cv::Size();
+    if (a.json) {
+      std::printf(
+          "%s\n  {\"sid\": %llu, \"bin\": %d, \"median_range_mm\": %.1f, \"pixel_count\": %u, "
+          "\"box_colour\": [%d, %d, %d, %d], \"box_range\": [%d, %d, %d, %d], \"scale\": %.4f, "
+          "\"rescaled\": [%d, %d]%s%s%s}",
+          first ? "" : ",", static_cast<unsigned long long>(s.sid), s.bin, static_cast<double>(s.median_range_mm),
+          s.pixel_count, s.box_colour.x, s.box_colour.y, s.box_colour.width, s.box_colour.height, s.box_range.x,
+          s.box_range.y, s.box_range.width, s.box_range.height, static_cast<double>(scale), out.width, out.height,
+          rs ? "" : ", \"rescale_error\": \"", rs ? "" : rs.error().what().c_str(), rs ? "" : "\"");
+    } else {
+      char bc[32], br[32];
+      std::snprintf(bc, sizeof bc, "%d,%d,%d,%d", s.box_colour.x, s.box_colour.y, s.box_colour.width,
+                    s.box_colour.height);
+      std::snprintf(br, sizeof br, "%d,%d,%d,%d", s.box_range.x, s.box_range.y, s.box_range.width, s.box_range.height);
+      std::printf(
+          "%4llu %3d %9.0f %8u %-22s %-20s %6.3f %s\n", static_cast<unsigned long long>(s.sid), s.bin,
+          static_cast<double>(s.median_range_mm), s.pixel_count, bc, br, static_cast<double>(scale),
+          rs ? (std::to_string(out.width) + "x" + std::to_string(out.height)).c_str() : rs.error().what().c_str());
+    }
+    first = false;
+    if (!annotated.empty()) draw(annotated, s, scale);
+  }
+  if (a.json) std::printf("%s]}\n", segs->empty() ? "" : "\n");
+  if (!annotated.empty()) {
+    bool ok = false;
+    try {
+      ok = cv::imwrite(a.annotate_path, annotated);
+    } catch (const cv::Exception& e) {
+      std::fprintf(stderr, "rangesift segment: --annotate %s: %s\n", a.annotate_path.c_str(), e.what());
+      return 1;
+    }
+    if (!ok) {
+      std::fprintf(stderr, "rangesift segment: --annotate %s: cannot write the image\n", a.annotate_path.c_str());
+      return 1;
+    }
+  }
+  return 0;
+}
+
+}  // namespace
+#endif
+
+void register_segment(CLI::App& app, int& exit_code) {
+  auto* cmd = app.add_subcommand("segment", "segment one colour/range image pair by range and print the segments");
+#if RANGESIFT_WITH_IMGCODECS
+  auto args = std::make_shared<SegmentArgs>();
+  cmd->add_option("--color,--colour", args->colour_path, "colour image file (any format OpenCV reads)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--range", args->range_path,
+                  "range image file: 16-bit PNG counts, 8-bit/16-bit disparity, or 32-bit float metres")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--range-unit", args->unit,
+                  "mm | m | counts:MM_PER_COUNT (e.g. counts:0.2 for TUM) | disparity:K (range_mm = K / value)")
+      ->capture_default_str();
+  cmd->add_flag("--byteswap", args->byteswap, "swap the bytes of 16-bit range values (NYU Depth v2 raw PGM)");
+  cmd->add_option("--bins", args->seg.bins, "number of equal range bins")->capture_default_str();
+  cmd->add_option("--min-range", args->seg.min_range_mm, "lower end of the binned range, mm")->capture_default_str();
+  cmd->add_option("--max-range", args->seg.max_range_mm, "upper end of the binned range, mm")->capture_default_str();
+  cmd->add_option("--ignore-beyond", args->seg.ignore_beyond_mm, "never segment pixels farther than this, mm (0 = off)")
+      ->capture_default_str();
+  cmd->add_option("--max-area", args->seg.max_area_fraction, "largest segment box as a fraction of the image")
+      ->capture_default_str();
+  cmd->add_option("--min-area", args->seg.min_area_px, "smallest segment, range pixels")->capture_default_str();
+  cmd->add_option("--merge-gap", args->seg.merge_gap_mm, "merge adjacent-bin parts whose medians differ <= this, mm")
+      ->capture_default_str();
+  cmd->add_option("--morph-open", args->seg.morph_open, "opening radius against speckle, range px (0 = off)")
+      ->capture_default_str();
+  cmd->add_option("--morph-close", args->seg.morph_close, "closing radius, range px (0 = off)")->capture_default_str();
+  cmd->add_option("--ground-slope", args->seg.ground_slope,
+                  "drop floor-like pixels whose range grows upward by more than this fraction per row (0 = off)")
+      ->capture_default_str();
+  cmd->add_option("--linear", args->linear,
+                  "linear calibration SX,SY,OX,OY: colour = S * range + O (default: "
+                  "co-located cameras with the same field of view)")
+      ->delimiter(',')
+      ->expected(4);
+  cmd->add_option("--ref-distance", args->ref_distance_mm, "database reference distance for rescaling, mm")
+      ->capture_default_str();
+  cmd->add_flag("--upscale", args->upscale, "allow up-scaling segments farther than the reference distance");
+  cmd->add_flag("--json", args->json, "print JSON instead of a table");
+  cmd->add_option("--annotate", args->annotate_path, "write the colour image with boxes, SIDs and ranges drawn");
+  cmd->callback([args, &exit_code] { exit_code = run(*args); });
+#else
+  cmd->callback([&exit_code] {
+    std::fprintf(stderr, "rangesift segment: this build has no image-file support (RANGESIFT_WITH_IMGCODECS=OFF)\n");
+    exit_code = 1;
+  });
+#endif
+}
+
+}  // namespace rangesift::tools
