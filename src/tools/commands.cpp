@@ -2,9 +2,20 @@
 
 namespace rangesift::tools {
 
-// Verb registrations: add `void register_<verb>(CLI::App&, int&);` and its call below (one line each).
+// Verb registrations, one line each: declare `void register_<verb>(CLI::App&, int&);` and list it in kVerbs.
 void register_version_info(CLI::App& app, int& exit_code);
+void register_segment(CLI::App& app, int& exit_code);
 
-void register_all(CLI::App& app, int& exit_code) { register_version_info(app, exit_code); }
+namespace {
+using Register = void (*)(CLI::App&, int&);
+constexpr Register kVerbs[] = {
+    register_version_info,
+    register_segment,
+};
+}  // namespace
+
+void register_all(CLI::App& app, int& exit_code) {
+  for (Register r : kVerbs) r(app, exit_code);
+}
 
 }  // namespace rangesift::tools
