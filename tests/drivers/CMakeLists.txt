@@ -1,5 +1,14 @@
 rangesift_test(test_camera_helpers SOURCES recovery_ladder_test.cpp camera_helpers_test.cpp LIBS rangesift_camera)
 
+# V4L2 against the in-process fake UVC device; libv4lconvert (libv4l-dev) is the conversion reference and
+# OpenCV imgcodecs reads the real frames from ../shared/data (test-only dependencies).
+pkg_check_modules(V4LCONVERT IMPORTED_TARGET libv4lconvert)
+if(V4LCONVERT_FOUND AND TARGET rangesift::opencv_imgcodecs)
+  rangesift_test(test_v4l2 SOURCES v4l2_test.cpp fake_uvc_device.cpp
+                 LIBS rangesift_v4l2 rangesift_camera_factory PkgConfig::V4LCONVERT rangesift::opencv_imgcodecs
+                      rangesift::opencv_imgproc rangesift::opencv_core)
+endif()
+
 if(RANGESIFT_WITH_ARAVIS)
   # In-process Fake interface only: no socket is opened.
   rangesift_test(test_aravis_fake SOURCES aravis_fake_test.cpp LIBS rangesift_aravis PkgConfig::ARAVIS)
