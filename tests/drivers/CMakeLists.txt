@@ -22,3 +22,5 @@ if(RANGESIFT_WITH_ARAVIS)
   target_compile_definitions(test_aravis_gige PRIVATE RANGESIFT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(test_aravis_gige DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit;network" SKIP_RETURN_CODE 77)
 endif()
+
+rangesift_test(test_usb SOURCES usb_test.cpp LIBS rangesift_usb)
