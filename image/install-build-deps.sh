@@ -23,6 +23,7 @@ host_pkgs=(
   libaravis-dev libusb-1.0-0-dev libv4l-dev libsystemd-dev
   libhwy-dev libhnswlib-dev
   libtomlplusplus-dev libcli11-dev
+  libzstd-dev  # optional zstd compression of recordings (src/record)
 )
 # Tests and benchmarks only: references we compare against, never linked into the daemon.
 test_pkgs=(

@@ -1,0 +1,78 @@
+#pragma once
+// What the daemon hands to the taps. A plain interface: the default implementation does nothing (taps off, or a
+// build without iceoryx), so the daemon calls it unconditionally. Every call is noexcept, returns at once and
+// never blocks a stage: the iceoryx sink copies large frames on its own thread and drops rather than waits.
+#include <cstdint>
+#include <span>
+#include <string_view>
+
+#include "base/clock.hpp"
+#include "base/frame.hpp"
+#include "base/perf_counter.hpp"
+#include "base/pool.hpp"
+
+namespace rangesift::tap {
+
+struct Box {
+  std::int32_t x = 0, y = 0, width = 0, height = 0;  // colour-image pixels
+};
+
+// Pixels with their metadata; rows are meta.stride bytes apart.
+struct ImageRef {
+  const FrameMeta* meta = nullptr;
+  std::span<const std::byte> pixels;
+};
+
+struct SegmentInfo {
+  std::uint64_t fused_id = 0;
+  std::uint32_t sid = 0;  // running segment id
+  std::uint32_t bin = 0;  // range bin index
+  float range_min_m = 0, range_max_m = 0, distance_m = 0;
+  Box box;
+  std::uint32_t pixel_count = 0;
+  ImageRef image;  // the segment's colour crop (may be empty)
+};
+
+struct ResultEntry {
+  std::uint32_t sid = 0;
+  Box box;
+  float distance_m = 0;
+  std::uint32_t votes = 0;
+  std::string_view object;  // empty = not recognised
+};
+
+struct StageStat {
+  std::string_view name;
+  PerfSnapshot perf;
+};
+
+struct ResultInfo {
+  std::uint64_t fused_id = 0;
+  Nanos t_capture_ns = 0;
+  Nanos t_result_ns = 0;
+  std::span<const ResultEntry> entries;
+  std::span<const StageStat> stages;  // per-stage fps/latency/drops for monitors
+};
+
+class TapSink {
+ public:
+  virtual ~TapSink() = default;
+  TapSink() = default;
+  TapSink(const TapSink&) = delete;
+  TapSink& operator=(const TapSink&) = delete;
+
+  // Fuser output. The sink may keep a reference to both buffers (share()) until it has copied them off the
+  // calling thread; it drops the oldest pending pair rather than hold more than a couple.
+  virtual void on_fused(std::uint64_t /*fused_id*/, const PooledBuffer& /*colour*/,
+                        const PooledBuffer& /*range*/) noexcept {}
+  // One camera frame as captured (for `rangesift record --streams raw`), same ownership rule.
+  virtual void on_raw(std::uint16_t /*stream_id*/, const PooledBuffer& /*frame*/) noexcept {}
+  // Copied at once (segments are small).
+  virtual void on_segment(const SegmentInfo& /*segment*/) noexcept {}
+  virtual void on_result(const ResultInfo& /*result*/) noexcept {}
+
+  // Whether samples currently reach subscribers' shared memory.
+  [[nodiscard]] virtual bool attached() const noexcept { return false; }
+};
+
+}  // namespace rangesift::tap
