@@ -1,0 +1,157 @@
+#include "daemon/daemon.hpp"
+
+#include <signal.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string_view>
+
+#include "base/log.hpp"
+#include "daemon/notifier.hpp"
+#include "daemon/pipeline.hpp"
+#include "daemon/status_report.hpp"
+#include "daemon/status_server.hpp"
+#include "daemon/watchdog.hpp"
+
+extern char** environ;
+
+namespace rangesift::daemon {
+namespace {
+
+// Waits for SIGTERM/SIGINT/SIGHUP up to timeout_ns; 0 when none arrived. The signals are blocked in every thread
+// (set before any thread starts), so they are only ever taken here, synchronously: no async handler at all.
+int wait_signal(const sigset_t& set, Nanos timeout_ns) {
+  const timespec ts{static_cast<time_t>(timeout_ns / 1'000'000'000), static_cast<long>(timeout_ns % 1'000'000'000)};
+  const int s = sigtimedwait(&set, nullptr, &ts);
+  return s < 0 ? 0 : s;
+}
+
+void log_params(const char* what, const config::RuntimeParams& p) {
+  RS_LOG(notice, "daemon", "%s: bins %d, reference distance %.0f mm, octaves %d, cutoff %d, min votes %d", what, p.bins,
+         p.reference_distance_mm, p.octaves, p.cutoff, p.min_votes);
+}
+
+std::string handle_request(std::string_view req, Pipeline& pipeline, const Watchdog* wd) {
+  const std::uint64_t pets = wd ? wd->pets() : 0;
+  if (req.empty() || req == "status") {
+    return format_table(pipeline.stages(), pipeline.totals(), pipeline.params(), pets);
+  }
+  if (req == "json") return format_json(pipeline.stages(), pipeline.totals(), pipeline.params(), pets);
+  if (req.starts_with("stall ")) {
+    // "stall <camera> <ms>": a diagnostic for synthetic sources (the functional tests use it).
+    const std::string rest(req.substr(6));
+    const auto sp = rest.find(' ');
+    if (sp == std::string::npos) return "error: usage: stall <camera> <ms>\n";
+    const double ms = std::atof(rest.c_str() + sp + 1);
+    auto st = pipeline.stall_camera(rest.substr(0, sp), ms_to_ns(ms));
+    return st ? "ok\n" : "error: " + st.error().message() + "\n";
+  }
+  return "error: unknown request \"" + std::string(req) + "\" (status, json, stall <camera> <ms>)\n";
+}
+
+}  // namespace
+
+int run(const std::string& config_path) {
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, SIGTERM);
+  sigaddset(&set, SIGINT);
+  sigaddset(&set, SIGHUP);
+  pthread_sigmask(SIG_BLOCK, &set, nullptr);
+
+  auto cfg = config::load_file(config_path, environ);
+  if (!cfg) {
+    std::fprintf(stderr, "rangesiftd: configuration rejected:\n%s\n", cfg.error().message().c_str());
+    return 2;
+  }
+  auto notifier = make_notifier();
+  const Nanos t_start = monotonic_ns();
+
+  auto pipeline = Pipeline::create(*cfg);
+  if (!pipeline) {
+    RS_LOG(err, "daemon", "cannot build the pipeline: %s", pipeline.error().message().c_str());
+    notifier->status("failed: " + pipeline.error().message());
+    return 1;
+  }
+  Pipeline& p = **pipeline;
+  std::unique_ptr<Watchdog> watchdog;
+  std::unique_ptr<StatusServer> status;
+  if (!cfg->daemon.status_socket.empty()) {
+    auto s = StatusServer::open(cfg->daemon.status_socket,
+                                [&p, &watchdog](std::string_view req) { return handle_request(req, p, watchdog.get()); });
+    if (!s) {
+      RS_LOG(err, "daemon", "status socket: %s", s.error().message().c_str());
+      return 1;
+    }
+    status = std::move(*s);
+  }
+  if (auto st = p.start(); !st) {
+    RS_LOG(err, "daemon", "start-up failed: %s", st.error().message().c_str());
+    p.stop();
+    return 1;
+  }
+  if (status) status->start();
+
+  // Start-up must complete (every stage ran, every camera delivered) within the deadline, or we give up loudly
+  // rather than hang: systemd's TimeoutStartSec would catch it too, but this says which stage hung.
+  const Nanos startup_deadline = t_start + ms_to_ns(cfg->daemon.startup_timeout_ms);
+  while (!p.all_running()) {
+    if (monotonic_ns() > startup_deadline) {
+      const std::string missing = p.not_running();
+      RS_LOG(err, "daemon", "start-up hung: %s did not run within %d ms", missing.c_str(), cfg->daemon.startup_timeout_ms);
+      notifier->status("start-up hung: " + missing);
+      p.stop();
+      return 1;
+    }
+    const int s = wait_signal(set, 10'000'000);
+    if (s == SIGTERM || s == SIGINT) {
+      notifier->stopping();
+      p.stop();
+      return 0;
+    }
+  }
+  WatchdogOptions wo;
+  const Nanos systemd_timeout = notifier->watchdog_timeout_ns();
+  wo.period_ns = systemd_timeout > 0 ? systemd_timeout / 2
+                                     : (cfg->watchdog.period_ms > 0 ? ms_to_ns(cfg->watchdog.period_ms) : 500'000'000);
+  if (systemd_timeout > 0 && cfg->watchdog.period_ms > 0) wo.period_ns = std::min(wo.period_ns, ms_to_ns(cfg->watchdog.period_ms));
+  wo.stall_ns = ms_to_ns(cfg->watchdog.stall_ms);
+  wo.limit_ns = ms_to_ns(cfg->watchdog.limit_ms);
+  wo.status_period_ns = ms_to_ns(cfg->daemon.status_period_ms);
+  watchdog = std::make_unique<Watchdog>(wo, *notifier, [&p] { return p.stages(); }, [&p] { return p.totals().results; });
+  notifier->ready();
+  watchdog->start();
+  RS_LOG(notice, "daemon", "running (%s), start-up took %.0f ms", config_path.c_str(), ns_to_ms(monotonic_ns() - t_start));
+  log_params("runtime parameters", p.params());
+
+  for (;;) {
+    const int s = wait_signal(set, 200'000'000);
+    if (s == SIGTERM || s == SIGINT) {
+      RS_LOG(notice, "daemon", "%s: stopping", s == SIGTERM ? "SIGTERM" : "SIGINT");
+      break;
+    }
+    if (s == SIGHUP) {
+      auto fresh = config::load_file(config_path, environ);
+      if (!fresh) {
+        RS_LOG(err, "daemon", "SIGHUP: new configuration rejected, the running one stays in force:\n%s",
+               fresh.error().message().c_str());
+        continue;
+      }
+      if (auto st = p.apply(config::runtime_params(*fresh)); !st) {
+        RS_LOG(err, "daemon", "SIGHUP: new parameters rejected, the running ones stay in force: %s",
+               st.error().message().c_str());
+        continue;
+      }
+      log_params("SIGHUP: reloaded runtime parameters", p.params());
+    }
+  }
+  notifier->stopping();
+  watchdog->stop();
+  if (status) status->stop();
+  p.stop();
+  RS_LOG(notice, "daemon", "stopped");
+  return 0;
+}
+
+}  // namespace rangesift::daemon

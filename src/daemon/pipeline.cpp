@@ -1,0 +1,769 @@
+#include "daemon/pipeline.hpp"
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+#include <variant>
+
+#include "base/log.hpp"
+#include "base/pool.hpp"
+#include "base/thread.hpp"
+#include "db/database.hpp"
+#include "fusion/fuser.hpp"
+#include "ipc/freshest_ring.hpp"
+#include "ipc/spsc_ring.hpp"
+#include "net/protocol.hpp"
+#include "net/udp.hpp"
+#include "search/searcher.hpp"
+#include "segment/rescaler.hpp"
+#include "segment/segmenter.hpp"
+#include "sift/sifter.hpp"
+#include "daemon/camera_factory.hpp"
+#include "daemon/stage_options.hpp"
+#include "daemon/synthetic_camera.hpp"
+
+namespace rangesift::daemon {
+namespace {
+
+constexpr Nanos kPollNs = 5'000'000;  // every blocking wait is bounded: a stage beats and sees stop within 5 ms
+
+// 8-byte ring tokens (FreshestRing needs lock-free atomics).
+struct FrameToken {
+  std::uint32_t index;
+  std::uint32_t frame_id_low;
+};
+struct PairToken {
+  std::uint32_t colour;
+  std::uint32_t range;
+};
+using JobToken = std::uint32_t;
+
+// An edge whose kind (lossless or freshest) comes from the thread table. Lossless refuses when full (the item
+// is counted as a drop by the producer); freshest evicts the oldest and hands it back.
+template <class T>
+class Edge {
+ public:
+  Edge(config::QueueKind kind, std::size_t depth) {
+    if (kind == config::QueueKind::freshest) {
+      ring_.template emplace<1>(depth);
+    } else {
+      ring_.template emplace<2>(depth);
+    }
+  }
+  // Returns an entry the caller must dispose of (evicted oldest, or `item` itself when a lossless ring is full).
+  std::optional<T> push(T item) noexcept {
+    if (auto* f = std::get_if<1>(&ring_)) return f->push(item).evicted;
+    auto& s = std::get<2>(ring_);
+    if (s.try_push(item)) return std::nullopt;
+    refused_.fetch_add(1, std::memory_order_relaxed);
+    return item;
+  }
+  std::optional<T> pop_wait(Nanos timeout) noexcept {
+    if (auto* f = std::get_if<1>(&ring_)) return f->pop_wait(timeout);
+    return std::get<2>(ring_).pop_wait(timeout);
+  }
+  std::optional<T> try_pop() noexcept {
+    if (auto* f = std::get_if<1>(&ring_)) return f->try_pop();
+    return std::get<2>(ring_).try_pop();
+  }
+  void wake() noexcept {
+    if (auto* f = std::get_if<1>(&ring_)) return f->wake();
+    std::get<2>(ring_).wake();
+  }
+  [[nodiscard]] std::size_t size() const noexcept {
+    if (auto* f = std::get_if<1>(&ring_)) return f->size();
+    return std::get<2>(ring_).size();
+  }
+  [[nodiscard]] std::size_t capacity() const noexcept {
+    if (auto* f = std::get_if<1>(&ring_)) return f->capacity();
+    return std::get<2>(ring_).capacity();
+  }
+  [[nodiscard]] std::uint64_t drops() const noexcept {
+    if (auto* f = std::get_if<1>(&ring_)) return f->drops();
+    return refused_.load(std::memory_order_relaxed);
+  }
+
+ private:
+  std::variant<std::monostate, ipc::FreshestRing<T>, ipc::SpscRing<T>> ring_;
+  std::atomic<std::uint64_t> refused_{0};
+};
+
+// What travels with a segment from the segment stage to the broadcast stage (indexed by job pool slot).
+struct Job {
+  std::uint64_t sid = 0, frame_id = 0;
+  cv::Rect box;
+  float range_mm = 0, scale = 1;
+  Nanos t_capture_ns = 0;
+  std::uint32_t flags = 0;
+  sift::Features features;
+  std::int32_t object_id = -1, runner_up_id = -1;
+  std::uint32_t votes = 0, runner_up_votes = 0;
+};
+
+// Logs one warning for the whole process when pinning or RT priority is refused.
+std::atomic<bool> g_rt_warned{false};
+
+void setup_thread(const std::string& name, const config::ThreadSpec& spec, int worker = -1) {
+  (void)set_current_thread_name(name);
+  std::vector<int> cpus = spec.cpus;
+  if (worker >= 0 && !cpus.empty()) cpus = {spec.cpus[static_cast<std::size_t>(worker) % spec.cpus.size()]};
+  auto pin = pin_current_thread(cpus);
+  auto rt = spec.priority > 0 ? set_current_thread_fifo(spec.priority) : Status{};
+  if ((!pin || !rt) && !g_rt_warned.exchange(true)) {
+    const Error& e = !pin ? pin.error() : rt.error();
+    RS_LOG(warning, "daemon", "real-time set-up refused (%s, first seen on thread %s): running without CPU pinning/"
+           "SCHED_FIFO where refused", e.message().c_str(), name.c_str());
+  }
+}
+
+}  // namespace
+
+struct Pipeline::Impl {
+  config::Config cfg;
+  Tap null_tap;
+  Tap* tap = &null_tap;
+  std::atomic<bool> stopping{false};
+
+  // Runtime parameters (SIGHUP): a generation counter each stage polls, the values under a mutex.
+  mutable std::mutex params_mu;
+  config::RuntimeParams params;
+  std::atomic<std::uint32_t> params_gen{0};
+
+  std::optional<db::Database> database;
+  std::shared_ptr<const Scene> scene;
+  Intrinsics colour_k, range_k;  // synthetic only (ground truth, calibration)
+
+  struct Source {
+    std::unique_ptr<camera::Camera> cam;
+    SyntheticCamera* synthetic = nullptr;
+    camera::CameraConfig config;
+    std::unique_ptr<FramePool> pool;
+    std::unique_ptr<Edge<FrameToken>> out;
+    StageRecord* record = nullptr;
+  };
+  Source colour, range;
+
+  std::unique_ptr<Edge<PairToken>> pairs;
+  std::unique_ptr<FramePool> job_pool;
+  std::vector<Job> jobs;
+  std::vector<std::unique_ptr<Edge<JobToken>>> to_sift, from_sift;
+  std::unique_ptr<Edge<JobToken>> to_broadcast;
+  std::optional<net::Sender> sender;
+
+  std::vector<std::unique_ptr<StageRecord>> records;
+  StageRecord *fusion_rec = nullptr, *segment_rec = nullptr, *search_rec = nullptr, *broadcast_rec = nullptr;
+  std::vector<StageRecord*> sift_recs;
+  std::vector<std::thread> threads;
+
+  std::atomic<std::uint64_t> next_sid{1}, sequence{0}, segment_drops{0}, results{0};
+  std::atomic<std::uint64_t> gt_segments{0}, gt_right{0}, gt_objects{0}, gt_objects_right{0};
+  PerfCounter latency;  // work = capture -> publish
+
+  StageRecord* add_record(std::string name, bool source) {
+    records.push_back(std::make_unique<StageRecord>());
+    records.back()->name = std::move(name);
+    records.back()->source = source;
+    return records.back().get();
+  }
+
+  config::RuntimeParams current_params(std::uint32_t& seen) {
+    std::lock_guard lock(params_mu);
+    seen = params_gen.load(std::memory_order_acquire);
+    return params;
+  }
+
+  void release_pair(PairToken t) noexcept {
+    colour.pool->release(t.colour);
+    range.pool->release(t.range);
+  }
+
+  // ---- capture: one thread per camera ----
+  void capture_loop(Source& src) {
+    setup_thread("cap-" + src.config.name, cfg.threads.capture);
+    const Nanos period = static_cast<Nanos>(1e9 / std::max(1.0, src.config.settings.fps));
+    const Nanos timeout = std::min<Nanos>(std::max<Nanos>(src.config.settings.frame_timeout_ns, 2 * period), 100'000'000);
+    const Nanos stall_ns = ms_to_ns(cfg.watchdog.stall_ms);
+    const Nanos recover_ns = ms_to_ns(cfg.watchdog.recover_interval_ms);
+    Nanos last_frame = monotonic_ns(), last_recover = 0;
+    int step = 0;
+    log::RateLimit limit(1'000'000'000, 1);
+    while (!stopping.load(std::memory_order_relaxed)) {
+      const Nanos t0 = monotonic_ns();
+      auto frame = src.cam->dequeue(*src.pool, timeout);
+      const Nanos t1 = monotonic_ns();
+      if (frame) {
+        if (step != 0) RS_LOG(notice, "camera", "%s: frames flowing again", src.config.name.c_str());
+        step = 0;
+        last_frame = t1;
+        src.record->perf.record(t0, t1);
+        tap->on_frame(src.config.name, frame->meta(), frame->data());
+        const FrameToken tok{frame->index(), static_cast<std::uint32_t>(frame->meta().frame_id)};
+        frame->release();
+        if (auto back = src.out->push(tok)) src.pool->release(back->index);
+        continue;
+      }
+      if (frame.error().code() == Errc::exhausted) {
+        src.record->perf.add_drops(1);
+        if (limit.allow()) RS_LOG(warning, "camera", "%s", frame.error().message().c_str());
+        continue;
+      }
+      // No frame: past the stall threshold, climb the recovery ladder one step per interval.
+      if (t1 - last_frame >= stall_ns && t1 - last_recover >= recover_ns) {
+        last_recover = t1;
+        const auto s = static_cast<camera::RecoveryStep>(step % 4);
+        auto r = src.cam->recover(s);
+        if (r) {
+          RS_LOG(notice, "camera", "%s: recovery step '%s' done", src.config.name.c_str(),
+                 std::string(camera::to_string(s)).c_str());
+        } else if (r.error().code() != Errc::unsupported) {
+          RS_LOG(warning, "camera", "%s: recovery step '%s' failed: %s", src.config.name.c_str(),
+                 std::string(camera::to_string(s)).c_str(), r.error().message().c_str());
+        }
+        ++step;
+        // An unsupported step costs no time: try the next one at once.
+        if (!r && r.error().code() == Errc::unsupported) last_recover = 0;
+      }
+    }
+  }
+
+  // ---- fusion: pairs colour and range frames with the smallest arrival gap ----
+  void fusion_loop() {
+    setup_thread("fusion", cfg.threads.fusion);
+    fusion::Fuser<PooledBuffer> fuser(make_fuser_options(cfg));
+    while (!stopping.load(std::memory_order_relaxed)) {
+      fusion_rec->perf.beat(monotonic_ns());
+      std::optional<FrameToken> tok;
+      fusion::Stream stream = fusion::Stream::colour;
+      Source* src = &colour;
+      if ((tok = colour.out->try_pop())) {
+      } else if ((tok = range.out->try_pop())) {
+        stream = fusion::Stream::range;
+        src = &range;
+      } else if ((tok = colour.out->pop_wait(kPollNs / 2))) {
+      } else if ((tok = range.out->try_pop())) {
+        stream = fusion::Stream::range;
+        src = &range;
+      } else {
+        continue;
+      }
+      const Nanos t0 = monotonic_ns();
+      auto pair = fuser.process(stream, PooledBuffer(*src->pool, tok->index), t0);
+      if (pair) {
+        tap->on_pair(pair->colour.meta(), pair->colour.data(), pair->range.meta(), pair->range.data());
+        const PairToken pt{pair->colour.release(), pair->range.release()};
+        if (auto back = pairs->push(pt)) release_pair(*back);
+      }
+      fusion_rec->perf.record(t0, monotonic_ns());
+    }
+  }
+
+  // ---- segmentation + rescale: one pair in, one job per segment out ----
+  void segment_loop() {
+    setup_thread("segment", cfg.threads.segment);
+    std::uint32_t gen = 0;
+    config::RuntimeParams p = current_params(gen);
+    auto make_segmenter = [&] { return segment::Segmenter(make_segmenter_options(cfg, p), make_calibration(cfg, colour_k, range_k)); };
+    auto make_rescaler = [&] { return segment::Rescaler(make_rescale_options(cfg, p, *database)); };
+    std::optional<segment::Segmenter> segmenter(make_segmenter());
+    std::optional<segment::Rescaler> rescaler(make_rescaler());
+    cv::Mat scratch;
+    std::vector<TapSegment> tap_segments;
+    tap_segments.reserve(256);
+    std::size_t next_worker = 0;
+    log::RateLimit limit(1'000'000'000, 1);
+    while (!stopping.load(std::memory_order_relaxed)) {
+      segment_rec->perf.beat(monotonic_ns());
+      if (params_gen.load(std::memory_order_acquire) != gen) {
+        p = current_params(gen);
+        segmenter.emplace(make_segmenter());
+        rescaler.emplace(make_rescaler());
+      }
+      auto tok = pairs->pop_wait(kPollNs);
+      if (!tok) continue;
+      const Nanos t0 = monotonic_ns();
+      const FrameMeta& cm = colour.pool->meta(tok->colour);
+      const FrameMeta& rm = range.pool->meta(tok->range);
+      const cv::Mat colour_img(cm.height, cm.width, CV_8UC3, colour.pool->data(tok->colour).data(),
+                               static_cast<std::size_t>(cm.stride));
+      const cv::Mat range_img(rm.height, rm.width, CV_16UC1, range.pool->data(tok->range).data(),
+                              static_cast<std::size_t>(rm.stride));
+      const segment::RangeInput in{range_img, rm.range_unit_mm, rm.range_invalid_high};
+      auto segs = segmenter->process(colour_img.size(), in, cm.frame_id, cm.t_capture_ns, rm.t_capture_ns);
+      if (!segs) {
+        if (limit.allow()) RS_LOG(warning, "segment", "frame %llu: %s", static_cast<unsigned long long>(cm.frame_id),
+                                  segs.error().message().c_str());
+        release_pair(*tok);
+        segment_rec->perf.record(t0, monotonic_ns());
+        continue;
+      }
+      tap_segments.clear();
+      for (const segment::Segment& seg : *segs) {
+        if (tap_segments.size() < tap_segments.capacity()) {
+          tap_segments.push_back(TapSegment{seg.sid, seg.frame_id, seg.box_colour.x, seg.box_colour.y, seg.box_colour.width,
+                                            seg.box_colour.height, seg.median_range_mm, seg.bin});
+        }
+        dispatch(seg, colour_img, cm, *rescaler, scratch, next_worker, limit);
+      }
+      tap->on_segments(tap_segments);
+      release_pair(*tok);
+      segment_rec->perf.record(t0, monotonic_ns());
+    }
+  }
+
+  void dispatch(const segment::Segment& seg, const cv::Mat& colour_img, const FrameMeta& cm, segment::Rescaler& rescaler,
+                cv::Mat& scratch, std::size_t& next_worker, log::RateLimit& limit) {
+    auto slot = job_pool->acquire();
+    if (!slot) {
+      segment_drops.fetch_add(1, std::memory_order_relaxed);
+      segment_rec->perf.add_drops(1);
+      return;
+    }
+    Job& job = jobs[*slot];
+    job.sid = next_sid.fetch_add(1, std::memory_order_relaxed);
+    job.frame_id = cm.frame_id;
+    job.box = seg.box_colour;
+    job.range_mm = seg.median_range_mm;
+    job.t_capture_ns = cm.t_capture_ns;
+    job.flags = 0;
+    job.scale = 1;
+    FrameMeta& jm = job_pool->meta(*slot);
+    const std::size_t capacity = job_pool->buffer_bytes();
+    cv::Mat grey_src;
+    if (cfg.rescale.enabled) {
+      auto r = rescaler.process(colour_img, seg, scratch);
+      if (!r) {
+        if (limit.allow()) RS_LOG(warning, "segment", "sid %llu: %s", static_cast<unsigned long long>(job.sid),
+                                  r.error().message().c_str());
+        job_pool->release(*slot);
+        return;
+      }
+      job.scale = r->scale;
+      job.flags |= net::kRescaled | (r->scale > 1.f ? net::kUpscaled : 0u);
+      grey_src = r->image;
+    }
+    const cv::Rect box = seg.box_colour & cv::Rect(0, 0, colour_img.cols, colour_img.rows);
+    const cv::Size size = grey_src.empty() ? box.size() : grey_src.size();
+    if (size.area() <= 0 || static_cast<std::size_t>(size.area()) > capacity) {
+      job_pool->release(*slot);
+      segment_drops.fetch_add(1, std::memory_order_relaxed);
+      return;
+    }
+    jm.width = size.width;
+    jm.height = size.height;
+    jm.stride = size.width;
+    jm.format = PixelFormat::grey8;
+    jm.frame_id = cm.frame_id;
+    cv::Mat dst(size, CV_8UC1, job_pool->data(*slot).data(), static_cast<std::size_t>(jm.stride));
+    if (grey_src.empty()) {
+      cv::cvtColor(colour_img(box), dst, cv::COLOR_BGR2GRAY);
+    } else if (grey_src.type() == CV_8UC1) {
+      grey_src.copyTo(dst);
+    } else {
+      cv::cvtColor(grey_src, dst, cv::COLOR_BGR2GRAY);
+    }
+    // Round-robin over the workers; a full lossless ring passes the job to the next one.
+    for (std::size_t tries = 0; tries < to_sift.size(); ++tries) {
+      auto& edge = *to_sift[next_worker];
+      next_worker = (next_worker + 1) % to_sift.size();
+      auto back = edge.push(*slot);
+      if (!back) return;
+      if (*back != *slot) {  // freshest ring evicted an older job
+        job_pool->release(*back);
+        segment_drops.fetch_add(1, std::memory_order_relaxed);
+        return;
+      }
+    }
+    job_pool->release(*slot);
+    segment_drops.fetch_add(1, std::memory_order_relaxed);
+  }
+
+  // ---- SIFT workers ----
+  void sift_loop(std::size_t w) {
+    setup_thread("sift-" + std::to_string(w), cfg.threads.sift, static_cast<int>(w));
+    std::uint32_t gen = 0;
+    config::RuntimeParams p = current_params(gen);
+    sift::Sifter sifter(make_sift_options(cfg, p));
+    StageRecord& rec = *sift_recs[w];
+    while (!stopping.load(std::memory_order_relaxed)) {
+      rec.perf.beat(monotonic_ns());
+      if (params_gen.load(std::memory_order_acquire) != gen) {
+        p = current_params(gen);
+        (void)sifter.set_options(make_sift_options(cfg, p));
+      }
+      auto tok = to_sift[w]->pop_wait(kPollNs);
+      if (!tok) continue;
+      const Nanos t0 = monotonic_ns();
+      Job& job = jobs[*tok];
+      const FrameMeta& jm = job_pool->meta(*tok);
+      const cv::Mat img(jm.height, jm.width, CV_8UC1, job_pool->data(*tok).data(), static_cast<std::size_t>(jm.stride));
+      job.features.clear();
+      auto st = sifter.process(img, job.features);
+      if (!st) job.features.clear();
+      if (cfg.sift.max_keypoints > 0 && job.features.size() >= static_cast<std::size_t>(cfg.sift.max_keypoints)) {
+        job.flags |= net::kKeypointsCapped;
+      }
+      if (auto back = from_sift[w]->push(*tok)) {
+        job_pool->release(*back);
+        segment_drops.fetch_add(1, std::memory_order_relaxed);
+        rec.perf.add_drops(1);
+      }
+      rec.perf.record(t0, monotonic_ns());
+    }
+  }
+
+  // ---- search: nearest neighbours in the database, votes per object ----
+  void search_loop() {
+    setup_thread("search", cfg.threads.search);
+    std::uint32_t gen = 0;
+    config::RuntimeParams p = current_params(gen);
+    std::optional<search::Searcher> searcher(std::in_place, *database, make_search_options(cfg, p));
+    std::size_t next = 0;
+    while (!stopping.load(std::memory_order_relaxed)) {
+      search_rec->perf.beat(monotonic_ns());
+      if (params_gen.load(std::memory_order_acquire) != gen) {
+        p = current_params(gen);
+        searcher.emplace(*database, make_search_options(cfg, p));
+      }
+      std::optional<JobToken> tok;
+      for (std::size_t i = 0; i < from_sift.size() && !tok; ++i) {
+        tok = from_sift[next]->try_pop();
+        next = (next + 1) % from_sift.size();
+      }
+      if (!tok) tok = from_sift[next]->pop_wait(kPollNs / static_cast<Nanos>(from_sift.size()));
+      if (!tok) continue;
+      const Nanos t0 = monotonic_ns();
+      Job& job = jobs[*tok];
+      auto rec = searcher->process(job.features);
+      if (rec) {
+        job.object_id = rec->object_id;
+        job.runner_up_id = rec->runner_up_id;
+        job.votes = static_cast<std::uint32_t>(rec->votes);
+        job.runner_up_votes = static_cast<std::uint32_t>(rec->runner_up_votes);
+        if (rec->object_id >= 0) job.flags |= net::kRecognised;
+        if (cfg.search.verify_geometry) job.flags |= net::kGeometryChecked;
+      } else {
+        job.object_id = job.runner_up_id = -1;
+        job.votes = job.runner_up_votes = 0;
+      }
+      if (auto back = to_broadcast->push(*tok)) {
+        job_pool->release(*back);
+        segment_drops.fetch_add(1, std::memory_order_relaxed);
+        search_rec->perf.add_drops(1);
+      }
+      search_rec->perf.record(t0, monotonic_ns());
+    }
+  }
+
+  // ---- broadcast: one datagram per segment ----
+  void broadcast_loop() {
+    setup_thread("broadcast", cfg.threads.broadcast);
+    std::array<std::uint8_t, net::kDatagramBytes> bytes{};
+    std::uint64_t drops_seen = 0;
+    while (!stopping.load(std::memory_order_relaxed)) {
+      broadcast_rec->perf.beat(monotonic_ns());
+      auto tok = to_broadcast->pop_wait(kPollNs);
+      if (!tok) continue;
+      const Nanos t0 = monotonic_ns();
+      const Job& job = jobs[*tok];
+      net::ResultDatagram d;
+      d.sequence = sequence.fetch_add(1, std::memory_order_relaxed);
+      d.sid = job.sid;
+      d.frame_id = job.frame_id;
+      d.object_id = job.object_id;
+      d.runner_up_id = job.runner_up_id;
+      d.votes = job.votes;
+      d.runner_up_votes = job.runner_up_votes;
+      d.descriptors = static_cast<std::uint32_t>(job.features.size());
+      d.box_x = job.box.x;
+      d.box_y = job.box.y;
+      d.box_w = job.box.width;
+      d.box_h = job.box.height;
+      d.range_mm = job.range_mm;
+      d.scale = job.scale;
+      d.t_capture_ns = job.t_capture_ns;
+      d.flags = job.flags;
+      const std::uint64_t drops_now = total_drops();
+      if (drops_now != drops_seen) d.flags |= net::kQueueDropsBefore;
+      drops_seen = drops_now;
+      d.t_publish_ns = monotonic_ns();
+      net::encode(d, bytes);
+      sender->send(bytes);
+      results.fetch_add(1, std::memory_order_relaxed);
+      latency.record(d.t_capture_ns, d.t_publish_ns);
+      if (scene) score(job, d);
+      tap->on_result(d);
+      job_pool->release(*tok);
+      broadcast_rec->perf.record(t0, monotonic_ns());
+    }
+  }
+
+  // Compares a result with what the synthetic scene really showed.
+  void score(const Job& job, const net::ResultDatagram& d) noexcept {
+    const int truth = scene->ground_truth(job.t_capture_ns, colour_k, job.box);
+    std::string_view truth_name = truth >= 0 ? std::string_view(scene->name(static_cast<std::size_t>(truth))) : "";
+    std::string_view got = d.object_id >= 0 ? database->object_name(d.object_id) : "";
+    const bool right = truth_name == got;
+    gt_segments.fetch_add(1, std::memory_order_relaxed);
+    if (right) gt_right.fetch_add(1, std::memory_order_relaxed);
+    if (truth >= 0) {
+      gt_objects.fetch_add(1, std::memory_order_relaxed);
+      if (right) gt_objects_right.fetch_add(1, std::memory_order_relaxed);
+    }
+  }
+
+  std::uint64_t total_drops() const noexcept {
+    std::uint64_t n = segment_drops.load(std::memory_order_relaxed);
+    for (auto& r : records) {
+      if (r->queue_drops) n += r->queue_drops();
+    }
+    return n;
+  }
+};
+
+Pipeline::Pipeline(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+
+Pipeline::~Pipeline() { stop(); }
+
+Result<std::unique_ptr<Pipeline>> Pipeline::create(const config::Config& cfg, Tap* tap) {
+  auto impl = std::make_unique<Impl>();
+  Impl& m = *impl;
+  m.cfg = cfg;
+  if (tap != nullptr) m.tap = tap;
+  m.params = config::runtime_params(cfg);
+
+  auto dbr = db::Database::open(cfg.search.database);
+  if (!dbr) return std::unexpected(dbr.error().context("search.database"));
+  m.database.emplace(std::move(*dbr));
+  if (m.database->object_count() == 0) {
+    return fail(Errc::bad_input, "search.database " + cfg.search.database + ": holds no objects");
+  }
+
+  // Sources.
+  bool synthetic = false;
+  for (const auto& cc : cfg.cameras) synthetic |= cc.driver == camera::Driver::synthetic;
+  if (synthetic) {
+    auto scene = Scene::load(cfg.scene, monotonic_ns());
+    if (!scene) return std::unexpected(scene.error());
+    m.scene = *scene;
+  }
+  for (const auto& cc : cfg.cameras) {
+    Impl::Source& src = cc.role == camera::Role::colour ? m.colour : m.range;
+    src.config = cc;
+    std::size_t bytes = 0;
+    if (cc.driver == camera::Driver::synthetic) {
+      auto cam = std::make_unique<SyntheticCamera>(cc, m.scene);
+      src.synthetic = cam.get();
+      bytes = cam->frame_bytes();
+      (cc.role == camera::Role::colour ? m.colour_k : m.range_k) = cam->intrinsics();
+      src.cam = std::move(cam);
+    } else {
+      auto cam = make_camera(cc);
+      if (!cam) return std::unexpected(cam.error().context("camera \"" + cc.name + "\""));
+      src.cam = std::move(*cam);
+      const int bpp = bytes_per_pixel(cc.settings.format);
+      bytes = static_cast<std::size_t>(std::max(1, cc.settings.width)) * std::max(1, cc.settings.height) * bpp;
+    }
+    // Every place a frame can wait: its ring, the fuser's history, the pair ring, the segment stage, capture.
+    const auto count = static_cast<std::uint32_t>(2 * cfg.threads.capture.queue_depth + 2 * cfg.threads.fusion.queue_depth + 8);
+    src.pool = std::make_unique<FramePool>(cc.name, count, bytes);
+    src.out = std::make_unique<Edge<FrameToken>>(cfg.threads.capture.queue_kind,
+                                                 static_cast<std::size_t>(cfg.threads.capture.queue_depth));
+    src.record = m.add_record(cc.name, true);
+  }
+  if (!m.scene) {
+    m.colour_k = Intrinsics::from_hfov(m.colour.config.settings.width, m.colour.config.settings.height, 60);
+    m.range_k = Intrinsics::from_hfov(m.range.config.settings.width, m.range.config.settings.height, 60);
+  }
+
+  const auto& t = cfg.threads;
+  m.pairs = std::make_unique<Edge<PairToken>>(t.fusion.queue_kind, static_cast<std::size_t>(t.fusion.queue_depth));
+  const int colour_px = std::max(1, m.colour.config.settings.width) * std::max(1, m.colour.config.settings.height);
+  const int job_px = cfg.daemon.max_segment_px > 0 ? cfg.daemon.max_segment_px : colour_px;
+  m.job_pool = std::make_unique<FramePool>("segments", static_cast<std::uint32_t>(cfg.daemon.segment_pool),
+                                           static_cast<std::size_t>(job_px));
+  m.jobs.resize(static_cast<std::size_t>(cfg.daemon.segment_pool));
+  for (auto& j : m.jobs) {  // sized once so the frame path does not grow them
+    j.features.keypoints.reserve(4096);
+    j.features.descriptors.reserve(4096 * sift::kDescriptorBytes);
+  }
+  for (int w = 0; w < t.sift_workers; ++w) {
+    m.to_sift.push_back(std::make_unique<Edge<JobToken>>(t.segment.queue_kind, static_cast<std::size_t>(t.segment.queue_depth)));
+    m.from_sift.push_back(std::make_unique<Edge<JobToken>>(t.sift.queue_kind, static_cast<std::size_t>(t.sift.queue_depth)));
+  }
+  m.to_broadcast = std::make_unique<Edge<JobToken>>(t.search.queue_kind, static_cast<std::size_t>(t.search.queue_depth));
+
+  auto sender = net::Sender::open(make_endpoint(cfg));
+  if (!sender) return std::unexpected(sender.error().context("output"));
+  m.sender.emplace(std::move(*sender));
+
+  // Stage records and their input edges.
+  for (Impl::Source* s : {&m.colour, &m.range}) (void)s;
+  m.fusion_rec = m.add_record("fusion", false);
+  m.fusion_rec->queue_size = [&m] { return m.colour.out->size() + m.range.out->size(); };
+  m.fusion_rec->queue_capacity = m.colour.out->capacity() + m.range.out->capacity();
+  m.fusion_rec->queue_drops = [&m] { return m.colour.out->drops() + m.range.out->drops(); };
+  m.segment_rec = m.add_record("segment", false);
+  m.segment_rec->queue_size = [&m] { return m.pairs->size(); };
+  m.segment_rec->queue_capacity = m.pairs->capacity();
+  m.segment_rec->queue_drops = [&m] { return m.pairs->drops(); };
+  for (std::size_t w = 0; w < m.to_sift.size(); ++w) {
+    auto* r = m.add_record("sift-" + std::to_string(w), false);
+    Edge<JobToken>* e = m.to_sift[w].get();
+    r->queue_size = [e] { return e->size(); };
+    r->queue_capacity = e->capacity();
+    r->queue_drops = [e] { return e->drops(); };
+    m.sift_recs.push_back(r);
+  }
+  m.search_rec = m.add_record("search", false);
+  m.search_rec->queue_size = [&m] {
+    std::size_t n = 0;
+    for (auto& e : m.from_sift) n += e->size();
+    return n;
+  };
+  for (auto& e : m.from_sift) m.search_rec->queue_capacity += e->capacity();
+  m.search_rec->queue_drops = [&m] {
+    std::uint64_t n = 0;
+    for (auto& e : m.from_sift) n += e->drops();
+    return n;
+  };
+  m.broadcast_rec = m.add_record("broadcast", false);
+  m.broadcast_rec->queue_size = [&m] { return m.to_broadcast->size(); };
+  m.broadcast_rec->queue_capacity = m.to_broadcast->capacity();
+  m.broadcast_rec->queue_drops = [&m] { return m.to_broadcast->drops(); };
+
+  // Validate the stage options once here, so a bad value fails start-up instead of a stage thread.
+  if (auto st = sift::validate(make_sift_options(cfg, m.params)); !st) return std::unexpected(st.error().context("sift"));
+  return std::unique_ptr<Pipeline>(new Pipeline(std::move(impl)));
+}
+
+Status Pipeline::start() {
+  Impl& m = *impl_;
+  if (m.cfg.daemon.lock_memory) {
+    if (auto st = lock_all_memory(); !st) RS_LOG(warning, "daemon", "mlockall refused: %s", st.error().message().c_str());
+  }
+  for (Impl::Source* src : {&m.colour, &m.range}) {
+    if (auto st = src->cam->open(); !st) return std::unexpected(st.error().context("camera \"" + src->config.name + "\""));
+    if (auto st = src->cam->configure(src->config.settings); !st) {
+      return std::unexpected(st.error().context("camera \"" + src->config.name + "\""));
+    }
+    if (auto st = src->cam->start(); !st) return std::unexpected(st.error().context("camera \"" + src->config.name + "\""));
+  }
+  m.threads.emplace_back([&m] { m.broadcast_loop(); });
+  m.threads.emplace_back([&m] { m.search_loop(); });
+  for (std::size_t w = 0; w < m.to_sift.size(); ++w) m.threads.emplace_back([&m, w] { m.sift_loop(w); });
+  m.threads.emplace_back([&m] { m.segment_loop(); });
+  m.threads.emplace_back([&m] { m.fusion_loop(); });
+  m.threads.emplace_back([&m] { m.capture_loop(m.colour); });
+  m.threads.emplace_back([&m] { m.capture_loop(m.range); });
+  return {};
+}
+
+void Pipeline::stop() noexcept {
+  Impl& m = *impl_;
+  if (m.stopping.exchange(true)) {
+    for (auto& th : m.threads) {
+      if (th.joinable()) th.join();
+    }
+    return;
+  }
+  // Wake every consumer so each thread sees the flag within one poll period; then join producer-first.
+  m.colour.out->wake();
+  m.range.out->wake();
+  m.pairs->wake();
+  for (auto& e : m.to_sift) e->wake();
+  for (auto& e : m.from_sift) e->wake();
+  m.to_broadcast->wake();
+  for (auto it = m.threads.rbegin(); it != m.threads.rend(); ++it) {
+    if (it->joinable()) it->join();
+  }
+  m.threads.clear();
+  for (Impl::Source* src : {&m.colour, &m.range}) (void)src->cam->stop();
+  // Drain: whatever is still queued goes back to its pool.
+  while (auto t = m.colour.out->try_pop()) m.colour.pool->release(t->index);
+  while (auto t = m.range.out->try_pop()) m.range.pool->release(t->index);
+  while (auto t = m.pairs->try_pop()) m.release_pair(*t);
+  for (auto& e : m.to_sift) {
+    while (auto t = e->try_pop()) m.job_pool->release(*t);
+  }
+  for (auto& e : m.from_sift) {
+    while (auto t = e->try_pop()) m.job_pool->release(*t);
+  }
+  while (auto t = m.to_broadcast->try_pop()) m.job_pool->release(*t);
+}
+
+bool Pipeline::all_running() const noexcept {
+  for (auto& r : impl_->records) {
+    if (r->source ? r->perf.cycles() == 0 : r->perf.heartbeat_ns() == 0) return false;
+  }
+  return true;
+}
+
+std::string Pipeline::not_running() const {
+  std::string out;
+  for (auto& r : impl_->records) {
+    if (r->source ? r->perf.cycles() == 0 : r->perf.heartbeat_ns() == 0) out += (out.empty() ? "" : ", ") + r->name;
+  }
+  return out;
+}
+
+Status Pipeline::apply(const config::RuntimeParams& p) {
+  config::Config probe = impl_->cfg;
+  if (auto st = sift::validate(make_sift_options(probe, p)); !st) return std::unexpected(st.error().context("sift"));
+  {
+    std::lock_guard lock(impl_->params_mu);
+    impl_->params = p;
+  }
+  impl_->params_gen.fetch_add(1, std::memory_order_release);
+  return {};
+}
+
+config::RuntimeParams Pipeline::params() const {
+  std::lock_guard lock(impl_->params_mu);
+  return impl_->params;
+}
+
+std::vector<StageView> Pipeline::stages() const {
+  std::vector<StageView> out;
+  const Nanos now = monotonic_ns();
+  for (auto& r : impl_->records) {
+    StageView v;
+    v.name = r->name;
+    v.source = r->source;
+    v.perf = r->perf.snapshot();
+    if (r->queue_size) v.queue_size = r->queue_size();
+    v.queue_capacity = r->queue_capacity;
+    if (r->queue_drops) v.queue_drops = r->queue_drops();
+    const Nanos hb = r->source ? (v.perf.cycles ? v.perf.last_cycle_end_ns : 0) : r->perf.heartbeat_ns();
+    v.age_ns = hb == 0 ? -1 : now - hb;
+    out.push_back(std::move(v));
+  }
+  return out;
+}
+
+PipelineTotals Pipeline::totals() const {
+  const Impl& m = *impl_;
+  PipelineTotals t;
+  t.results = m.results.load(std::memory_order_relaxed);
+  t.send_failures = m.sender ? m.sender->failures() : 0;
+  t.segment_drops = m.segment_drops.load(std::memory_order_relaxed);
+  t.latency = m.latency.snapshot().work;
+  t.accuracy = Accuracy{m.gt_segments.load(), m.gt_right.load(), m.gt_objects.load(), m.gt_objects_right.load()};
+  t.params_generation = m.params_gen.load(std::memory_order_relaxed);
+  return t;
+}
+
+Status Pipeline::stall_camera(std::string_view name, Nanos duration_ns) {
+  for (Impl::Source* src : {&impl_->colour, &impl_->range}) {
+    if (src->config.name != name) continue;
+    if (src->synthetic == nullptr) return fail(Errc::unsupported, "camera \"" + std::string(name) + "\" is not synthetic");
+    src->synthetic->stall(duration_ns);
+    RS_LOG(notice, "camera", "%s: stalled on request for %.0f ms", src->config.name.c_str(), ns_to_ms(duration_ns));
+    return {};
+  }
+  return fail(Errc::not_found, "no camera named \"" + std::string(name) + "\"");
+}
+
+}  // namespace rangesift::daemon

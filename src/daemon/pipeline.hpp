@@ -1,0 +1,65 @@
+#pragma once
+// The product: every stage on its own thread, wired with the foundation's rings, buffers from pools sized at
+// start-up. The stages themselves (Fuser, Segmenter, Rescaler, Sifter, Searcher) know nothing of threads; this
+// class owns the threads, the queues and the pools, and answers the watchdog and the status socket.
+#include <atomic>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "base/error.hpp"
+#include "config/config.hpp"
+#include "daemon/stage_health.hpp"
+#include "daemon/tap.hpp"
+
+namespace rangesift::daemon {
+
+struct Accuracy {
+  std::uint64_t segments = 0;  // results whose ground truth was known (synthetic source)
+  std::uint64_t right = 0;     // labelled with the object really there (or "none" where none was)
+  std::uint64_t objects = 0;   // results whose ground truth is an object
+  std::uint64_t objects_right = 0;
+};
+
+struct PipelineTotals {
+  std::uint64_t results = 0, send_failures = 0, segment_drops = 0;
+  Percentiles latency;  // capture -> publish, ns
+  Accuracy accuracy;
+  std::uint32_t params_generation = 0;
+};
+
+class Pipeline {
+ public:
+  // Builds cameras, pools, rings and stages; starts nothing. `tap` may be null (no-op).
+  static Result<std::unique_ptr<Pipeline>> create(const config::Config& config, Tap* tap = nullptr);
+  ~Pipeline();
+
+  Status start();
+  // Requests stop, wakes every queue, joins every thread. Idempotent.
+  void stop() noexcept;
+
+  // Every stage has run at least once and every camera has delivered a frame.
+  [[nodiscard]] bool all_running() const noexcept;
+  // Names of the stages that have not yet run (for the start-up hang message).
+  [[nodiscard]] std::string not_running() const;
+
+  // SIGHUP: new runtime parameters, picked up by each stage at its next cycle.
+  Status apply(const config::RuntimeParams& params);
+  [[nodiscard]] config::RuntimeParams params() const;
+
+  [[nodiscard]] std::vector<StageView> stages() const;
+  [[nodiscard]] PipelineTotals totals() const;
+
+  // Diagnostics/test hook: a synthetic camera stops delivering for `duration_ns` (see SyntheticCamera::stall).
+  Status stall_camera(std::string_view camera, Nanos duration_ns);
+
+  struct Impl;
+
+ private:
+  explicit Pipeline(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace rangesift::daemon

@@ -1,0 +1,39 @@
+#pragma once
+// Where recorders and zero-copy taps plug into the pipeline without touching stage code: the stage threads call
+// these hooks with borrowed data (valid only during the call). The default does nothing; a tap must not block.
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string_view>
+
+#include "base/frame.hpp"
+
+namespace rangesift::net {
+struct ResultDatagram;
+}
+
+namespace rangesift::daemon {
+
+struct TapSegment {  // what the segment stage found, independent of the segment library's types
+  std::uint64_t sid = 0;
+  std::uint64_t frame_id = 0;
+  int x = 0, y = 0, width = 0, height = 0;  // colour pixels
+  float range_mm = 0;
+  int bin = 0;
+};
+
+class Tap {
+ public:
+  virtual ~Tap() = default;
+  // Capture threads (one per camera), after a frame arrived.
+  virtual void on_frame(std::string_view /*camera*/, const FrameMeta& /*meta*/, std::span<const std::byte> /*pixels*/) noexcept {}
+  // Fusion thread, for each colour/range pair it forms.
+  virtual void on_pair(const FrameMeta& /*colour*/, std::span<const std::byte> /*colour_pixels*/, const FrameMeta& /*range*/,
+                       std::span<const std::byte> /*range_pixels*/) noexcept {}
+  // Segment thread, once per frame pair.
+  virtual void on_segments(std::span<const TapSegment> /*segments*/) noexcept {}
+  // Broadcast thread, for each datagram sent.
+  virtual void on_result(const net::ResultDatagram& /*result*/) noexcept {}
+};
+
+}  // namespace rangesift::daemon
