@@ -5,12 +5,20 @@ namespace rangesift::tools {
 // Verb registrations, one line each: declare `void register_<verb>(CLI::App&, int&);` and list it in kVerbs.
 void register_version_info(CLI::App& app, int& exit_code);
 void register_segment(CLI::App& app, int& exit_code);
+void register_config(CLI::App& app, int& exit_code);
+void register_status(CLI::App& app, int& exit_code);
+void register_listen(CLI::App& app, int& exit_code);
+void register_demo(CLI::App& app, int& exit_code);
 
 namespace {
 using Register = void (*)(CLI::App&, int&);
 constexpr Register kVerbs[] = {
     register_version_info,
     register_segment,
+    register_config,
+    register_status,
+    register_listen,
+    register_demo,
 };
 }  // namespace
 
