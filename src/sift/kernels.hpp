@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "sift/keypoint_ops.hpp"
 #include "sift/plane.hpp"
 
 namespace rangesift::sift {
@@ -46,6 +47,9 @@ struct Kernels {
   // <= all). Appends to `xs` in increasing order.
   void (*find_extrema_row)(const Plane& prev, const Plane& cur, const Plane& next, int y, int x0, int x1,
                            float threshold, std::vector<int>& xs);
+  // Adds the window's samples into the (guarded) descriptor histogram.
+  void (*descriptor_accumulate)(const Plane& mag, const Plane& ori, const DescriptorGeometry& g,
+                                DescriptorScratch& scratch, float* hist);
 };
 
 const Kernels& simd_kernels();

@@ -139,6 +139,11 @@ void find_extrema_row(const Plane& prev, const Plane& cur, const Plane& next, in
   }
 }
 
+void descriptor_accumulate(const Plane& mag, const Plane& ori, const DescriptorGeometry& g, DescriptorScratch& scratch,
+                           float* hist) {
+  descriptor_accumulate_scalar(mag, ori, g, scratch, hist);
+}
+
 }  // namespace
 
 GaussKernel make_gauss_kernel(double sigma) {
@@ -171,8 +176,8 @@ float atan2_positive(float y, float x) {
 }
 
 const Kernels& scalar_kernels() {
-  static constexpr Kernels kScalar{u8_to_float, upsample2x,     downsample2x,    gaussian_blur,
-                                   subtract,    gradient_polar, find_extrema_row};
+  static constexpr Kernels kScalar{u8_to_float, upsample2x,     downsample2x,     gaussian_blur,
+                                   subtract,    gradient_polar, find_extrema_row, descriptor_accumulate};
   return kScalar;
 }
 

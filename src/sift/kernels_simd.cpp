@@ -211,6 +211,89 @@ void FindExtremaRow(const Plane& prev, const Plane& cur, const Plane& next, int 
   }
 }
 
+void DescriptorAccumulate(const Plane& mag, const Plane& ori, const DescriptorGeometry& g, DescriptorScratch& scratch,
+                          float* hist) {
+  // Bin coordinates and the 8 trilinear weights are computed a vector at a time; only the scatter into the
+  // 360-bin histogram stays scalar (neighbouring samples hit the same bins, so vector scatter would conflict).
+  const hn::ScalableTag<float> d;
+  const int n = static_cast<int>(hn::Lanes(d));
+  constexpr float kTwoPi = 2.f * std::numbers::pi_v<float>;
+  const int span = 2 * g.radius + 1;
+  scratch.samples.resize(span + n, 9);
+  float* w[8];
+  for (int k = 0; k < 8; ++k) w[k] = scratch.samples.row(k);
+  float* idx_out = scratch.samples.row(8);
+  const auto cos_t = hn::Set(d, g.cos_t), sin_t = hn::Set(d, g.sin_t);
+  const auto bins_per_rad = hn::Set(d, static_cast<float>(kDescBins) / kTwoPi);
+  const auto angle = hn::Set(d, g.angle);
+  const auto offset = hn::Set(d, kDescWidth / 2 - 0.5f);
+  const auto minus_one = hn::Set(d, -1.f), width = hn::Set(d, static_cast<float>(kDescWidth));
+  const auto width_minus_one = hn::Set(d, static_cast<float>(kDescWidth - 1));
+  const auto bins = hn::Set(d, static_cast<float>(kDescBins)), zero = hn::Zero(d), one = hn::Set(d, 1.f);
+  const auto max_bin = hn::Set(d, static_cast<float>(kDescBins - 1));
+  const auto row_stride = hn::Set(d, static_cast<float>(kDescWidth + 2));
+  const auto cell_stride = hn::Set(d, static_cast<float>(kDescBins + 2));
+  const float* wcol = scratch.weights_col.data() + g.radius;
+  for (int i = g.i0; i <= g.i1; ++i) {
+    int j_lo = 0, j_hi = 0;
+    if (!descriptor_row_span(g, i, j_lo, j_hi)) continue;
+    const float di = static_cast<float>(i) - g.fy;
+    const auto base_c = hn::Set(d, -di * g.sin_t), base_r = hn::Set(d, di * g.cos_t);
+    const float* mrow = mag.row(g.py + i) + g.px;
+    const float* orow = ori.row(g.py + i) + g.px;
+    const auto wr = hn::Set(d, scratch.weights_row[static_cast<std::size_t>(i + g.radius)]);
+    const int count = j_hi - j_lo + 1;
+    for (int k = 0; k < count; k += n) {
+      const int j = j_lo + k;
+      const auto dj = hn::Iota(d, static_cast<float>(j) - g.fx);
+      const auto rbin = hn::Add(hn::MulAdd(dj, sin_t, base_r), offset);
+      const auto cbin = hn::Add(hn::MulAdd(dj, cos_t, base_c), offset);
+      const auto inside = hn::And(hn::And(hn::Gt(rbin, minus_one), hn::Lt(rbin, width)),
+                                  hn::And(hn::Gt(cbin, minus_one), hn::Lt(cbin, width)));
+      const auto live = hn::And(inside, hn::FirstN(d, static_cast<std::size_t>(count - k)));
+      const auto m = hn::IfThenElseZero(live, hn::Mul(hn::Mul(hn::LoadU(d, mrow + j), wr), hn::LoadU(d, wcol + j)));
+      const auto obin = hn::Mul(hn::Sub(hn::LoadU(d, orow + j), angle), bins_per_rad);
+      auto r0 = hn::Floor(rbin), c0 = hn::Floor(cbin), o0 = hn::Floor(obin);
+      const auto rf = hn::Sub(rbin, r0), cf = hn::Sub(cbin, c0), of = hn::Sub(obin, o0);
+      o0 = hn::IfThenElse(hn::Lt(o0, zero), hn::Add(o0, bins), o0);
+      o0 = hn::IfThenElse(hn::Ge(o0, bins), hn::Sub(o0, bins), o0);
+      // Dead lanes carry weight 0 but must still index inside the histogram.
+      r0 = hn::Min(hn::Max(r0, minus_one), width_minus_one);
+      c0 = hn::Min(hn::Max(c0, minus_one), width_minus_one);
+      o0 = hn::Min(hn::Max(o0, zero), max_bin);
+      const auto idx = hn::MulAdd(hn::MulAdd(hn::Add(r0, one), row_stride, hn::Add(c0, one)), cell_stride, o0);
+      const auto v_r1 = hn::Mul(m, rf), v_r0 = hn::Sub(m, v_r1);
+      const auto v_rc11 = hn::Mul(v_r1, cf), v_rc10 = hn::Sub(v_r1, v_rc11);
+      const auto v_rc01 = hn::Mul(v_r0, cf), v_rc00 = hn::Sub(v_r0, v_rc01);
+      const auto v_rco111 = hn::Mul(v_rc11, of), v_rco110 = hn::Sub(v_rc11, v_rco111);
+      const auto v_rco101 = hn::Mul(v_rc10, of), v_rco100 = hn::Sub(v_rc10, v_rco101);
+      const auto v_rco011 = hn::Mul(v_rc01, of), v_rco010 = hn::Sub(v_rc01, v_rco011);
+      const auto v_rco001 = hn::Mul(v_rc00, of), v_rco000 = hn::Sub(v_rc00, v_rco001);
+      hn::StoreU(v_rco000, d, w[0] + k);
+      hn::StoreU(v_rco001, d, w[1] + k);
+      hn::StoreU(v_rco010, d, w[2] + k);
+      hn::StoreU(v_rco011, d, w[3] + k);
+      hn::StoreU(v_rco100, d, w[4] + k);
+      hn::StoreU(v_rco101, d, w[5] + k);
+      hn::StoreU(v_rco110, d, w[6] + k);
+      hn::StoreU(v_rco111, d, w[7] + k);
+      hn::StoreU(idx, d, idx_out + k);
+    }
+    constexpr int kRow = (kDescWidth + 2) * (kDescBins + 2), kCell = kDescBins + 2;
+    for (int k = 0; k < count; ++k) {
+      float* h = hist + static_cast<int>(idx_out[k]);
+      h[0] += w[0][k];
+      h[1] += w[1][k];
+      h[kCell] += w[2][k];
+      h[kCell + 1] += w[3][k];
+      h[kRow] += w[4][k];
+      h[kRow + 1] += w[5][k];
+      h[kRow + kCell] += w[6][k];
+      h[kRow + kCell + 1] += w[7][k];
+    }
+  }
+}
+
 }  // namespace rangesift::sift::HWY_NAMESPACE
 HWY_AFTER_NAMESPACE();
 
@@ -224,6 +307,7 @@ HWY_EXPORT(GaussianBlur);
 HWY_EXPORT(Subtract);
 HWY_EXPORT(GradientPolar);
 HWY_EXPORT(FindExtremaRow);
+HWY_EXPORT(DescriptorAccumulate);
 
 namespace {
 // Thin wrappers: HWY_DYNAMIC_DISPATCH resolves the best compiled target for
@@ -245,11 +329,15 @@ void find_extrema_row(const Plane& prev, const Plane& cur, const Plane& next, in
   HWY_DYNAMIC_DISPATCH(FindExtremaRow)
   (prev, cur, next, y, x0, x1, threshold, xs);
 }
+void descriptor_accumulate(const Plane& mag, const Plane& ori, const DescriptorGeometry& g, DescriptorScratch& scratch,
+                           float* hist) {
+  HWY_DYNAMIC_DISPATCH(DescriptorAccumulate)(mag, ori, g, scratch, hist);
+}
 }  // namespace
 
 const Kernels& simd_kernels() {
-  static constexpr Kernels kSimd{u8_to_float, upsample2x,     downsample2x,    gaussian_blur,
-                                 subtract,    gradient_polar, find_extrema_row};
+  static constexpr Kernels kSimd{u8_to_float, upsample2x,     downsample2x,     gaussian_blur,
+                                 subtract,    gradient_polar, find_extrema_row, descriptor_accumulate};
   return kSimd;
 }
 

@@ -12,8 +12,6 @@ constexpr int kMaxInterpSteps = 5;
 constexpr float kOriSigmaFactor = 1.5f;  // orientation window: Gaussian of 1.5 sigma
 constexpr float kOriRadiusFactor = 3.f * kOriSigmaFactor;
 constexpr float kOriPeakRatio = 0.8f;
-constexpr int kDescWidth = 4;      // d: 4x4 spatial cells
-constexpr int kDescBins = 8;       // n: orientation bins per cell
 constexpr float kDescScale = 3.f;  // cell width in sigmas
 constexpr float kDescMagThreshold = 0.2f;
 constexpr float kDescIntFactor = 512.f;
@@ -178,49 +176,84 @@ int orientations(const Plane& mag, const Plane& ori, int r, int c, float scale,
   return count;
 }
 
-void descriptor(const Plane& mag, const Plane& ori, float x, float y, float scale, float angle, std::uint8_t* out,
-                DescriptorScratch& scratch) {
-  constexpr int d = kDescWidth, n = kDescBins;
+DescriptorGeometry descriptor_geometry(const Plane& mag, float x, float y, float scale, float angle,
+                                       DescriptorScratch& scratch) {
+  constexpr int d = kDescWidth;
+  DescriptorGeometry g;
   const int rows = mag.height(), cols = mag.width();
-  const int px = static_cast<int>(std::lround(x)), py = static_cast<int>(std::lround(y));
-  const float fx = x - static_cast<float>(px), fy = y - static_cast<float>(py);
+  g.px = static_cast<int>(std::lround(x));
+  g.py = static_cast<int>(std::lround(y));
+  // Sub-pixel offsets are kept (Hess, VLFeat); OpenCV rounds the centre to the pixel.
+  g.fx = x - static_cast<float>(g.px);
+  g.fy = y - static_cast<float>(g.py);
   const float hist_width = kDescScale * scale;
-  int radius = static_cast<int>(std::lround(hist_width * std::numbers::sqrt2_v<float> * (d + 1) * 0.5f));
-  radius = std::min(radius,
-                    static_cast<int>(std::sqrt(static_cast<double>(cols) * cols + static_cast<double>(rows) * rows)));
-  const float cos_t = std::cos(angle) / hist_width;
-  const float sin_t = std::sin(angle) / hist_width;
-  const float bins_per_rad = static_cast<float>(n) / kTwoPi;
-  // exp(-(c_rot^2 + r_rot^2) / (2 (d/2)^2)) with c_rot^2 + r_rot^2 = (di^2 +
-  // dj^2) / hist_width^2: separable.
+  g.radius = static_cast<int>(std::lround(hist_width * std::numbers::sqrt2_v<float> * (d + 1) * 0.5f));
+  g.radius = std::min(g.radius,
+                      static_cast<int>(std::sqrt(static_cast<double>(cols) * cols + static_cast<double>(rows) * rows)));
+  g.cos_t = std::cos(angle) / hist_width;
+  g.sin_t = std::sin(angle) / hist_width;
+  g.angle = angle;
+  // exp(-(c_rot^2 + r_rot^2) / (2 (d/2)^2)) with c_rot^2 + r_rot^2 = (di^2 + dj^2) / hist_width^2: separable.
   const float exp_scale = -1.f / (d * d * 0.5f) / (hist_width * hist_width);
-  const std::size_t span = static_cast<std::size_t>(2 * radius + 1);
+  const std::size_t span = static_cast<std::size_t>(2 * g.radius + 1);
   scratch.weights_row.resize(span);
-  scratch.weights_col.resize(span);
-  for (int i = -radius; i <= radius; ++i) {
-    const float di = static_cast<float>(i) - fy, dj = static_cast<float>(i) - fx;
-    scratch.weights_row[static_cast<std::size_t>(i + radius)] = std::exp(di * di * exp_scale);
-    scratch.weights_col[static_cast<std::size_t>(i + radius)] = std::exp(dj * dj * exp_scale);
+  scratch.weights_col.assign(span + Plane::kAlign, 0.f);  // SIMD reads may run one vector past the window
+  for (int i = -g.radius; i <= g.radius; ++i) {
+    const float di = static_cast<float>(i) - g.fy, dj = static_cast<float>(i) - g.fx;
+    scratch.weights_row[static_cast<std::size_t>(i + g.radius)] = std::exp(di * di * exp_scale);
+    scratch.weights_col[static_cast<std::size_t>(i + g.radius)] = std::exp(dj * dj * exp_scale);
   }
+  g.i0 = std::max(-g.radius, 1 - g.py);
+  g.i1 = std::min(g.radius, rows - 2 - g.py);
+  g.j0 = std::max(-g.radius, 1 - g.px);
+  g.j1 = std::min(g.radius, cols - 2 - g.px);
+  return g;
+}
 
-  constexpr int hist_len = (d + 2) * (d + 2) * (n + 2);
-  float hist[hist_len] = {};
-  const int i0 = std::max(-radius, 1 - py), i1 = std::min(radius, rows - 2 - py);
-  const int j0 = std::max(-radius, 1 - px), j1 = std::min(radius, cols - 2 - px);
-  for (int i = i0; i <= i1; ++i) {
-    const float di = static_cast<float>(i) - fy;
-    const float* mrow = mag.row(py + i) + px;
-    const float* orow = ori.row(py + i) + px;
-    const float wr = scratch.weights_row[static_cast<std::size_t>(i + radius)];
-    for (int j = j0; j <= j1; ++j) {
-      const float dj = static_cast<float>(j) - fx;
-      const float c_rot = dj * cos_t - di * sin_t;
-      const float r_rot = dj * sin_t + di * cos_t;
+bool descriptor_row_span(const DescriptorGeometry& g, int i, int& j_lo, int& j_hi) {
+  // Columns whose rotated position falls inside the (d + 1)-cell square: -d/2 - 0.5 < c_rot, r_rot < d/2 + 0.5.
+  constexpr float half = kDescWidth / 2 + 0.5f;
+  const float di = static_cast<float>(i) - g.fy;
+  float lo = static_cast<float>(g.j0) - g.fx, hi = static_cast<float>(g.j1) - g.fx;  // in dj
+  auto clip = [&](float slope, float offset) {
+    if (std::abs(slope) < 1e-12f) {
+      if (std::abs(offset) >= half) hi = lo - 1;
+      return;
+    }
+    float a = (-half - offset) / slope, b = (half - offset) / slope;
+    if (a > b) std::swap(a, b);
+    lo = std::max(lo, a);
+    hi = std::min(hi, b);
+  };
+  clip(g.cos_t, -di * g.sin_t);  // c_rot = dj cos - di sin
+  clip(g.sin_t, di * g.cos_t);   // r_rot = dj sin + di cos
+  if (hi < lo) return false;
+  // One column of margin either way: the exact test is done per sample.
+  j_lo = std::max(g.j0, static_cast<int>(std::floor(lo + g.fx)) - 1);
+  j_hi = std::min(g.j1, static_cast<int>(std::ceil(hi + g.fx)) + 1);
+  return j_lo <= j_hi;
+}
+
+void descriptor_accumulate_scalar(const Plane& mag, const Plane& ori, const DescriptorGeometry& g,
+                                  const DescriptorScratch& scratch, float* hist) {
+  constexpr int d = kDescWidth, n = kDescBins;
+  const float bins_per_rad = static_cast<float>(n) / kTwoPi;
+  for (int i = g.i0; i <= g.i1; ++i) {
+    int j_lo = 0, j_hi = 0;
+    if (!descriptor_row_span(g, i, j_lo, j_hi)) continue;
+    const float di = static_cast<float>(i) - g.fy;
+    const float* mrow = mag.row(g.py + i) + g.px;
+    const float* orow = ori.row(g.py + i) + g.px;
+    const float wr = scratch.weights_row[static_cast<std::size_t>(i + g.radius)];
+    for (int j = j_lo; j <= j_hi; ++j) {
+      const float dj = static_cast<float>(j) - g.fx;
+      const float c_rot = dj * g.cos_t - di * g.sin_t;
+      const float r_rot = dj * g.sin_t + di * g.cos_t;
       float rbin = r_rot + d / 2 - 0.5f;
       float cbin = c_rot + d / 2 - 0.5f;
       if (!(rbin > -1 && rbin < d && cbin > -1 && cbin < d)) continue;
-      const float m = mrow[j] * wr * scratch.weights_col[static_cast<std::size_t>(j + radius)];
-      float obin = (orow[j] - angle) * bins_per_rad;
+      const float m = mrow[j] * wr * scratch.weights_col[static_cast<std::size_t>(j + g.radius)];
+      float obin = (orow[j] - g.angle) * bins_per_rad;
       const int r0 = static_cast<int>(std::floor(rbin));
       const int c0 = static_cast<int>(std::floor(cbin));
       int o0 = static_cast<int>(std::floor(obin));
@@ -247,7 +280,10 @@ void descriptor(const Plane& mag, const Plane& ori, float x, float y, float scal
       hist[idx + (d + 3) * (n + 2) + 1] += v_rco111;
     }
   }
+}
 
+void descriptor_finish(float* hist, std::uint8_t* out) {
+  constexpr int d = kDescWidth, n = kDescBins;
   float dst[d * d * n];
   for (int i = 0; i < d; ++i) {
     for (int j = 0; j < d; ++j) {
@@ -269,6 +305,14 @@ void descriptor(const Plane& mag, const Plane& ori, float x, float y, float scal
   for (int k = 0; k < d * d * n; ++k) {
     out[k] = static_cast<std::uint8_t>(std::min(255.f, std::round(dst[k] * scale_out)));
   }
+}
+
+void descriptor(const Plane& mag, const Plane& ori, float x, float y, float scale, float angle, std::uint8_t* out,
+                DescriptorScratch& scratch) {
+  const DescriptorGeometry g = descriptor_geometry(mag, x, y, scale, angle, scratch);
+  float hist[kDescHistLen] = {};
+  descriptor_accumulate_scalar(mag, ori, g, scratch, hist);
+  descriptor_finish(hist, out);
 }
 
 }  // namespace rangesift::sift

@@ -47,13 +47,37 @@ bool refine_extremum(std::span<const Plane> dog, const RefineParams& params, int
 int orientations(const Plane& mag, const Plane& ori, int r, int c, float scale,
                  std::array<float, kOrientationBins>& angles);
 
+inline constexpr int kDescWidth = 4;  // d: 4x4 spatial cells
+inline constexpr int kDescBins = 8;   // n: orientation bins per cell
+// Histogram with a guard cell on each side and two guard orientation bins (trilinear spill-over).
+inline constexpr int kDescHistLen = (kDescWidth + 2) * (kDescWidth + 2) * (kDescBins + 2);
+
 struct DescriptorScratch {
-  std::vector<float> weights_row, weights_col;
+  std::vector<float> weights_row, weights_col;  // separable Gaussian window
+  Plane samples;                                // SIMD path: per-sample bin index and 8 trilinear weights
 };
 
-// 4x4x8 histogram with trilinear interpolation around (x, y) at `scale` (octave
-// pixels) rotated by `angle`; normalised, clamped at 0.2, renormalised and
-// quantised as min(255, 512 v).
+// Where one keypoint's descriptor window lies and how it is rotated.
+struct DescriptorGeometry {
+  int px = 0, py = 0;          // centre pixel
+  float fx = 0, fy = 0;        // sub-pixel offset of the true centre from it
+  int radius = 0;              // window half-size in pixels
+  float cos_t = 0, sin_t = 0;  // rotation, divided by the cell width
+  float angle = 0;
+  int i0 = 0, i1 = 0, j0 = 0, j1 = 0;  // window rows / columns (relative), clipped to the image interior
+};
+
+DescriptorGeometry descriptor_geometry(const Plane& mag, float x, float y, float scale, float angle,
+                                       DescriptorScratch& scratch);
+// Columns of window row i (relative) that can fall inside the histogram; false if none.
+bool descriptor_row_span(const DescriptorGeometry& g, int i, int& j_lo, int& j_hi);
+void descriptor_accumulate_scalar(const Plane& mag, const Plane& ori, const DescriptorGeometry& g,
+                                  const DescriptorScratch& scratch, float* hist);
+// Circular wrap, normalise, clamp at 0.2, renormalise, quantise as min(255, 512 v).
+void descriptor_finish(float* hist, std::uint8_t* out);
+
+// 4x4x8 histogram with trilinear interpolation around (x, y) at `scale` (octave pixels) rotated by `angle`;
+// normalised, clamped at 0.2, renormalised and quantised as min(255, 512 v). Scalar reference.
 void descriptor(const Plane& mag, const Plane& ori, float x, float y, float scale, float angle, std::uint8_t* out,
                 DescriptorScratch& scratch);
 

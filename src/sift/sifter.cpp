@@ -230,8 +230,11 @@ class Sifter::Impl {
       const Candidate& cand = candidates_[static_cast<std::size_t>(oriented_[i].candidate)];
       const auto l = static_cast<std::size_t>(cand.layer - 1);
       const auto o = static_cast<std::size_t>(cand.octave);
-      descriptor(mag_[o][l], ori_[o][l], cand.x, cand.y, cand.scale, oriented_[i].angle,
-                 out.descriptors.data() + i * kDescriptorBytes, desc_scratch_);
+      const DescriptorGeometry g =
+          descriptor_geometry(mag_[o][l], cand.x, cand.y, cand.scale, oriented_[i].angle, desc_scratch_);
+      float hist[kDescHistLen] = {};
+      kn.descriptor_accumulate(mag_[o][l], ori_[o][l], g, desc_scratch_, hist);
+      descriptor_finish(hist, out.descriptors.data() + i * kDescriptorBytes);
       const float to_input = std::ldexp(1.f, base_octave + cand.octave);
       Keypoint& kp = out.keypoints[i];
       kp.x = cand.x * to_input + origin;
