@@ -51,8 +51,7 @@ bool refine_extremum(std::span<const Plane> dog, const RefineParams& params, int
 
   float xi = 0, xr = 0, xc = 0;
   float grad[3] = {};
-  int step = 0;
-  for (; step < kMaxInterpSteps; ++step) {
+  for (int step = 0; step < kMaxInterpSteps; ++step) {
     const Plane& img = dog[static_cast<std::size_t>(layer)];
     const Plane& prev = dog[static_cast<std::size_t>(layer - 1)];
     const Plane& next = dog[static_cast<std::size_t>(layer + 1)];
@@ -73,21 +72,18 @@ bool refine_extremum(std::span<const Plane> dog, const RefineParams& params, int
     xc = -x[0];
     xr = -x[1];
     xi = -x[2];
-    // At an open end of the scale range the scale offset cannot be followed: only x and y must converge.
-    const bool pinned =
-        (xi <= -0.5f && layer == 1 && params.open_below) || (xi >= 0.5f && layer == intervals && params.open_above);
-    if ((std::abs(xi) < 0.5f || pinned) && std::abs(xr) < 0.5f && std::abs(xc) < 0.5f) break;
     constexpr float kHuge = static_cast<float>(std::numeric_limits<int>::max() / 3);
     if (std::abs(xi) > kHuge || std::abs(xr) > kHuge || std::abs(xc) > kHuge) return false;
-    c += static_cast<int>(std::lround(xc));
-    r += static_cast<int>(std::lround(xr));
-    if (!pinned) layer += static_cast<int>(std::lround(xi));
-    if (layer < 1 || layer > intervals || c < kImageBorder || c >= cols - kImageBorder || r < kImageBorder ||
-        r >= rows - kImageBorder) {
-      return false;
-    }
+    // VLFeat's fit: step one pixel towards a far offset, never change layer, keep the last fit. On the Oxford
+    // pairs this repeats better than OpenCV's (move in scale too, drop what has not converged after 5 steps).
+    const int dc = xc > 0.6f ? 1 : xc < -0.6f ? -1 : 0;
+    const int dr = xr > 0.6f ? 1 : xr < -0.6f ? -1 : 0;
+    if (dc == 0 && dr == 0) break;
+    c += dc;
+    r += dr;
+    if (c < kImageBorder || c >= cols - kImageBorder || r < kImageBorder || r >= rows - kImageBorder) return false;
   }
-  if (step >= kMaxInterpSteps) return false;
+  if (!(std::abs(xc) < 1.5f && std::abs(xr) < 1.5f && std::abs(xi) < 1.5f)) return false;
 
   const Plane& img = dog[static_cast<std::size_t>(layer)];
   const Plane& prev = dog[static_cast<std::size_t>(layer - 1)];
@@ -95,7 +91,6 @@ bool refine_extremum(std::span<const Plane> dog, const RefineParams& params, int
   grad[0] = (img.at(r, c + 1) - img.at(r, c - 1)) * deriv_scale;
   grad[1] = (img.at(r + 1, c) - img.at(r - 1, c)) * deriv_scale;
   grad[2] = (next.at(r, c) - prev.at(r, c)) * deriv_scale;
-  if (std::abs(xi) >= 1.5f) return false;  // only reachable at an open end
   const float t = grad[0] * xc + grad[1] * xr + grad[2] * xi;
   const float contrast = img.at(r, c) * img_scale + t * 0.5f;
   if (std::abs(contrast) * static_cast<float>(intervals) < params.contrast_threshold) return false;

@@ -29,15 +29,11 @@ struct RefineParams {
   float sigma = 1.6f;
   float contrast_threshold = 0.04f;
   float edge_threshold = 10.f;
-  // No octave below / above this one: a fit that leaves the layer range there keeps its layer and may lie up to
-  // 1.5 layers out (as VLFeat), instead of being dropped in the hope that the neighbour octave finds it.
-  bool open_below = false;
-  bool open_above = false;
 };
 
-// Quadratic fit in (x, y, scale), at most 5 moves; rejects low contrast, edges
-// and moves out of the octave. `dog` holds S+2 images; (layer, r, c) is the
-// detected extremum. Returns false when rejected.
+// Quadratic fit in (x, y, scale) with at most 5 one-pixel moves in x and y (the layer stays, as in VLFeat);
+// rejects offsets >= 1.5, low contrast, edges and moves into the border. `dog` holds S+2 images; (layer, r, c)
+// is the detected extremum. Returns false when rejected.
 bool refine_extremum(std::span<const Plane> dog, const RefineParams& params, int layer, int r, int c, Candidate& out);
 
 // Dominant orientations (radians, in the gradient images' y-up frame, [0,

@@ -161,9 +161,6 @@ class Sifter::Impl {
       t = t2;
 
       const std::size_t first_candidate = candidates_.size();
-      RefineParams octave_params = params;
-      octave_params.open_below = o == skip;
-      octave_params.open_above = o == wanted - 1;
       const int w = gauss_[0].width(), h = gauss_[0].height();
       const float to_input = std::ldexp(1.f, base_octave + o);
       for (int layer = 1; layer <= s; ++layer) {
@@ -175,7 +172,7 @@ class Sifter::Impl {
           kn.find_extrema_row(prev, cur, next, y, kImageBorder, w - kImageBorder, threshold, xs_);
           for (int x : xs_) {
             Candidate cand;
-            if (!refine_extremum(dog_, octave_params, layer, y, x, cand)) continue;
+            if (!refine_extremum(dog_, params, layer, y, x, cand)) continue;
             cand.octave = o;
             if (!mask.empty()) {
               const int mx = std::clamp(static_cast<int>(cand.x * to_input + origin + 0.5f), 0, mask.cols - 1);

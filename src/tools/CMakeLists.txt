@@ -4,3 +4,7 @@ target_include_directories(rangesift PRIVATE ${PROJECT_SOURCE_DIR}/src ${CLI11_I
 target_compile_definitions(rangesift PRIVATE RANGESIFT_VERSION="${PROJECT_VERSION}")
 target_link_libraries(rangesift PRIVATE rangesift_base rangesift_flags)
 install(TARGETS rangesift RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# sift verb: our SIFT on one image (imgcodecs only when RANGESIFT_WITH_IMGCODECS, else PGM/PPM read by the verb).
+target_sources(rangesift PRIVATE sift_command.cpp)
+target_link_libraries(rangesift PRIVATE rangesift_sift rangesift::opencv_imgproc $<$<BOOL:${RANGESIFT_WITH_IMGCODECS}>:rangesift::opencv_imgcodecs>)
+target_compile_definitions(rangesift PRIVATE RANGESIFT_WITH_IMGCODECS=$<BOOL:${RANGESIFT_WITH_IMGCODECS}>)
