@@ -65,8 +65,8 @@ int run_vlfeat(const cv::Mat& f32, int noctaves, int o_min) {
 struct Case {
   Case(std::string n, std::function<int()> r) : name(std::move(n)), run(std::move(r)) {}
   std::string name;
-  std::function<int()> run;  // returns keypoint count
-  std::vector<double> ms;
+  std::function<int()> run;         // returns keypoint count
+  std::vector<double> ms, wall_ms;  // thread CPU time (robust on a shared machine) and wall time
   int keypoints = 0;
 };
 
@@ -97,8 +97,9 @@ int main(int argc, char** argv) {
   }
   std::printf("image %s, SIMD target %s, %d calls per case, single thread\n\n", image_path.c_str(),
               rangesift::sift::simd_target_name(), repeat);
-  std::printf("| size | method | keypoints | p50 ms | p99 ms | max ms | OpenCV full / this |\n");
-  std::printf("| --- | --- | ---: | ---: | ---: | ---: | ---: |\n");
+  std::printf("Times are thread CPU ms per call (the machine is shared; wall p50 alongside).\n\n");
+  std::printf("| size | method | keypoints | p50 ms | p99 ms | max ms | wall p50 ms | OpenCV full / this |\n");
+  std::printf("| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: |\n");
 
   std::vector<cv::Size> sizes = {{320, 240}, {640, 480}, {1296, 964}};
   if (smoke) sizes = {{320, 240}};
@@ -144,16 +145,17 @@ int main(int argc, char** argv) {
     full_split = one_split = {};
     for (int r = 0; r < repeat; ++r) {
       for (Case& c : cases) {
-        const Nanos t0 = monotonic_ns();
+        const Nanos t0 = monotonic_ns(), c0 = rangesift::thread_cpu_ns();
         c.keypoints = c.run();
-        c.ms.push_back(ns_to_ms(monotonic_ns() - t0));
+        c.ms.push_back(ns_to_ms(rangesift::thread_cpu_ns() - c0));
+        c.wall_ms.push_back(ns_to_ms(monotonic_ns() - t0));
       }
     }
     const double cv_p50 = stats(cases[0].ms).p50;
     for (const Case& c : cases) {
       const Stats s = stats(c.ms);
-      std::printf("| %dx%d | %s | %d | %.2f | %.2f | %.2f | %.2f |\n", size.width, size.height, c.name.c_str(),
-                  c.keypoints, s.p50, s.p99, s.max, cv_p50 / s.p50);
+      std::printf("| %dx%d | %s | %d | %.2f | %.2f | %.2f | %.2f | %.2f |\n", size.width, size.height, c.name.c_str(),
+                  c.keypoints, s.p50, s.p99, s.max, stats(c.wall_ms).p50, cv_p50 / s.p50);
     }
     auto split_line = [&](const char* what, const rangesift::sift::Sifter::Timing& t) {
       const double n = repeat;
