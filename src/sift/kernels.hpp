@@ -34,8 +34,9 @@ struct Kernels {
   void (*upsample2x)(const Plane& src, Plane& dst, KernelScratch& scratch);
   // dst (w/2 x h/2) = src(2x, 2y).
   void (*downsample2x)(const Plane& src, Plane& dst);
-  // Separable Gaussian, reflect-101 borders. dst must not alias src.
-  void (*gaussian_blur)(const Plane& src, Plane& dst, const GaussKernel& kernel, KernelScratch& scratch);
+  // Separable Gaussian, reflect-101 borders. dst must not alias src. If `dog` is given it also receives
+  // dst - src (the difference of Gaussians) from the same pass.
+  void (*gaussian_blur)(const Plane& src, Plane& dst, const GaussKernel& kernel, KernelScratch& scratch, Plane* dog);
   // out = a - b (same size).
   void (*subtract)(const Plane& a, const Plane& b, Plane& out);
   // Central-difference gradient (dx = I(x+1)-I(x-1), dy = I(y-1)-I(y+1), i.e. y

@@ -64,10 +64,11 @@ void downsample2x(const Plane& src, Plane& dst) {
   }
 }
 
-void gaussian_blur(const Plane& src, Plane& dst, const GaussKernel& kernel, KernelScratch& scratch) {
+void gaussian_blur(const Plane& src, Plane& dst, const GaussKernel& kernel, KernelScratch& scratch, Plane* dog) {
   const int w = src.width(), h = src.height(), r = kernel.radius();
   const float* k = kernel.taps.data();
   dst.resize(w, h);
+  if (dog) dog->resize(w, h);
   scratch.row.resize(w, 1);
   float* tmp = scratch.row.row(0);
   for (int y = 0; y < h; ++y) {
@@ -83,6 +84,11 @@ void gaussian_blur(const Plane& src, Plane& dst, const GaussKernel& kernel, Kern
       float acc = k[0] * tmp[x];
       for (int t = 1; t <= r; ++t) acc += k[t] * (tmp[reflect101(x - t, w)] + tmp[reflect101(x + t, w)]);
       d[x] = acc;
+    }
+    if (dog) {
+      const float* c = src.row(y);
+      float* g = dog->row(y);
+      for (int x = 0; x < w; ++x) g[x] = d[x] - c[x];
     }
   }
 }

@@ -85,12 +85,13 @@ void Downsample2x(const Plane& src, Plane& dst) {
   }
 }
 
-void GaussianBlur(const Plane& src, Plane& dst, const GaussKernel& kernel, KernelScratch& scratch) {
+void GaussianBlur(const Plane& src, Plane& dst, const GaussKernel& kernel, KernelScratch& scratch, Plane* dog) {
   const hn::ScalableTag<float> d;
   const int n = static_cast<int>(hn::Lanes(d));
   const int w = src.width(), h = src.height(), r = kernel.radius();
   const float* k = kernel.taps.data();
   dst.resize(w, h);
+  if (dog) dog->resize(w, h);
   scratch.row.resize(w + 2 * r + n, 1);
   float* tmp = scratch.row.row(0) + r;  // tmp[-r .. w+r) holds the vertically blurred row with reflected ends
   const auto k0 = hn::Set(d, k[0]);
@@ -116,6 +117,7 @@ void GaussianBlur(const Plane& src, Plane& dst, const GaussKernel& kernel, Kerne
         acc = hn::MulAdd(hn::Set(d, k[t]), hn::Add(hn::LoadU(d, tmp + x - t), hn::LoadU(d, tmp + x + t)), acc);
       }
       hn::StoreU(acc, d, o + x);
+      if (dog) hn::StoreU(hn::Sub(acc, hn::LoadU(d, centre + x)), d, dog->row(y) + x);
     }
   }
 }
@@ -189,18 +191,27 @@ void FindExtremaRow(const Plane& prev, const Plane& cur, const Plane& next, int 
     const auto v = hn::LoadU(d, rows[4] + x);
     auto live = hn::And(hn::Gt(hn::Abs(v), thr), hn::FirstN(d, static_cast<std::size_t>(x1 - x)));
     if (hn::AllFalse(d, live)) continue;
+    // In-layer neighbours first: few pixels are extrema of their 3x3, so most vectors stop here.
     auto hi = hn::Max(hn::LoadU(d, rows[4] + x - 1), hn::LoadU(d, rows[4] + x + 1));
     auto lo = hn::Min(hn::LoadU(d, rows[4] + x - 1), hn::LoadU(d, rows[4] + x + 1));
-    for (int i = 0; i < 9; ++i) {
+    for (int dx = -1; dx <= 1; ++dx) {
+      const auto a = hn::LoadU(d, rows[3] + x + dx), b = hn::LoadU(d, rows[5] + x + dx);
+      hi = hn::Max(hi, hn::Max(a, b));
+      lo = hn::Min(lo, hn::Min(a, b));
+    }
+    auto is_max = hn::And(hn::Gt(v, zero), hn::Ge(v, hi));
+    auto is_min = hn::And(hn::Lt(v, zero), hn::Le(v, lo));
+    live = hn::And(live, hn::Or(is_max, is_min));
+    if (hn::AllFalse(d, live)) continue;
+    for (int i : {0, 1, 2, 6, 7, 8}) {
       for (int dx = -1; dx <= 1; ++dx) {
-        if (i == 4) break;
         const auto nb = hn::LoadU(d, rows[i] + x + dx);
         hi = hn::Max(hi, nb);
         lo = hn::Min(lo, nb);
       }
     }
-    const auto is_max = hn::And(hn::Gt(v, zero), hn::Ge(v, hi));
-    const auto is_min = hn::And(hn::Lt(v, zero), hn::Le(v, lo));
+    is_max = hn::And(hn::Gt(v, zero), hn::Ge(v, hi));
+    is_min = hn::And(hn::Lt(v, zero), hn::Le(v, lo));
     live = hn::And(live, hn::Or(is_max, is_min));
     if (hn::AllFalse(d, live)) continue;
     alignas(64) float flags[64];  // up to 2048-bit vectors
@@ -223,6 +234,7 @@ void DescriptorAccumulate(const Plane& mag, const Plane& ori, const DescriptorGe
   float* w[8];
   for (int k = 0; k < 8; ++k) w[k] = scratch.samples.row(k);
   float* idx_out = scratch.samples.row(8);
+  alignas(64) float copies[4 * kDescHistLen] = {};
   const auto cos_t = hn::Set(d, g.cos_t), sin_t = hn::Set(d, g.sin_t);
   const auto bins_per_rad = hn::Set(d, static_cast<float>(kDescBins) / kTwoPi);
   const auto angle = hn::Set(d, g.angle);
@@ -280,8 +292,10 @@ void DescriptorAccumulate(const Plane& mag, const Plane& ori, const DescriptorGe
       hn::StoreU(idx, d, idx_out + k);
     }
     constexpr int kRow = (kDescWidth + 2) * (kDescBins + 2), kCell = kDescBins + 2;
+    // Neighbouring samples mostly hit the same bins: spreading them over 4 histogram copies breaks the
+    // load-add-store dependency chains. Fixed assignment (sample k -> copy k % 4) keeps results deterministic.
     for (int k = 0; k < count; ++k) {
-      float* h = hist + static_cast<int>(idx_out[k]);
+      float* h = copies + (k & 3) * kDescHistLen + static_cast<int>(idx_out[k]);
       h[0] += w[0][k];
       h[1] += w[1][k];
       h[kCell] += w[2][k];
@@ -292,6 +306,8 @@ void DescriptorAccumulate(const Plane& mag, const Plane& ori, const DescriptorGe
       h[kRow + kCell + 1] += w[7][k];
     }
   }
+  for (int b = 0; b < kDescHistLen; ++b)
+    hist[b] += (copies[b] + copies[kDescHistLen + b]) + (copies[2 * kDescHistLen + b] + copies[3 * kDescHistLen + b]);
 }
 
 }  // namespace rangesift::sift::HWY_NAMESPACE
@@ -319,8 +335,8 @@ void upsample2x(const Plane& src, Plane& dst, KernelScratch& scratch) {
   HWY_DYNAMIC_DISPATCH(Upsample2x)(src, dst, scratch);
 }
 void downsample2x(const Plane& src, Plane& dst) { HWY_DYNAMIC_DISPATCH(Downsample2x)(src, dst); }
-void gaussian_blur(const Plane& src, Plane& dst, const GaussKernel& kernel, KernelScratch& scratch) {
-  HWY_DYNAMIC_DISPATCH(GaussianBlur)(src, dst, kernel, scratch);
+void gaussian_blur(const Plane& src, Plane& dst, const GaussKernel& kernel, KernelScratch& scratch, Plane* dog) {
+  HWY_DYNAMIC_DISPATCH(GaussianBlur)(src, dst, kernel, scratch, dog);
 }
 void subtract(const Plane& a, const Plane& b, Plane& out) { HWY_DYNAMIC_DISPATCH(Subtract)(a, b, out); }
 void gradient_polar(const Plane& img, Plane& mag, Plane& ori) { HWY_DYNAMIC_DISPATCH(GradientPolar)(img, mag, ori); }

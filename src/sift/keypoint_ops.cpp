@@ -139,7 +139,7 @@ int orientations(const Plane& mag, const Plane& ori, int r, int c, float scale,
     const float* o = ori.row(y);
     const float wy = wtab[y - r + rad];
     for (int x = x0; x <= x1; ++x) {
-      int bin = static_cast<int>(std::lround(bins_per_rad * o[x]));
+      int bin = static_cast<int>(bins_per_rad * o[x] + 0.5f);  // o >= 0: truncation rounds
       if (bin >= n) bin -= n;
       temp[bin] += wy * wtab[x - c + rad] * m[x];
     }
@@ -298,7 +298,7 @@ void descriptor_finish(float* hist, std::uint8_t* out) {
   }
   const float scale_out = kDescIntFactor / std::max(std::sqrt(nrm2), std::numeric_limits<float>::epsilon());
   for (int k = 0; k < d * d * n; ++k) {
-    out[k] = static_cast<std::uint8_t>(std::min(255.f, std::round(dst[k] * scale_out)));
+    out[k] = static_cast<std::uint8_t>(std::min(255.f, dst[k] * scale_out + 0.5f));  // >= 0: truncation rounds
   }
 }
 

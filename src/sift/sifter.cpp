@@ -110,9 +110,9 @@ class Sifter::Impl {
                    input_);
     if (opt_.first_octave < 0) {
       kn.upsample2x(input_, upsampled_, scratch_);
-      kn.gaussian_blur(upsampled_, gauss_[0], initial_kernel_, scratch_);
+      kn.gaussian_blur(upsampled_, gauss_[0], initial_kernel_, scratch_, nullptr);
     } else {
-      kn.gaussian_blur(input_, gauss_[0], initial_kernel_, scratch_);
+      kn.gaussian_blur(input_, gauss_[0], initial_kernel_, scratch_, nullptr);
     }
     const int base_octave = std::min(opt_.first_octave, 0);
     // Up-sampled pixel X is input pixel X / 2 - 0.25 (aligned pixel centres), and every octave inherits that.
@@ -141,20 +141,18 @@ class Sifter::Impl {
     for (int o = 0; o < wanted; ++o) {
       t = monotonic_ns();
       if (o > 0) {
-        kn.downsample2x(gauss_[static_cast<std::size_t>(s)], next_base_);
-        std::swap(gauss_[0], next_base_);
+        // Straight into image 0: swapping planes would move the big buffers around and reallocate every call.
+        kn.downsample2x(gauss_[static_cast<std::size_t>(s)], gauss_[0]);
       }
       for (int i = 1; i < s + 3; ++i) {
+        // The DoG comes out of the same pass (one sweep over memory less); skipped octaves need no DoG.
         kn.gaussian_blur(gauss_[static_cast<std::size_t>(i - 1)], gauss_[static_cast<std::size_t>(i)],
-                         layer_kernels_[static_cast<std::size_t>(i - 1)], scratch_);
+                         layer_kernels_[static_cast<std::size_t>(i - 1)], scratch_,
+                         o < skip ? nullptr : &dog_[static_cast<std::size_t>(i - 1)]);
       }
       if (o < skip) {
         timing_.scale_space += monotonic_ns() - t;
         continue;
-      }
-      for (int i = 0; i < s + 2; ++i) {
-        kn.subtract(gauss_[static_cast<std::size_t>(i + 1)], gauss_[static_cast<std::size_t>(i)],
-                    dog_[static_cast<std::size_t>(i)]);
       }
       Nanos t2 = monotonic_ns();
       timing_.scale_space += t2 - t;
@@ -259,7 +257,7 @@ class Sifter::Impl {
   GaussKernel initial_kernel_;
   std::vector<GaussKernel> layer_kernels_;
   cv::Mat grey_;
-  Plane input_, upsampled_, next_base_;
+  Plane input_, upsampled_;
   std::vector<Plane> gauss_, dog_;
   std::vector<std::vector<Plane>> mag_, ori_;  // [octave][layer - 1]
   KernelScratch scratch_;

@@ -96,8 +96,9 @@ TEST(Kernels, SimdMatchesScalarReference) {
     KernelScratch sa, sb;
     for (double sigma : {0.8, 1.6, 3.1}) {
       const GaussKernel k = make_gauss_kernel(sigma);
-      s.gaussian_blur(ua, ga, k, sa);
-      v.gaussian_blur(ua, gb, k, sb);
+      s.gaussian_blur(ua, ga, k, sa, &da);
+      v.gaussian_blur(ua, gb, k, sb, &db);
+      EXPECT_LT(max_diff(da, db), 1e-3f);
       EXPECT_LT(max_diff(ga, gb), 1e-3f) << "sigma " << sigma << " size " << size;
     }
     s.subtract(ga, ua, da);
