@@ -4,8 +4,9 @@ add_library(rangesift_sift
   sifter.cpp
   keypoint_ops.cpp
   kernels_scalar.cpp
-  kernels_simd.cpp)
+  kernels_simd.cpp
+  worker_pool.cpp)
 target_include_directories(rangesift_sift PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(rangesift_sift
-  PUBLIC rangesift_base rangesift::opencv_core
+  PUBLIC rangesift_base rangesift::opencv_core Threads::Threads
   PRIVATE rangesift::opencv_imgproc PkgConfig::HWY rangesift_flags)

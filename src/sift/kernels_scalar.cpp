@@ -9,8 +9,7 @@
 namespace rangesift::sift {
 namespace {
 
-// Gaussian support in standard deviations. 4 (as OpenCV) keeps the tails below
-// 1e-4 of the centre weight.
+// Gaussian support in standard deviations, as OpenCV (tails below 3e-4 of the centre weight).
 constexpr double kRadiusPerSigma = 4.0;
 
 int reflect101(int i, int n) {

@@ -9,6 +9,7 @@
 
 #include "sift/kernels.hpp"
 #include "sift/keypoint_ops.hpp"
+#include "sift/worker_pool.hpp"
 
 namespace rangesift::sift {
 namespace {
@@ -77,6 +78,8 @@ class Sifter::Impl {
     const float input_blur = opt_.first_octave < 0 ? 2.f * kInputBlur : kInputBlur;
     initial_kernel_ = make_gauss_kernel(std::sqrt(std::max(opt_.sigma * opt_.sigma - input_blur * input_blur, 0.01f)));
     gauss_.resize(static_cast<std::size_t>(s + 3));
+    if (!pool_ || pool_->size() != opt_.threads) pool_ = std::make_unique<WorkerPool>(opt_.threads);
+    desc_scratch_.resize(static_cast<std::size_t>(opt_.threads));
     dog_.resize(static_cast<std::size_t>(s + 2));
   }
 
@@ -140,11 +143,27 @@ class Sifter::Impl {
 
     for (int o = 0; o < wanted; ++o) {
       t = monotonic_ns();
+      int first_blur = 1;
       if (o > 0) {
-        // Straight into image 0: swapping planes would move the big buffers around and reallocate every call.
-        kn.downsample2x(gauss_[static_cast<std::size_t>(s)], gauss_[0]);
+        // Images S, S+1, S+2 of the previous octave have the blur of images 0, 1, 2 of this one (twice the
+        // sigma at half the resolution): decimate them, and their DoGs, instead of blurring again. Increasing
+        // order never overwrites a source still needed.
+        for (int i = 0; i < 3; ++i) {
+          kn.downsample2x(gauss_[static_cast<std::size_t>(s + i)], gauss_[static_cast<std::size_t>(i)]);
+        }
+        if (o > skip) {
+          for (int i = 0; i < 2; ++i) {
+            kn.downsample2x(dog_[static_cast<std::size_t>(s + i)], dog_[static_cast<std::size_t>(i)]);
+          }
+        } else if (o == skip) {
+          for (int i = 0; i < 2; ++i) {
+            kn.subtract(gauss_[static_cast<std::size_t>(i + 1)], gauss_[static_cast<std::size_t>(i)],
+                        dog_[static_cast<std::size_t>(i)]);
+          }
+        }
+        first_blur = 3;
       }
-      for (int i = 1; i < s + 3; ++i) {
+      for (int i = first_blur; i < s + 3; ++i) {
         // The DoG comes out of the same pass (one sweep over memory less); skipped octaves need no DoG.
         kn.gaussian_blur(gauss_[static_cast<std::size_t>(i - 1)], gauss_[static_cast<std::size_t>(i)],
                          layer_kernels_[static_cast<std::size_t>(i - 1)], scratch_,
@@ -195,17 +214,34 @@ class Sifter::Impl {
       for (std::size_t i = first_candidate; i < candidates_.size(); ++i) {
         used[static_cast<std::size_t>(candidates_[i].layer)] = true;
       }
+      layers_.clear();
       for (int layer = 1; layer <= s; ++layer) {
-        if (!used[static_cast<std::size_t>(layer)]) continue;
-        kn.gradient_polar(gauss_[static_cast<std::size_t>(layer)], mags[static_cast<std::size_t>(layer - 1)],
-                          oris[static_cast<std::size_t>(layer - 1)]);
+        if (used[static_cast<std::size_t>(layer)]) layers_.push_back(layer);
       }
-      std::array<float, kOrientationBins> angles{};
-      for (std::size_t i = first_candidate; i < candidates_.size(); ++i) {
-        const Candidate& cand = candidates_[i];
-        const auto l = static_cast<std::size_t>(cand.layer - 1);
-        const int n = orientations(mags[l], oris[l], cand.r, cand.c, cand.scale, angles);
-        for (int a = 0; a < n; ++a) oriented_.push_back({static_cast<int>(i), angles[static_cast<std::size_t>(a)]});
+      auto gradients = [&](int, int begin, int end) {
+        for (int k = begin; k < end; ++k) {
+          const int layer = layers_[static_cast<std::size_t>(k)];
+          kn.gradient_polar(gauss_[static_cast<std::size_t>(layer)], mags[static_cast<std::size_t>(layer - 1)],
+                            oris[static_cast<std::size_t>(layer - 1)]);
+        }
+      };
+      pool_->run(static_cast<int>(layers_.size()), gradients);
+      // Orientations per candidate into fixed slots, flattened in candidate order afterwards.
+      const std::size_t count = candidates_.size() - first_candidate;
+      angles_.resize(count);
+      auto orient = [&](int, int begin, int end) {
+        for (int k = begin; k < end; ++k) {
+          const Candidate& cand = candidates_[first_candidate + static_cast<std::size_t>(k)];
+          const auto l = static_cast<std::size_t>(cand.layer - 1);
+          Angles& a = angles_[static_cast<std::size_t>(k)];
+          a.count = orientations(mags[l], oris[l], cand.r, cand.c, cand.scale, a.values);
+        }
+      };
+      pool_->run(static_cast<int>(count), orient);
+      for (std::size_t k = 0; k < count; ++k) {
+        for (int a = 0; a < angles_[k].count; ++a) {
+          oriented_.push_back({static_cast<int>(first_candidate + k), angles_[k].values[static_cast<std::size_t>(a)]});
+        }
       }
       timing_.orientation += monotonic_ns() - t;
     }
@@ -221,25 +257,29 @@ class Sifter::Impl {
     }
     out.keypoints.resize(oriented_.size());
     out.descriptors.resize(oriented_.size() * kDescriptorBytes);
-    for (std::size_t i = 0; i < oriented_.size(); ++i) {
-      const Candidate& cand = candidates_[static_cast<std::size_t>(oriented_[i].candidate)];
-      const auto l = static_cast<std::size_t>(cand.layer - 1);
-      const auto o = static_cast<std::size_t>(cand.octave);
-      const DescriptorGeometry g =
-          descriptor_geometry(mag_[o][l], cand.x, cand.y, cand.scale, oriented_[i].angle, desc_scratch_);
-      float hist[kDescHistLen] = {};
-      kn.descriptor_accumulate(mag_[o][l], ori_[o][l], g, desc_scratch_, hist);
-      descriptor_finish(hist, out.descriptors.data() + i * kDescriptorBytes);
-      const float to_input = std::ldexp(1.f, base_octave + cand.octave);
-      Keypoint& kp = out.keypoints[i];
-      kp.x = cand.x * to_input + origin;
-      kp.y = cand.y * to_input + origin;
-      kp.sigma = cand.scale * to_input;
-      kp.angle = oriented_[i].angle;
-      kp.response = cand.response;
-      kp.octave = static_cast<std::int16_t>(base_octave + cand.octave);
-      kp.layer = static_cast<std::int16_t>(cand.layer);
-    }
+    auto describe = [&](int worker, int begin, int end) {
+      DescriptorScratch& scratch = desc_scratch_[static_cast<std::size_t>(worker)];
+      for (auto i = static_cast<std::size_t>(begin); i < static_cast<std::size_t>(end); ++i) {
+        const Candidate& cand = candidates_[static_cast<std::size_t>(oriented_[i].candidate)];
+        const auto l = static_cast<std::size_t>(cand.layer - 1);
+        const auto o = static_cast<std::size_t>(cand.octave);
+        const DescriptorGeometry g =
+            descriptor_geometry(mag_[o][l], cand.x, cand.y, cand.scale, oriented_[i].angle, scratch);
+        float hist[kDescHistLen] = {};
+        kn.descriptor_accumulate(mag_[o][l], ori_[o][l], g, scratch, hist);
+        descriptor_finish(hist, out.descriptors.data() + i * kDescriptorBytes);
+        const float to_input = std::ldexp(1.f, base_octave + cand.octave);
+        Keypoint& kp = out.keypoints[i];
+        kp.x = cand.x * to_input + origin;
+        kp.y = cand.y * to_input + origin;
+        kp.sigma = cand.scale * to_input;
+        kp.angle = oriented_[i].angle;
+        kp.response = cand.response;
+        kp.octave = static_cast<std::int16_t>(base_octave + cand.octave);
+        kp.layer = static_cast<std::int16_t>(cand.layer);
+      }
+    };
+    pool_->run(static_cast<int>(oriented_.size()), describe);
     timing_.descriptors += monotonic_ns() - t;
     return {};
   }
@@ -261,7 +301,14 @@ class Sifter::Impl {
   std::vector<Plane> gauss_, dog_;
   std::vector<std::vector<Plane>> mag_, ori_;  // [octave][layer - 1]
   KernelScratch scratch_;
-  DescriptorScratch desc_scratch_;
+  std::vector<DescriptorScratch> desc_scratch_;  // one per worker
+  std::unique_ptr<WorkerPool> pool_;
+  struct Angles {
+    std::array<float, kOrientationBins> values;
+    int count;
+  };
+  std::vector<Angles> angles_;
+  std::vector<int> layers_;
   std::vector<int> xs_;
   std::vector<Candidate> candidates_;
   std::vector<Oriented> oriented_;

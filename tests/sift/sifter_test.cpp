@@ -257,6 +257,32 @@ TEST(Sifter, DeterministicAndReusesBuffers) {
   EXPECT_GT(t.descriptors, 0);
 }
 
+TEST(Sifter, BitIdenticalAcrossThreadCounts) {
+  cv::Mat img = textured(300, 220, 12);
+  Features one, many, again;
+  SiftOptions o;
+  Sifter single(o);
+  ASSERT_TRUE(single.process(img, one));
+  o.threads = 3;
+  Sifter pooled(o);
+  ASSERT_TRUE(pooled.process(img, many));
+  ASSERT_TRUE(pooled.process(img, again));
+  ASSERT_GT(one.size(), 50u);
+  ASSERT_EQ(one.size(), many.size());
+  EXPECT_EQ(one.descriptors, many.descriptors);
+  EXPECT_EQ(many.descriptors, again.descriptors);
+  for (std::size_t i = 0; i < one.size(); ++i) {
+    EXPECT_EQ(one.keypoints[i].x, many.keypoints[i].x);
+    EXPECT_EQ(one.keypoints[i].y, many.keypoints[i].y);
+    EXPECT_EQ(one.keypoints[i].sigma, many.keypoints[i].sigma);
+    EXPECT_EQ(one.keypoints[i].angle, many.keypoints[i].angle);
+  }
+  // Changing the thread count on a live Sifter rebuilds its pool.
+  ASSERT_TRUE(pooled.set_options(SiftOptions{}));
+  ASSERT_TRUE(pooled.process(img, again));
+  EXPECT_EQ(one.descriptors, again.descriptors);
+}
+
 TEST(Sifter, ScalarReferenceAgreesWithSimd) {
   cv::Mat img = textured(200, 150, 4);
   SiftOptions o;
