@@ -9,8 +9,7 @@
 namespace rangesift::sift {
 namespace {
 
-// Gaussian support in standard deviations. 4 (as OpenCV) keeps the tails below
-// 1e-4 of the centre weight.
+// Gaussian support in standard deviations, as OpenCV (tails below 3e-4 of the centre weight).
 constexpr double kRadiusPerSigma = 4.0;
 
 int reflect101(int i, int n) {
@@ -64,10 +63,11 @@ void downsample2x(const Plane& src, Plane& dst) {
   }
 }
 
-void gaussian_blur(const Plane& src, Plane& dst, const GaussKernel& kernel, KernelScratch& scratch) {
+void gaussian_blur(const Plane& src, Plane& dst, const GaussKernel& kernel, KernelScratch& scratch, Plane* dog) {
   const int w = src.width(), h = src.height(), r = kernel.radius();
   const float* k = kernel.taps.data();
   dst.resize(w, h);
+  if (dog) dog->resize(w, h);
   scratch.row.resize(w, 1);
   float* tmp = scratch.row.row(0);
   for (int y = 0; y < h; ++y) {
@@ -83,6 +83,11 @@ void gaussian_blur(const Plane& src, Plane& dst, const GaussKernel& kernel, Kern
       float acc = k[0] * tmp[x];
       for (int t = 1; t <= r; ++t) acc += k[t] * (tmp[reflect101(x - t, w)] + tmp[reflect101(x + t, w)]);
       d[x] = acc;
+    }
+    if (dog) {
+      const float* c = src.row(y);
+      float* g = dog->row(y);
+      for (int x = 0; x < w; ++x) g[x] = d[x] - c[x];
     }
   }
 }
@@ -139,6 +144,11 @@ void find_extrema_row(const Plane& prev, const Plane& cur, const Plane& next, in
   }
 }
 
+void descriptor_accumulate(const Plane& mag, const Plane& ori, const DescriptorGeometry& g, DescriptorScratch& scratch,
+                           float* hist) {
+  descriptor_accumulate_scalar(mag, ori, g, scratch, hist);
+}
+
 }  // namespace
 
 GaussKernel make_gauss_kernel(double sigma) {
@@ -171,8 +181,8 @@ float atan2_positive(float y, float x) {
 }
 
 const Kernels& scalar_kernels() {
-  static constexpr Kernels kScalar{u8_to_float, upsample2x,     downsample2x,    gaussian_blur,
-                                   subtract,    gradient_polar, find_extrema_row};
+  static constexpr Kernels kScalar{u8_to_float, upsample2x,     downsample2x,     gaussian_blur,
+                                   subtract,    gradient_polar, find_extrema_row, descriptor_accumulate};
   return kScalar;
 }
 

@@ -10,4 +10,7 @@ install(TARGETS rangesift RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # segment verb: range segmentation of one image pair (imgcodecs only when RANGESIFT_WITH_IMGCODECS).
 target_sources(rangesift PRIVATE segment_command.cpp)
 target_link_libraries(rangesift PRIVATE rangesift_segment $<$<BOOL:${RANGESIFT_WITH_IMGCODECS}>:rangesift::opencv_imgcodecs>)
+# sift verb: our SIFT on one image (imgcodecs only when RANGESIFT_WITH_IMGCODECS, else PGM/PPM read by the verb).
+target_sources(rangesift PRIVATE sift_command.cpp)
+target_link_libraries(rangesift PRIVATE rangesift_sift rangesift::opencv_imgproc $<$<BOOL:${RANGESIFT_WITH_IMGCODECS}>:rangesift::opencv_imgcodecs>)
 target_compile_definitions(rangesift PRIVATE RANGESIFT_WITH_IMGCODECS=$<BOOL:${RANGESIFT_WITH_IMGCODECS}>)

@@ -96,8 +96,9 @@ TEST(Kernels, SimdMatchesScalarReference) {
     KernelScratch sa, sb;
     for (double sigma : {0.8, 1.6, 3.1}) {
       const GaussKernel k = make_gauss_kernel(sigma);
-      s.gaussian_blur(ua, ga, k, sa);
-      v.gaussian_blur(ua, gb, k, sb);
+      s.gaussian_blur(ua, ga, k, sa, &da);
+      v.gaussian_blur(ua, gb, k, sb, &db);
+      EXPECT_LT(max_diff(da, db), 1e-3f);
       EXPECT_LT(max_diff(ga, gb), 1e-3f) << "sigma " << sigma << " size " << size;
     }
     s.subtract(ga, ua, da);
@@ -254,6 +255,32 @@ TEST(Sifter, DeterministicAndReusesBuffers) {
   const Sifter::Timing& t = sifter.last_timing();
   EXPECT_GT(t.scale_space, 0);
   EXPECT_GT(t.descriptors, 0);
+}
+
+TEST(Sifter, BitIdenticalAcrossThreadCounts) {
+  cv::Mat img = textured(300, 220, 12);
+  Features one, many, again;
+  SiftOptions o;
+  Sifter single(o);
+  ASSERT_TRUE(single.process(img, one));
+  o.threads = 3;
+  Sifter pooled(o);
+  ASSERT_TRUE(pooled.process(img, many));
+  ASSERT_TRUE(pooled.process(img, again));
+  ASSERT_GT(one.size(), 50u);
+  ASSERT_EQ(one.size(), many.size());
+  EXPECT_EQ(one.descriptors, many.descriptors);
+  EXPECT_EQ(many.descriptors, again.descriptors);
+  for (std::size_t i = 0; i < one.size(); ++i) {
+    EXPECT_EQ(one.keypoints[i].x, many.keypoints[i].x);
+    EXPECT_EQ(one.keypoints[i].y, many.keypoints[i].y);
+    EXPECT_EQ(one.keypoints[i].sigma, many.keypoints[i].sigma);
+    EXPECT_EQ(one.keypoints[i].angle, many.keypoints[i].angle);
+  }
+  // Changing the thread count on a live Sifter rebuilds its pool.
+  ASSERT_TRUE(pooled.set_options(SiftOptions{}));
+  ASSERT_TRUE(pooled.process(img, again));
+  EXPECT_EQ(one.descriptors, again.descriptors);
 }
 
 TEST(Sifter, ScalarReferenceAgreesWithSimd) {
