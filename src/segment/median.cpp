@@ -1,5 +1,6 @@
 #include "segment/median.hpp"
 
+#include <algorithm>
 #include <array>
 
 namespace rangesift::segment {
@@ -65,6 +66,53 @@ std::optional<std::uint16_t> median_u16_labelled(const cv::Mat& roi, const cv::M
   }
   const int lb = select_bucket(lo, k);
   return static_cast<std::uint16_t>((hb << 8) | lb);
+}
+
+std::optional<std::uint16_t> median_u16_labelled(const cv::Mat& roi, const cv::Mat& labels, std::uint64_t label_mask,
+                                                 std::uint16_t lo, std::uint16_t hi, std::span<std::uint32_t> scratch,
+                                                 std::uint32_t* count) noexcept {
+  if (count) *count = 0;
+  if (roi.empty() || roi.type() != CV_16UC1 || labels.type() != CV_8UC1 || roi.size() != labels.size()) {
+    return std::nullopt;
+  }
+  const std::size_t span = hi >= lo ? static_cast<std::size_t>(hi - lo) + 1 : 0;
+  if (span == 0 || span > scratch.size()) {
+    const auto m = median_u16_labelled(roi, labels, label_mask);
+    if (count && m) {
+      // Rare path (scratch too small): count separately.
+      std::uint32_t n = 0;
+      for (int y = 0; y < roi.rows; ++y) {
+        const auto* v = roi.ptr<std::uint16_t>(y);
+        const auto* l = labels.ptr<std::uint8_t>(y);
+        for (int x = 0; x < roi.cols; ++x) n += (v[x] != 0 && l[x] < 64 && ((label_mask >> l[x]) & 1u)) ? 1u : 0u;
+      }
+      *count = n;
+    }
+    return m;
+  }
+  std::fill(scratch.begin(), scratch.begin() + static_cast<std::ptrdiff_t>(span), 0u);
+  std::uint32_t n = 0;
+  const int rows = roi.rows, cols = roi.cols;  // locals: the stores below could alias the Mat header otherwise
+  std::uint32_t* hist = scratch.data();
+  for (int y = 0; y < rows; ++y) {
+    const auto* v = roi.ptr<std::uint16_t>(y);
+    const auto* l = labels.ptr<std::uint8_t>(y);
+    for (int x = 0; x < cols; ++x) {
+      if (v[x] == 0 || l[x] >= 64 || ((label_mask >> l[x]) & 1u) == 0) continue;
+      // Clamped so a caller's wrong bounds give a slightly wrong median, never an out-of-bounds write.
+      const std::size_t i = std::min<std::size_t>(v[x] > lo ? v[x] - lo : 0u, span - 1);
+      ++hist[i];
+      ++n;
+    }
+  }
+  if (count) *count = n;
+  if (n == 0) return std::nullopt;
+  std::uint32_t k = (n - 1) / 2;
+  for (std::size_t i = 0; i < span; ++i) {
+    if (k < scratch[i]) return static_cast<std::uint16_t>(lo + i);
+    k -= scratch[i];
+  }
+  return hi;
 }
 
 }  // namespace rangesift::segment

@@ -17,4 +17,11 @@ std::optional<std::uint16_t> median_u16(std::span<const std::uint16_t> values) n
 std::optional<std::uint16_t> median_u16_labelled(const cv::Mat& roi, const cv::Mat& labels,
                                                  std::uint64_t label_mask) noexcept;
 
+// Same result, one pass: when every matching value lies in [lo, hi] and `scratch` holds at least hi - lo + 1 counters
+// (the segmenter knows each bin's value range), a direct histogram replaces the two radix passes. Falls back to the
+// radix version otherwise. `count` (optional) receives the number of matching pixels.
+std::optional<std::uint16_t> median_u16_labelled(const cv::Mat& roi, const cv::Mat& labels, std::uint64_t label_mask,
+                                                 std::uint16_t lo, std::uint16_t hi, std::span<std::uint32_t> scratch,
+                                                 std::uint32_t* count = nullptr) noexcept;
+
 }  // namespace rangesift::segment

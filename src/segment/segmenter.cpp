@@ -83,6 +83,8 @@ Status Segmenter::set_options(const SegmenterOptions& options) {
   open_kernel_ = make_kernel(options_.morph_open);
   close_kernel_ = make_kernel(options_.morph_close);
   masks_.resize(static_cast<std::size_t>(options_.bins));
+  histogram_.assign(static_cast<std::size_t>(options_.max_range_mm - options_.min_range_mm) + 2, 0);
+  lut_unit_mm_ = -1;  // bins changed: rebuild the 16-bit lookup on the next frame
   segments_.reserve(static_cast<std::size_t>(options_.max_segments));
   segments_.clear();
   return {};
@@ -95,6 +97,36 @@ Status Segmenter::set_calibration(const Calibration& calibration) {
   return {};
 }
 
+std::uint8_t Segmenter::label_of(std::uint16_t q) const noexcept {
+  const float lo = options_.min_range_mm;
+  const float hi = options_.max_range_mm;
+  const float beyond = options_.ignore_beyond_mm > 0 ? options_.ignore_beyond_mm : hi;
+  const float v = static_cast<float>(q);
+  if (q == 0 || v < lo || v >= hi || v > beyond) return kNoBin;
+  const float per_bin = static_cast<float>(options_.bins) / (hi - lo);
+  return static_cast<std::uint8_t>(std::min(static_cast<int>((v - lo) * per_bin), options_.bins - 1));
+}
+
+namespace {
+// Millimetres as a u16 (0 = invalid). Beyond 65.534 m a u16 cannot hold it; no range camera we target reaches that.
+inline std::uint16_t quantise_mm(float mm) noexcept {
+  return (mm >= 0.5f && mm < 65534.5f) ? static_cast<std::uint16_t>(mm + 0.5f) : 0;
+}
+}  // namespace
+
+void Segmenter::build_lut(float unit_mm, std::uint16_t invalid_high) {
+  lut_mm_.resize(65536);
+  lut_label_.resize(65536);
+  for (std::uint32_t v = 0; v < 65536; ++v) {
+    const bool valid = v != 0 && v < invalid_high;
+    const std::uint16_t q = valid ? quantise_mm(static_cast<float>(v) * unit_mm) : 0;
+    lut_mm_[v] = q;
+    lut_label_[v] = label_of(q);
+  }
+  lut_unit_mm_ = unit_mm;
+  lut_invalid_high_ = invalid_high;
+}
+
 std::size_t Segmenter::convert_and_label(const RangeInput& in) {
   const cv::Mat& r = in.range;
   mm_.create(r.size(), CV_16UC1);
@@ -103,52 +135,66 @@ std::size_t Segmenter::convert_and_label(const RangeInput& in) {
     m.create(r.size(), CV_8UC1);
     m.setTo(0);
   }
-  const float lo = options_.min_range_mm;
-  const float hi = options_.max_range_mm;
-  const float beyond = options_.ignore_beyond_mm > 0 ? options_.ignore_beyond_mm : hi;
-  const float per_bin = static_cast<float>(options_.bins) / (hi - lo);
-  const int last_bin = options_.bins - 1;
-  const bool is_float = r.type() == CV_32FC1;
   std::size_t valid = 0;
+  if (r.type() == CV_16UC1) {
+    // One table lookup per pixel instead of float arithmetic; rebuilt only when the input's unit changes.
+    if (lut_unit_mm_ != in.unit_mm || lut_invalid_high_ != in.invalid_high) build_lut(in.unit_mm, in.invalid_high);
+    const std::uint16_t* lut_mm = lut_mm_.data();
+    const std::uint8_t* lut_label = lut_label_.data();
+    const int rows = r.rows, cols = r.cols;
+    for (int y = 0; y < rows; ++y) {
+      const auto* raw = r.ptr<std::uint16_t>(y);
+      auto* out_mm = mm_.ptr<std::uint16_t>(y);
+      auto* out_label = labels_.ptr<std::uint8_t>(y);
+      for (int x = 0; x < cols; ++x) {
+        const std::uint16_t q = lut_mm[raw[x]];
+        const std::uint8_t label = lut_label[raw[x]];
+        out_mm[x] = q;
+        out_label[x] = label;
+        valid += q != 0 ? 1u : 0u;
+        if (label != kNoBin) masks_[label].ptr<std::uint8_t>(y)[x] = 255;
+      }
+    }
+    return valid;
+  }
   for (int y = 0; y < r.rows; ++y) {
+    const auto* metres = r.ptr<float>(y);
     auto* out_mm = mm_.ptr<std::uint16_t>(y);
     auto* out_label = labels_.ptr<std::uint8_t>(y);
     for (int x = 0; x < r.cols; ++x) {
-      float mm = 0;
-      if (is_float) {
-        const float m = r.ptr<float>(y)[x];
-        if (std::isfinite(m) && m > 0) mm = m * 1000.f;
-      } else {
-        const std::uint16_t v = r.ptr<std::uint16_t>(y)[x];
-        if (v != 0 && v < in.invalid_high) mm = static_cast<float>(v) * in.unit_mm;
-      }
-      // Beyond 65.534 m a u16 millimetre cannot hold it; no range camera we target reaches that.
-      const std::uint16_t q = (mm >= 0.5f && mm < 65534.5f) ? static_cast<std::uint16_t>(mm + 0.5f) : 0;
+      const float m = metres[x];
+      const std::uint16_t q = (std::isfinite(m) && m > 0) ? quantise_mm(m * 1000.f) : 0;
+      const std::uint8_t label = label_of(q);
       out_mm[x] = q;
-      std::uint8_t label = kNoBin;
-      if (q != 0) {
-        ++valid;
-        const float v = static_cast<float>(q);
-        if (v >= lo && v < hi && v <= beyond) {
-          label = static_cast<std::uint8_t>(std::min(static_cast<int>((v - lo) * per_bin), last_bin));
-          masks_[label].ptr<std::uint8_t>(y)[x] = 255;
-        }
-      }
       out_label[x] = label;
+      valid += q != 0 ? 1u : 0u;
+      if (label != kNoBin) masks_[label].ptr<std::uint8_t>(y)[x] = 255;
     }
   }
   return valid;
 }
 
+std::optional<std::uint16_t> Segmenter::median_of(const cv::Rect& box, std::uint64_t bins_mask, std::uint32_t* count) {
+  // Value bounds of the bins in the mask: the direct histogram then only spans those millimetres.
+  const int first = std::countr_zero(bins_mask);
+  const int last = 63 - std::countl_zero(bins_mask);
+  const float width = (options_.max_range_mm - options_.min_range_mm) / static_cast<float>(options_.bins);
+  const float lo = std::max(0.f, options_.min_range_mm + width * static_cast<float>(first) - 1.f);
+  const float hi = std::min(65535.f, options_.min_range_mm + width * static_cast<float>(last + 1) + 1.f);
+  return median_u16_labelled(mm_(box), labels_(box), bins_mask, static_cast<std::uint16_t>(lo),
+                             static_cast<std::uint16_t>(hi), histogram_, count);
+}
+
 void Segmenter::suppress_ground() {
   const int k = options_.ground_rows;
   const float per_row = options_.ground_slope * 2.0f * static_cast<float>(k);
-  for (int y = k; y < mm_.rows - k; ++y) {
+  const int rows = mm_.rows, cols = mm_.cols;
+  for (int y = k; y < rows - k; ++y) {
     const auto* up = mm_.ptr<std::uint16_t>(y - k);
     const auto* mid = mm_.ptr<std::uint16_t>(y);
     const auto* down = mm_.ptr<std::uint16_t>(y + k);
     auto* lab = labels_.ptr<std::uint8_t>(y);
-    for (int x = 0; x < mm_.cols; ++x) {
+    for (int x = 0; x < cols; ++x) {
       if (lab[x] == kNoBin || up[x] == 0 || down[x] == 0) continue;
       if (static_cast<float>(up[x]) - static_cast<float>(down[x]) > per_row * static_cast<float>(mid[x])) {
         masks_[lab[x]].ptr<std::uint8_t>(y)[x] = 0;
@@ -175,20 +221,15 @@ void Segmenter::find_candidates() {
         ++stats_.rejected_small;
         continue;
       }
-      // Pixels of this bin inside the box (the thesis' segment is the box, so same-bin pixels in it belong to it).
-      const cv::Mat lab = labels_(box);
+      // Pixels of this bin inside the box (the thesis' segment is the box, so same-bin pixels in it belong to it),
+      // counted in the same pass as their median.
+      const std::uint64_t bit = std::uint64_t{1} << b;
       std::uint32_t count = 0;
-      for (int y = 0; y < lab.rows; ++y) {
-        const auto* l = lab.ptr<std::uint8_t>(y);
-        for (int x = 0; x < lab.cols; ++x) count += l[x] == b ? 1u : 0u;
-      }
-      if (count < prefilter) {
+      const auto med = median_of(box, bit, &count);
+      if (!med || count < prefilter) {  // no labelled pixel: only pixels added by the morphological closing
         ++stats_.rejected_small;
         continue;
       }
-      const std::uint64_t bit = std::uint64_t{1} << b;
-      const auto med = median_u16_labelled(mm_(box), lab, bit);
-      if (!med) continue;  // only pixels removed by the morphology closing; nothing measured
       if (candidates_.size() == kMaxCandidates) {
         ++stats_.rejected_overflow;
         continue;
@@ -219,7 +260,7 @@ void Segmenter::merge_candidates() {
           a.bin_count = c.bin_count;
         }
         a.count += c.count;
-        if (const auto med = median_u16_labelled(mm_(a.box), labels_(a.box), a.bins_mask)) {
+        if (const auto med = median_of(a.box, a.bins_mask, nullptr)) {
           a.median_mm = static_cast<float>(*med);
         }
         c.alive = false;

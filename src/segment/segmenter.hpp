@@ -8,6 +8,7 @@
 // no caller-provided workspace for them); bench/segment counts those allocations per frame.
 #include <cstdint>
 #include <opencv2/core/mat.hpp>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -94,6 +95,9 @@ class Segmenter {
   void find_candidates();
   void merge_candidates();
   bool project(const Candidate& c, cv::Size colour_size, cv::Rect& out) const;
+  std::uint8_t label_of(std::uint16_t mm) const noexcept;
+  void build_lut(float unit_mm, std::uint16_t invalid_high);
+  std::optional<std::uint16_t> median_of(const cv::Rect& box, std::uint64_t bins_mask, std::uint32_t* count);
 
   SegmenterOptions options_;
   Calibration calibration_;
@@ -108,6 +112,12 @@ class Segmenter {
   std::vector<std::vector<cv::Point>> contours_;
   std::vector<Candidate> candidates_;
   std::vector<Segment> segments_;
+  std::vector<std::uint32_t> histogram_;  // median scratch, one counter per mm over the binned range
+  // CV_16UC1 input: raw value -> millimetres and -> bin label, rebuilt when the unit, saturation value or bins change.
+  std::vector<std::uint16_t> lut_mm_;
+  std::vector<std::uint8_t> lut_label_;
+  float lut_unit_mm_ = -1;
+  std::uint16_t lut_invalid_high_ = 0;
 };
 
 }  // namespace rangesift::segment

@@ -52,5 +52,29 @@ TEST(Median, LabelledRoiOnlyCountsMatchingLabels) {
   EXPECT_FALSE(median_u16_labelled(values, cv::Mat(3, 4, CV_8UC1), 1));
 }
 
+TEST(Median, RangedSinglePassMatchesRadix) {
+  std::mt19937 rng(11);
+  std::vector<std::uint32_t> scratch(2000);
+  for (int trial = 0; trial < 100; ++trial) {
+    cv::Mat values(37, 53, CV_16UC1), labels(37, 53, CV_8UC1);
+    for (int y = 0; y < values.rows; ++y)
+      for (int x = 0; x < values.cols; ++x) {
+        values.at<std::uint16_t>(y, x) = static_cast<std::uint16_t>(rng() % 10 == 0 ? 0 : 3000 + rng() % 1500);
+        labels.at<std::uint8_t>(y, x) = static_cast<std::uint8_t>(rng() % 3);
+      }
+    const std::uint64_t mask = 1u + (trial % 2 ? 4u : 0u);
+    std::uint32_t n = 0;
+    const auto fast = median_u16_labelled(values, labels, mask, 3000, 4499, scratch, &n);
+    EXPECT_EQ(fast, median_u16_labelled(values, labels, mask));
+    EXPECT_GT(n, 0u);
+    // Scratch too small: falls back to the radix version, same answer.
+    EXPECT_EQ(median_u16_labelled(values, labels, mask, 3000, 4499, std::span(scratch).first(10), &n),
+              median_u16_labelled(values, labels, mask));
+  }
+  // Bounds that are wrong for the data: clamped, no out-of-bounds write (ASan checks), still some value.
+  cv::Mat v(2, 2, CV_16UC1, cv::Scalar(9000)), l(2, 2, CV_8UC1, cv::Scalar(0));
+  EXPECT_TRUE(median_u16_labelled(v, l, 1, 100, 200, scratch));
+}
+
 }  // namespace
 }  // namespace rangesift::segment

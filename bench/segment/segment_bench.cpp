@@ -1,0 +1,302 @@
+// bench_segment: per-frame cost of range segmentation + projection + rescaling, for the thesis' cameras
+// (176x144 ToF + 1296x964 colour, synthetic posters at 2-5 m before a wall at 7 m) and for 640x480 + 640x480 (real
+// PCL frame if the data is present, else synthetic). Reports p50/p99/max of wall and thread-CPU time, heap allocations
+// per warmed-up frame (malloc/posix_memalign interposed below: cv::findContours and cv::morphologyEx allocate inside
+// OpenCV, we do not hide it), the findContours share, and OpenCV SIFT on the same frame as the reference.
+//   bench_segment [--smoke] [--frames N]
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <opencv2/imgproc.hpp>
+#include <string>
+#include <vector>
+
+#include "base/clock.hpp"
+#include "segment/rescaler.hpp"
+#include "segment/segmenter.hpp"
+#include "segment/synthetic_scene.hpp"
+
+#if RANGESIFT_BENCH_SIFT
+#include <opencv2/features2d.hpp>
+#endif
+#if RANGESIFT_BENCH_IMGCODECS
+#include <opencv2/imgcodecs.hpp>
+#endif
+
+// ---- allocation counting: forward to glibc's allocator, count while `g_counting` is set on this thread ----
+extern "C" void* __libc_malloc(std::size_t);                 // NOLINT
+extern "C" void* __libc_calloc(std::size_t, std::size_t);    // NOLINT
+extern "C" void* __libc_realloc(void*, std::size_t);         // NOLINT
+extern "C" void* __libc_memalign(std::size_t, std::size_t);  // NOLINT
+namespace {
+thread_local bool g_counting = false;
+std::atomic<std::uint64_t> g_allocs{0};
+inline void count() noexcept {
+  if (g_counting) g_allocs.fetch_add(1, std::memory_order_relaxed);
+}
+}  // namespace
+extern "C" void* malloc(std::size_t n) noexcept {
+  count();
+  return __libc_malloc(n);
+}
+extern "C" void* calloc(std::size_t a, std::size_t b) noexcept {
+  count();
+  return __libc_calloc(a, b);
+}
+extern "C" void* realloc(void* p, std::size_t n) noexcept {
+  count();
+  return __libc_realloc(p, n);
+}
+extern "C" int posix_memalign(void** p, std::size_t align, std::size_t n) noexcept {
+  count();
+  *p = __libc_memalign(align, n);
+  return *p ? 0 : ENOMEM;
+}
+
+namespace {
+
+using namespace rangesift;
+using namespace rangesift::segment;
+
+struct Stats {
+  std::vector<Nanos> v;
+  void add(Nanos x) { v.push_back(x); }
+  Nanos pct(double p) {
+    if (v.empty()) return 0;
+    std::sort(v.begin(), v.end());
+    const auto i = static_cast<std::size_t>(p * static_cast<double>(v.size() - 1) + 0.5);
+    return v[std::min(i, v.size() - 1)];
+  }
+  std::string row(const char* name) {
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "| %-34s | %9.1f | %9.1f | %9.1f |", name, ns_to_us(pct(0.5)), ns_to_us(pct(0.99)),
+                  ns_to_us(pct(1.0)));
+    return buf;
+  }
+};
+
+struct Scenario {
+  std::string name;
+  std::vector<cv::Mat> range;  // CV_16UC1 mm, cycled
+  cv::Mat colour;
+  SegmenterOptions options;
+  Calibration calibration;
+  RescaleOptions rescale;
+};
+
+std::vector<cv::Mat> synthetic_ranges(synthetic::Options o, int variants, cv::Mat* colour) {
+  std::vector<cv::Mat> out;
+  for (int i = 0; i < variants; ++i) {
+    o.seed = 1000 + static_cast<std::uint32_t>(i);
+    auto scene = synthetic::make_scene(o);
+    out.push_back(scene.range_mm);
+    if (i == 0 && colour) *colour = scene.colour;
+  }
+  return out;
+}
+
+Scenario thesis_scenario(int variants) {
+  Scenario s;
+  s.name = "176x144 ToF + 1296x964 colour (synthetic, 4 posters 2-5 m, wall 7 m)";
+  synthetic::Options o;
+  o.objects = {synthetic::Object{2000, 400, 500, -550, 0}, synthetic::Object{3000, 400, 600, -250, 0},
+               synthetic::Object{4000, 500, 700, 450, 0}, synthetic::Object{5000, 800, 900, 1450, 0}};
+  s.range = synthetic_ranges(o, variants, &s.colour);
+  s.rescale.reference_distance_mm = 6000;  // every poster is down-scaled
+  return s;
+}
+
+Scenario vga_scenario(int variants, bool pinhole) {
+  Scenario s;
+  const PinholeIntrinsics k{525, 525, 319.5, 239.5, 640, 480};
+  if (pinhole) {
+    // 25 mm baseline, like a Kinect's RGB/IR offset: every segment pixel is back-projected and re-projected.
+    s.calibration = *make_pinhole(k, k, {1, 0, 0, 0, 1, 0, 0, 0, 1}, {-25, 0, 0});
+  }
+#if RANGESIFT_BENCH_IMGCODECS
+  const std::string dir = std::string(RANGESIFT_DATA_DIR) + "/pcl_organized_rgbd/converted/";
+  const cv::Mat range = cv::imread(dir + "five_people_depth_mm.png", cv::IMREAD_UNCHANGED);
+  const cv::Mat colour = cv::imread(dir + "five_people_rgb.png", cv::IMREAD_COLOR);
+  if (!range.empty() && !colour.empty() && range.type() == CV_16UC1) {
+    s.name = std::string("640x480 + 640x480 (PCL five_people, real") + (pinhole ? ", pinhole projection)" : ")");
+    s.colour = colour;
+    s.options.ground_slope = 0.0015f;
+    s.options.morph_open = 2;
+    s.options.min_area_px = 400;
+    s.range.push_back(range);
+    return s;
+  }
+#endif
+  s.name = std::string("640x480 + 640x480 (synthetic)") + (pinhole ? " pinhole" : "");
+  synthetic::Options o;
+  o.range_size = o.colour_size = {640, 480};
+  o.range_fx = 525;
+  o.objects = {synthetic::Object{2000, 400, 1200, -500, 0}, synthetic::Object{3000, 500, 1400, 300, 0},
+               synthetic::Object{4500, 600, 1500, 1200, 0}};
+  s.range = synthetic_ranges(o, variants, &s.colour);
+  return s;
+}
+
+struct Outcome {
+  double p50_total_us = 0;
+  std::size_t segments = 0;
+  double allocs_per_frame = 0;
+};
+
+Outcome run(Scenario& sc, int frames, bool print) {
+  Segmenter seg(sc.options, sc.calibration);
+  Rescaler rescaler(sc.rescale);
+  cv::Mat buffer;
+  Stats seg_wall, seg_cpu, rs_wall, total_wall, total_cpu;
+  std::uint64_t allocs = 0, alloc_frames = 0;
+  std::size_t segments = 0;
+  const int warmup = std::min(20, frames / 4 + 1);
+  for (int f = 0; f < frames + warmup; ++f) {
+    const cv::Mat& range = sc.range[static_cast<std::size_t>(f) % sc.range.size()];
+    const bool measure = f >= warmup;
+    const std::uint64_t a0 = g_allocs.load();
+    g_counting = measure;
+    const Nanos c0 = thread_cpu_ns();
+    const Nanos t0 = monotonic_ns();
+    auto r = seg.process(sc.colour.size(), RangeInput{range}, static_cast<std::uint64_t>(f), t0, t0);
+    const Nanos t1 = monotonic_ns();
+    const Nanos c1 = thread_cpu_ns();
+    std::size_t n = 0;
+    if (r) {
+      for (const auto& s : *r) n += rescaler.process(sc.colour, s, buffer).has_value() ? 1 : 0;
+    }
+    const Nanos t2 = monotonic_ns();
+    const Nanos c2 = thread_cpu_ns();
+    g_counting = false;
+    if (!measure) continue;
+    allocs += g_allocs.load() - a0;
+    ++alloc_frames;
+    segments = r ? r->size() : 0;
+    seg_wall.add(t1 - t0);
+    seg_cpu.add(c1 - c0);
+    rs_wall.add(t2 - t1);
+    total_wall.add(t2 - t0);
+    total_cpu.add(c2 - c0);
+    (void)n;
+  }
+  Outcome out;
+  out.p50_total_us = ns_to_us(total_wall.pct(0.5));
+  out.segments = segments;
+  out.allocs_per_frame = alloc_frames ? static_cast<double>(allocs) / static_cast<double>(alloc_frames) : 0;
+  if (print) {
+    std::printf("\n### %s\n%d frames, %zu segments per frame, heap allocations per frame: %.1f\n\n", sc.name.c_str(),
+                frames, segments, out.allocs_per_frame);
+    std::printf("| %-34s | %9s | %9s | %9s |\n|%s|%s|%s|%s|\n", "stage (us)", "p50", "p99", "max",
+                std::string(36, '-').c_str(), std::string(11, '-').c_str(), std::string(11, '-').c_str(),
+                std::string(11, '-').c_str());
+    std::printf("%s\n%s\n%s\n%s\n%s\n", seg_wall.row("segment+project (wall)").c_str(),
+                seg_cpu.row("segment+project (thread CPU)").c_str(), rs_wall.row("rescale all segments (wall)").c_str(),
+                total_wall.row("total (wall)").c_str(), total_cpu.row("total (thread CPU)").c_str());
+  }
+  return out;
+}
+
+// findContours on the bin masks of one frame, alone: its time and the allocations it makes inside OpenCV.
+void contours_share(Scenario& sc, int reps) {
+  Segmenter seg(sc.options, sc.calibration);
+  (void)seg.process(sc.colour.size(), RangeInput{sc.range[0]}, 0, 0, 0);
+  std::vector<cv::Mat> masks;
+  for (int b = 0; b < sc.options.bins; ++b) masks.push_back(seg.labels() == b);
+  std::vector<std::vector<cv::Point>> contours;
+  Stats t;
+  std::uint64_t allocs = 0;
+  for (int i = 0; i < reps; ++i) {
+    const std::uint64_t a0 = g_allocs.load();
+    g_counting = true;
+    const Nanos t0 = monotonic_ns();
+    for (auto& m : masks) cv::findContours(m, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+    const Nanos t1 = monotonic_ns();
+    g_counting = false;
+    allocs += g_allocs.load() - a0;
+    t.add(t1 - t0);
+  }
+  std::printf("%s\n(findContours over all %d bin masks; %.1f heap allocations per frame inside OpenCV)\n",
+              t.row("findContours only (wall)").c_str(), sc.options.bins,
+              static_cast<double>(allocs) / std::max(1, reps));
+}
+
+#if RANGESIFT_BENCH_SIFT
+void sift_reference(Scenario& sc, int reps, double seg_p50_us) {
+  auto sift = cv::SIFT::create();
+  cv::Mat grey;
+  cv::cvtColor(sc.colour, grey, cv::COLOR_BGR2GRAY);
+  Stats full, segs;
+  std::size_t kp_full = 0, kp_segs = 0;
+  Segmenter seg(sc.options, sc.calibration);
+  Rescaler rescaler(sc.rescale);
+  cv::Mat buffer;
+  for (int i = 0; i < reps; ++i) {
+    std::vector<cv::KeyPoint> kp;
+    cv::Mat desc;
+    Nanos t0 = monotonic_ns();
+    sift->detectAndCompute(grey, cv::noArray(), kp, desc);
+    full.add(monotonic_ns() - t0);
+    kp_full = kp.size();
+    auto r = seg.process(sc.colour.size(), RangeInput{sc.range[0]}, 0, 0, 0);
+    Nanos acc = 0;
+    kp_segs = 0;
+    for (const auto& s : *r) {
+      auto out = rescaler.process(sc.colour, s, buffer);
+      if (!out) continue;
+      t0 = monotonic_ns();
+      sift->detectAndCompute(out->image, cv::noArray(), kp, desc);
+      acc += monotonic_ns() - t0;
+      kp_segs += kp.size();
+    }
+    segs.add(acc);
+  }
+  std::printf("%s\n%s\n", full.row("OpenCV SIFT, whole colour frame").c_str(),
+              segs.row("OpenCV SIFT, rescaled segments").c_str());
+  std::printf(
+      "(keypoints: %zu whole frame, %zu in segments; segmentation+rescale p50 = %.3f %% of whole-frame SIFT "
+      "p50)\n",
+      kp_full, kp_segs, 100.0 * seg_p50_us / ns_to_us(full.pct(0.5)));
+}
+#endif
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  bool smoke = false;
+  int frames = 2000;
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--smoke") == 0) {
+      smoke = true;
+    } else if (std::strcmp(argv[i], "--frames") == 0 && i + 1 < argc) {
+      frames = std::atoi(argv[++i]);
+    } else {
+      std::fprintf(stderr, "usage: bench_segment [--smoke] [--frames N]\n");
+      return 2;
+    }
+  }
+  if (smoke) frames = 20;
+  // One core, as in the product's segment stage: OpenCV's own thread pool would otherwise spread resize/morphology
+  // over the (shared) cores and make wall time meaningless.
+  cv::setNumThreads(1);
+  const int variants = smoke ? 2 : 8;
+  std::vector<Scenario> scenarios{thesis_scenario(variants), vga_scenario(variants, false),
+                                  vga_scenario(variants, true)};
+  int rc = 0;
+  for (std::size_t i = 0; i < scenarios.size(); ++i) {
+    auto& sc = scenarios[i];
+    const int n = i == 0 ? frames : std::max(10, frames / 4);
+    const Outcome o = run(sc, n, true);
+    if (o.segments == 0) {
+      std::fprintf(stderr, "bench_segment: no segments in scenario '%s'\n", sc.name.c_str());
+      rc = 1;
+    }
+    contours_share(sc, smoke ? 3 : 200);
+#if RANGESIFT_BENCH_SIFT
+    sift_reference(sc, smoke ? 1 : 5, o.p50_total_us);
+#endif
+  }
+  return rc;
+}
