@@ -151,7 +151,7 @@ Outcome run(Scenario& sc, int frames, bool print) {
   Rescaler rescaler(sc.rescale);
   cv::Mat buffer;
   Stats seg_wall, seg_cpu, rs_wall, total_wall, total_cpu;
-  std::uint64_t allocs = 0, alloc_frames = 0;
+  std::uint64_t allocs = 0, seg_allocs = 0, alloc_frames = 0;
   std::size_t segments = 0;
   const int warmup = std::min(20, frames / 4 + 1);
   for (int f = 0; f < frames + warmup; ++f) {
@@ -164,6 +164,7 @@ Outcome run(Scenario& sc, int frames, bool print) {
     auto r = seg.process(sc.colour.size(), RangeInput{range}, static_cast<std::uint64_t>(f), t0, t0);
     const Nanos t1 = monotonic_ns();
     const Nanos c1 = thread_cpu_ns();
+    const std::uint64_t a1 = g_allocs.load();
     std::size_t n = 0;
     if (r) {
       for (const auto& s : *r) n += rescaler.process(sc.colour, s, buffer).has_value() ? 1 : 0;
@@ -173,6 +174,7 @@ Outcome run(Scenario& sc, int frames, bool print) {
     g_counting = false;
     if (!measure) continue;
     allocs += g_allocs.load() - a0;
+    seg_allocs += a1 - a0;
     ++alloc_frames;
     segments = r ? r->size() : 0;
     seg_wall.add(t1 - t0);
@@ -187,8 +189,11 @@ Outcome run(Scenario& sc, int frames, bool print) {
   out.segments = segments;
   out.allocs_per_frame = alloc_frames ? static_cast<double>(allocs) / static_cast<double>(alloc_frames) : 0;
   if (print) {
-    std::printf("\n### %s\n%d frames, %zu segments per frame, heap allocations per frame: %.1f\n\n", sc.name.c_str(),
-                frames, segments, out.allocs_per_frame);
+    std::printf(
+        "\n### %s\n%d frames, %zu segments per frame, heap allocations per warmed-up frame: %.1f (%.1f in "
+        "segment+project, the rest in rescale)\n\n",
+        sc.name.c_str(), frames, segments, out.allocs_per_frame,
+        alloc_frames ? static_cast<double>(seg_allocs) / static_cast<double>(alloc_frames) : 0.0);
     std::printf("| %-34s | %9s | %9s | %9s |\n|%s|%s|%s|%s|\n", "stage (us)", "p50", "p99", "max",
                 std::string(36, '-').c_str(), std::string(11, '-').c_str(), std::string(11, '-').c_str(),
                 std::string(11, '-').c_str());
@@ -216,6 +221,7 @@ void contours_share(Scenario& sc, int reps) {
     const Nanos t1 = monotonic_ns();
     g_counting = false;
     allocs += g_allocs.load() - a0;
+    seg_allocs += a1 - a0;
     t.add(t1 - t0);
   }
   std::printf("%s\n(findContours over all %d bin masks; %.1f heap allocations per frame inside OpenCV)\n",

@@ -6,6 +6,8 @@
 #include <opencv2/imgproc.hpp>
 #include <vector>
 
+#include "base/pool.hpp"
+
 namespace rangesift::segment {
 namespace {
 
@@ -82,6 +84,20 @@ TEST(Rescaler, PooledUserBufferIsNeverReplaced) {
   ASSERT_FALSE(too_big);
   EXPECT_EQ(too_big.error().code(), Errc::exhausted);
   EXPECT_EQ(user.data, storage.data());
+}
+
+TEST(Rescaler, IntoAPooledBuffer) {
+  const cv::Mat img = test_image();
+  FramePool pool("segments", 2, 256 * 256);
+  auto buf = PooledBuffer::acquire(pool);
+  ASSERT_TRUE(buf);
+  auto bytes = buf->data();
+  cv::Mat backing(1, static_cast<int>(bytes.size()), CV_8UC1, bytes.data());
+  Rescaler r(RescaleOptions{.reference_distance_mm = 3000});
+  auto out = r.process(img, seg_at(cv::Rect(0, 0, 400, 300), 1500), backing);
+  ASSERT_TRUE(out) << out.error().what();
+  EXPECT_EQ(out->image.size(), cv::Size(200, 150));
+  EXPECT_EQ(static_cast<void*>(out->image.data), static_cast<void*>(bytes.data()));
 }
 
 TEST(Rescaler, BadInput) {

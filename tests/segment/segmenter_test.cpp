@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 #include <set>
 
 #include "segment/rescaler.hpp"
@@ -397,6 +398,50 @@ TEST(Segmenter, BadInputIsAnErrorOrEmptyNeverACrash) {
   r = pin.process({1296, 964}, RangeInput{scene.range_mm}, 1, 0, 0);
   ASSERT_FALSE(r);
   EXPECT_NE(r.error().what().find("intrinsics"), std::string::npos) << r.error().what();
+}
+
+// Random garbage of random sizes and options: never a crash or an out-of-bounds access (run under ASan), invariants
+// hold.
+TEST(Segmenter, RandomInputKeepsInvariants) {
+  cv::RNG rng(1234);
+  for (int trial = 0; trial < 60; ++trial) {
+    SegmenterOptions o;
+    o.bins = rng.uniform(1, 65);
+    o.min_range_mm = static_cast<float>(rng.uniform(0, 2000));
+    o.max_range_mm = o.min_range_mm + static_cast<float>(rng.uniform(1, 60000));
+    o.max_range_mm = std::min(o.max_range_mm, 65535.f);
+    o.min_area_px = rng.uniform(1, 50);
+    o.morph_open = rng.uniform(0, 3);
+    o.morph_close = rng.uniform(0, 3);
+    o.ground_slope = rng.uniform(0, 2) ? 0.f : 0.002f;
+    o.max_area_fraction = static_cast<float>(rng.uniform(0.05, 1.0));
+    ASSERT_TRUE(validate(o)) << trial;
+    Calibration cal;
+    if (trial % 3 == 1) cal = *make_linear(rng.uniform(0.1, 10.0), rng.uniform(0.1, 10.0), rng.uniform(-500, 500), 0);
+    Segmenter seg(o, cal);
+    const cv::Size rs(rng.uniform(1, 200), rng.uniform(1, 160));
+    const cv::Size cs(rng.uniform(1, 1400), rng.uniform(1, 1000));
+    cv::Mat range(rs, trial % 4 == 0 ? CV_32FC1 : CV_16UC1);
+    if (range.type() == CV_16UC1) {
+      // Blocky random ranges so that contours and merges happen, plus speckle.
+      cv::Mat coarse(std::max(1, rs.height / 8), std::max(1, rs.width / 8), CV_16UC1);
+      rng.fill(coarse, cv::RNG::UNIFORM, 0, 65536);
+      cv::resize(coarse, range, rs, 0, 0, cv::INTER_NEAREST);
+    } else {
+      rng.fill(range, cv::RNG::UNIFORM, -1.0, 70.0);
+    }
+    auto r = seg.process(cs, RangeInput{range, static_cast<float>(rng.uniform(0.05, 4.0))}, 1, 0, 0);
+    ASSERT_TRUE(r) << r.error().what();
+    EXPECT_LE(r->size(), static_cast<std::size_t>(o.max_segments));
+    for (const auto& s : *r) {
+      EXPECT_GT(s.box_colour.area(), 0);
+      EXPECT_TRUE((s.box_colour & cv::Rect({0, 0}, cs)) == s.box_colour);
+      EXPECT_TRUE((s.box_range & cv::Rect({0, 0}, rs)) == s.box_range);
+      EXPECT_GE(s.bin, 0);
+      EXPECT_LT(s.bin, o.bins);
+      EXPECT_GE(s.pixel_count, static_cast<std::uint32_t>(o.min_area_px));
+    }
+  }
 }
 
 TEST(Segmenter, OptionValidation) {
