@@ -221,7 +221,6 @@ void contours_share(Scenario& sc, int reps) {
     const Nanos t1 = monotonic_ns();
     g_counting = false;
     allocs += g_allocs.load() - a0;
-    seg_allocs += a1 - a0;
     t.add(t1 - t0);
   }
   std::printf("%s\n(findContours over all %d bin masks; %.1f heap allocations per frame inside OpenCV)\n",
