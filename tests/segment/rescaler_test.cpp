@@ -47,10 +47,15 @@ TEST(Rescaler, OutputIsAreaResizedGreyInTheCallersBuffer) {
   EXPECT_EQ(out->image.data, buffer.data);
   EXPECT_FLOAT_EQ(out->scale, 0.5f);
   EXPECT_FLOAT_EQ(out->distance_mm, 2000.f);
-  cv::Mat ref_small, ref;
-  cv::resize(img(box), ref_small, cv::Size(100, 80), 0, 0, cv::INTER_AREA);
-  cv::cvtColor(ref_small, ref, cv::COLOR_BGR2GRAY);
+  cv::Mat ref_grey, ref;
+  cv::cvtColor(img(box), ref_grey, cv::COLOR_BGR2GRAY);
+  cv::resize(ref_grey, ref, cv::Size(100, 80), 0, 0, cv::INTER_AREA);
   EXPECT_EQ(cv::norm(out->image, ref, cv::NORM_INF), 0.0);
+  // And close to the other order (shrink the colour crop, then convert): rounding differences only.
+  cv::Mat small_bgr, other;
+  cv::resize(img(box), small_bgr, cv::Size(100, 80), 0, 0, cv::INTER_AREA);
+  cv::cvtColor(small_bgr, other, cv::COLOR_BGR2GRAY);
+  EXPECT_LE(cv::norm(out->image, other, cv::NORM_INF), 2.0);
   // Warm buffer: a smaller segment reuses the same memory.
   const uchar* before = buffer.data;
   out = r.process(img, seg_at(cv::Rect(0, 0, 64, 64), 2000), buffer);
