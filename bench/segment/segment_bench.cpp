@@ -142,6 +142,7 @@ Scenario vga_scenario(int variants, bool pinhole) {
 
 struct Outcome {
   double p50_total_us = 0;
+  double p50_total_cpu_us = 0;
   std::size_t segments = 0;
   double allocs_per_frame = 0;
 };
@@ -186,6 +187,7 @@ Outcome run(Scenario& sc, int frames, bool print) {
   }
   Outcome out;
   out.p50_total_us = ns_to_us(total_wall.pct(0.5));
+  out.p50_total_cpu_us = ns_to_us(total_cpu.pct(0.5));
   out.segments = segments;
   out.allocs_per_frame = alloc_frames ? static_cast<double>(allocs) / static_cast<double>(alloc_frames) : 0;
   if (print) {
@@ -241,9 +243,10 @@ void sift_reference(Scenario& sc, int reps, double seg_p50_us) {
   for (int i = 0; i < reps; ++i) {
     std::vector<cv::KeyPoint> kp;
     cv::Mat desc;
-    Nanos t0 = monotonic_ns();
+    // Thread CPU time: with one OpenCV thread this is SIFT's own cost, unaffected by other load on the machine.
+    Nanos t0 = thread_cpu_ns();
     sift->detectAndCompute(grey, cv::noArray(), kp, desc);
-    full.add(monotonic_ns() - t0);
+    full.add(thread_cpu_ns() - t0);
     kp_full = kp.size();
     auto r = seg.process(sc.colour.size(), RangeInput{sc.range[0]}, 0, 0, 0);
     Nanos acc = 0;
@@ -251,18 +254,18 @@ void sift_reference(Scenario& sc, int reps, double seg_p50_us) {
     for (const auto& s : *r) {
       auto out = rescaler.process(sc.colour, s, buffer);
       if (!out) continue;
-      t0 = monotonic_ns();
+      t0 = thread_cpu_ns();
       sift->detectAndCompute(out->image, cv::noArray(), kp, desc);
-      acc += monotonic_ns() - t0;
+      acc += thread_cpu_ns() - t0;
       kp_segs += kp.size();
     }
     segs.add(acc);
   }
-  std::printf("%s\n%s\n", full.row("OpenCV SIFT, whole colour frame").c_str(),
-              segs.row("OpenCV SIFT, rescaled segments").c_str());
+  std::printf("%s\n%s\n", full.row("OpenCV SIFT, whole frame (CPU)").c_str(),
+              segs.row("OpenCV SIFT, rescaled segs (CPU)").c_str());
   std::printf(
-      "(keypoints: %zu whole frame, %zu in segments; segmentation+rescale p50 = %.3f %% of whole-frame SIFT "
-      "p50)\n",
+      "(keypoints: %zu whole frame, %zu in segments; segment+project+rescale thread-CPU p50 = %.3f %% of "
+      "whole-frame SIFT thread-CPU p50)\n",
       kp_full, kp_segs, 100.0 * seg_p50_us / ns_to_us(full.pct(0.5)));
 }
 #endif
@@ -300,7 +303,7 @@ int main(int argc, char** argv) {
     }
     contours_share(sc, smoke ? 3 : 200);
 #if RANGESIFT_BENCH_SIFT
-    sift_reference(sc, smoke ? 1 : 5, o.p50_total_us);
+    sift_reference(sc, smoke ? 1 : 5, o.p50_total_cpu_us);
 #endif
   }
   return rc;

@@ -32,6 +32,11 @@ class Rescaler {
  public:
   // Throws std::invalid_argument (start-up only) for invalid options.
   explicit Rescaler(RescaleOptions options);
+  // Movable, not copyable: a copy would share the scratch buffer with the original.
+  Rescaler(const Rescaler&) = delete;
+  Rescaler& operator=(const Rescaler&) = delete;
+  Rescaler(Rescaler&&) noexcept = default;
+  Rescaler& operator=(Rescaler&&) noexcept = default;
 
   // `buffer` is the backing store: a cv::Mat wrapping a pooled buffer (user data: never reallocated, an error if too
   // small) or an OpenCV-owned/empty Mat (grown when too small, so it stops allocating once warmed up).

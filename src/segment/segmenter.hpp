@@ -63,6 +63,11 @@ class Segmenter {
   // Throws std::invalid_argument (start-up only) if options or calibration are invalid; use validate() first to get
   // an error value instead.
   Segmenter(SegmenterOptions options, Calibration calibration);
+  // Movable, not copyable: a copy would share the reused cv::Mat buffers with the original.
+  Segmenter(const Segmenter&) = delete;
+  Segmenter& operator=(const Segmenter&) = delete;
+  Segmenter(Segmenter&&) noexcept = default;
+  Segmenter& operator=(Segmenter&&) noexcept = default;
 
   // Segments of one fused frame. The span stays valid until the next process() or set_options() call. Errors: empty or
   // wrongly typed range image, invalid colour size, calibration that does not fit these sizes.
