@@ -1,5 +1,6 @@
 // `rangesift segment`: runs range segmentation and rescaling on one colour/range image pair and prints the segments;
 // `--annotate` writes the colour image with boxes, SIDs and ranges drawn, for debugging segmentation by eye.
+#include <algorithm>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -35,23 +36,48 @@ cv::Scalar bin_colour(int bin) {
   return kColours[static_cast<std::size_t>(bin) % (sizeof kColours / sizeof kColours[0])];
 }
 
-void draw(cv::Mat& img, const segment::Segment& s, float scale) {
-  const cv::Scalar c = bin_colour(s.bin);
+struct Drawn {
+  segment::Segment seg;
+  float scale;
+};
+
+// Boxes first (largest underneath), then labels on top, each label moved down until it overlaps no earlier label, so
+// that crowded scenes stay readable. Label: filled in the bin's colour, text black or white by brightness.
+void annotate(cv::Mat& img, std::vector<Drawn> items) {
+  std::sort(items.begin(), items.end(),
+            [](const Drawn& a, const Drawn& b) { return a.seg.box_colour.area() > b.seg.box_colour.area(); });
   const int thick = std::max(2, img.cols / 400);
-  cv::rectangle(img, s.box_colour, cv::Scalar(0, 0, 0), thick + 2);  // dark outline keeps the box visible on bright
-  cv::rectangle(img, s.box_colour, c, thick);
-  char label[96];
-  std::snprintf(label, sizeof label, "#%llu %.2fm b%d s%.2f", static_cast<unsigned long long>(s.sid),
-                static_cast<double>(s.median_range_mm) / 1000.0, s.bin, static_cast<double>(scale));
-  const double font = std::max(0.45, img.cols / 1400.0);
-  int base = 0;
-  const cv::Size ts = cv::getTextSize(label, cv::FONT_HERSHEY_SIMPLEX, font, 1, &base);
-  cv::Point org(s.box_colour.x, s.box_colour.y - 4);
-  if (org.y - ts.height < 0) org.y = s.box_colour.y + ts.height + 4;  // no room above: inside the box
-  org.x = std::clamp(org.x, 0, std::max(0, img.cols - ts.width));
-  cv::rectangle(img, cv::Rect(org.x - 2, org.y - ts.height - 3, ts.width + 4, ts.height + base + 5),
-                cv::Scalar(0, 0, 0), cv::FILLED);
-  cv::putText(img, label, org, cv::FONT_HERSHEY_SIMPLEX, font, c, 1, cv::LINE_AA);
+  for (const auto& d : items) {
+    cv::rectangle(img, d.seg.box_colour, cv::Scalar(0, 0, 0), thick + 2);  // dark outline: visible on bright areas
+    cv::rectangle(img, d.seg.box_colour, bin_colour(d.seg.bin), thick);
+  }
+  const double font = std::max(0.4, img.cols / 1600.0);
+  std::vector<cv::Rect> placed;
+  for (const auto& d : items) {
+    const auto& s = d.seg;
+    char label[96];
+    std::snprintf(label, sizeof label, "#%llu %.2fm b%d x%.2f", static_cast<unsigned long long>(s.sid),
+                  static_cast<double>(s.median_range_mm) / 1000.0, s.bin, static_cast<double>(d.scale));
+    int base = 0;
+    const cv::Size ts = cv::getTextSize(label, cv::FONT_HERSHEY_SIMPLEX, font, 1, &base);
+    cv::Rect r(s.box_colour.x, s.box_colour.y - ts.height - base - 4, ts.width + 6, ts.height + base + 4);
+    if (r.y < 0) r.y = s.box_colour.y;  // no room above the box: inside its top edge
+    r.x = std::clamp(r.x, 0, std::max(0, img.cols - r.width));
+    for (int tries = 0; tries < 40; ++tries) {
+      const bool clash =
+          std::any_of(placed.begin(), placed.end(), [&](const cv::Rect& p) { return (p & r).area() > 0; });
+      if (!clash) break;
+      r.y += r.height;
+      if (r.y + r.height > img.rows) r.y = 0;
+    }
+    placed.push_back(r);
+    const cv::Scalar c = bin_colour(s.bin);
+    const bool bright = 0.114 * c[0] + 0.587 * c[1] + 0.299 * c[2] > 128;
+    cv::rectangle(img, r, c, cv::FILLED);
+    cv::rectangle(img, r, cv::Scalar(0, 0, 0), 1);
+    cv::putText(img, label, cv::Point(r.x + 3, r.y + ts.height + 2), cv::FONT_HERSHEY_SIMPLEX, font,
+                bright ? cv::Scalar(0, 0, 0) : cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+  }
 }
 
 int run(const SegmentArgs& a) {
@@ -106,6 +132,7 @@ int run(const SegmentArgs& a) {
     return 1;
   }
   cv::Mat annotated = a.annotate_path.empty() ? cv::Mat() : colour.clone();
+  std::vector<Drawn> drawn;
   cv::Mat buffer;
   if (a.json) {
     std::printf(
@@ -143,10 +170,11 @@ int run(const SegmentArgs& a) {
           rs ? (std::to_string(out.width) + "x" + std::to_string(out.height)).c_str() : rs.error().what().c_str());
     }
     first = false;
-    if (!annotated.empty()) draw(annotated, s, scale);
+    if (!annotated.empty()) drawn.push_back({s, scale});
   }
   if (a.json) std::printf("%s]}\n", segs->empty() ? "" : "\n");
   if (!annotated.empty()) {
+    annotate(annotated, std::move(drawn));
     bool ok = false;
     try {
       ok = cv::imwrite(a.annotate_path, annotated);
