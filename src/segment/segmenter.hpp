@@ -8,6 +8,7 @@
 // no caller-provided workspace for them); bench/segment counts those allocations per frame.
 #include <cstdint>
 #include <opencv2/core/mat.hpp>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -62,6 +63,11 @@ class Segmenter {
   // Throws std::invalid_argument (start-up only) if options or calibration are invalid; use validate() first to get
   // an error value instead.
   Segmenter(SegmenterOptions options, Calibration calibration);
+  // Movable, not copyable: a copy would share the reused cv::Mat buffers with the original.
+  Segmenter(const Segmenter&) = delete;
+  Segmenter& operator=(const Segmenter&) = delete;
+  Segmenter(Segmenter&&) noexcept = default;
+  Segmenter& operator=(Segmenter&&) noexcept = default;
 
   // Segments of one fused frame. The span stays valid until the next process() or set_options() call. Errors: empty or
   // wrongly typed range image, invalid colour size, calibration that does not fit these sizes.
@@ -94,6 +100,9 @@ class Segmenter {
   void find_candidates();
   void merge_candidates();
   bool project(const Candidate& c, cv::Size colour_size, cv::Rect& out) const;
+  std::uint8_t label_of(std::uint16_t mm) const noexcept;
+  void build_lut(float unit_mm, std::uint16_t invalid_high);
+  std::optional<std::uint16_t> median_of(const cv::Rect& box, std::uint64_t bins_mask, std::uint32_t* count);
 
   SegmenterOptions options_;
   Calibration calibration_;
@@ -108,6 +117,12 @@ class Segmenter {
   std::vector<std::vector<cv::Point>> contours_;
   std::vector<Candidate> candidates_;
   std::vector<Segment> segments_;
+  std::vector<std::uint32_t> histogram_;  // median scratch, one counter per mm over the binned range
+  // CV_16UC1 input: raw value -> millimetres and -> bin label, rebuilt when the unit, saturation value or bins change.
+  std::vector<std::uint16_t> lut_mm_;
+  std::vector<std::uint8_t> lut_label_;
+  float lut_unit_mm_ = -1;
+  std::uint16_t lut_invalid_high_ = 0;
 };
 
 }  // namespace rangesift::segment

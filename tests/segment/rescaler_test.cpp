@@ -6,6 +6,8 @@
 #include <opencv2/imgproc.hpp>
 #include <vector>
 
+#include "base/pool.hpp"
+
 namespace rangesift::segment {
 namespace {
 
@@ -45,10 +47,15 @@ TEST(Rescaler, OutputIsAreaResizedGreyInTheCallersBuffer) {
   EXPECT_EQ(out->image.data, buffer.data);
   EXPECT_FLOAT_EQ(out->scale, 0.5f);
   EXPECT_FLOAT_EQ(out->distance_mm, 2000.f);
-  cv::Mat ref_small, ref;
-  cv::resize(img(box), ref_small, cv::Size(100, 80), 0, 0, cv::INTER_AREA);
-  cv::cvtColor(ref_small, ref, cv::COLOR_BGR2GRAY);
+  cv::Mat ref_grey, ref;
+  cv::cvtColor(img(box), ref_grey, cv::COLOR_BGR2GRAY);
+  cv::resize(ref_grey, ref, cv::Size(100, 80), 0, 0, cv::INTER_AREA);
   EXPECT_EQ(cv::norm(out->image, ref, cv::NORM_INF), 0.0);
+  // And close to the other order (shrink the colour crop, then convert): rounding differences only.
+  cv::Mat small_bgr, other;
+  cv::resize(img(box), small_bgr, cv::Size(100, 80), 0, 0, cv::INTER_AREA);
+  cv::cvtColor(small_bgr, other, cv::COLOR_BGR2GRAY);
+  EXPECT_LE(cv::norm(out->image, other, cv::NORM_INF), 2.0);
   // Warm buffer: a smaller segment reuses the same memory.
   const uchar* before = buffer.data;
   out = r.process(img, seg_at(cv::Rect(0, 0, 64, 64), 2000), buffer);
@@ -82,6 +89,20 @@ TEST(Rescaler, PooledUserBufferIsNeverReplaced) {
   ASSERT_FALSE(too_big);
   EXPECT_EQ(too_big.error().code(), Errc::exhausted);
   EXPECT_EQ(user.data, storage.data());
+}
+
+TEST(Rescaler, IntoAPooledBuffer) {
+  const cv::Mat img = test_image();
+  FramePool pool("segments", 2, 256 * 256);
+  auto buf = PooledBuffer::acquire(pool);
+  ASSERT_TRUE(buf);
+  auto bytes = buf->data();
+  cv::Mat backing(1, static_cast<int>(bytes.size()), CV_8UC1, bytes.data());
+  Rescaler r(RescaleOptions{.reference_distance_mm = 3000});
+  auto out = r.process(img, seg_at(cv::Rect(0, 0, 400, 300), 1500), backing);
+  ASSERT_TRUE(out) << out.error().what();
+  EXPECT_EQ(out->image.size(), cv::Size(200, 150));
+  EXPECT_EQ(static_cast<void*>(out->image.data), static_cast<void*>(bytes.data()));
 }
 
 TEST(Rescaler, BadInput) {
