@@ -1,4 +1,4 @@
-add_library(rangesift_camera camera.cpp convert.cpp recovery_ladder.cpp timeouts.cpp timestamp_mapper.cpp)
+add_library(rangesift_camera camera.cpp control_protocol.cpp convert.cpp recovery_ladder.cpp timeouts.cpp timestamp_mapper.cpp)
 target_include_directories(rangesift_camera PUBLIC ${PROJECT_SOURCE_DIR}/drivers ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(rangesift_camera PUBLIC rangesift_base
                       PRIVATE rangesift::opencv_imgproc rangesift::opencv_core rangesift_flags)

@@ -1,6 +1,12 @@
 # The `rangesift` CLI. Verb sources are listed here; each verb links the library of its concern.
-add_executable(rangesift main.cpp commands.cpp build_info_command.cpp)
+add_executable(rangesift main.cpp commands.cpp build_info_command.cpp camera_command.cpp)
 target_include_directories(rangesift PRIVATE ${PROJECT_SOURCE_DIR}/src ${CLI11_INCLUDE_DIR})
 target_compile_definitions(rangesift PRIVATE RANGESIFT_VERSION="${PROJECT_VERSION}")
 target_link_libraries(rangesift PRIVATE rangesift_base rangesift_flags)
+target_link_libraries(rangesift PRIVATE rangesift_v4l2)  # camera list/set
+target_include_directories(rangesift PRIVATE ${TOMLPP_INCLUDE_DIR})
+if(RANGESIFT_WITH_ARAVIS)
+  target_link_libraries(rangesift PRIVATE rangesift_aravis)
+  target_compile_definitions(rangesift PRIVATE RANGESIFT_WITH_ARAVIS=1)
+endif()
 install(TARGETS rangesift RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

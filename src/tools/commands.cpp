@@ -4,9 +4,11 @@ namespace rangesift::tools {
 
 // Verb registrations: add `void register_<verb>(CLI::App&, int&);` and its call below (one line each).
 void register_version_info(CLI::App& app, int& exit_code);
+void register_camera(CLI::App& app, int& exit_code);
 
 void register_all(CLI::App& app, int& exit_code) {
   register_version_info(app, exit_code);
+  register_camera(app, exit_code);
 }
 
 }  // namespace rangesift::tools

@@ -1,4 +1,5 @@
-rangesift_test(test_camera_helpers SOURCES recovery_ladder_test.cpp camera_helpers_test.cpp LIBS rangesift_camera)
+rangesift_test(test_camera_helpers SOURCES recovery_ladder_test.cpp camera_helpers_test.cpp control_protocol_test.cpp
+               LIBS rangesift_camera)
 
 # V4L2 against the in-process fake UVC device; libv4lconvert (libv4l-dev) is the conversion reference and
 # OpenCV imgcodecs reads the real frames from ../shared/data (test-only dependencies).
