@@ -1,6 +1,8 @@
 #include "v4l2/v4l2_camera.hpp"
 
 #include <fcntl.h>
+#include <libv4l-plugin.h>
+#include <libv4lconvert.h>
 #include <linux/videodev2.h>
 #include <sys/mman.h>
 
@@ -46,6 +48,23 @@ Nanos timeval_ns(const timeval& tv) { return Nanos{tv.tv_sec} * 1'000'000'000 + 
 
 struct V4l2Camera::Clock {
   TimestampMapper mapper;
+};
+
+// MJPEG frames decoded by libv4lconvert (libjpeg) into a scratch BGR buffer allocated once at configure().
+// libv4lconvert talks to the device through our DeviceOps, so the fake device serves it in tests too.
+struct V4l2Camera::MjpegDecoder {
+  static int ioctl(void* priv, int fd, unsigned long request, void* arg) {
+    return static_cast<DeviceOps*>(priv)->ioctl(fd, request, arg);
+  }
+  static void* init(int) { return nullptr; }
+  static void close(void*) {}
+  static constexpr libv4l_dev_ops kOps = {init,    close,   ioctl,   nullptr, nullptr, nullptr,
+                                          nullptr, nullptr, nullptr, nullptr, nullptr, nullptr};
+  v4lconvert_data* data = nullptr;
+  std::vector<std::uint8_t> bgr;
+  ~MjpegDecoder() {
+    if (data) v4lconvert_destroy(data);
+  }
 };
 
 Result<std::uint32_t> fourcc_from_string(std::string_view s) {
@@ -120,6 +139,7 @@ V4l2Camera::V4l2Camera(CameraConfig config, DeviceOps& ops)
 
 V4l2Camera::~V4l2Camera() {
   (void)stop();
+  mjpeg_.reset();
   close_fd();
 }
 
@@ -174,6 +194,10 @@ Status V4l2Camera::choose_format(const Settings& settings) {
     offered.push_back(f.pixelformat);
   }
   const std::string where = "camera '" + config_.name + "' (" + config_.device + "): ";
+  const auto mj = config_.options.find("mjpeg");
+  if (mj != config_.options.end() && mj->second != "decode" && mj->second != "off")
+    return fail(Errc::invalid_argument, where + "options.mjpeg = \"" + mj->second + "\": expected \"decode\" or \"off\"");
+  const bool mjpeg_allowed = mj != config_.options.end() && mj->second == "decode";
   std::uint32_t want = 0;
   if (auto it = config_.options.find("pixel_format"); it != config_.options.end()) {
     auto f = fourcc_from_string(it->second);
@@ -182,7 +206,11 @@ Status V4l2Camera::choose_format(const Settings& settings) {
       return fail(Errc::unsupported, where + "pixel_format \"" + it->second + "\" is not offered by the camera");
     want = *f;
   } else {
-    for (auto f : preferred_formats(settings.format))
+    auto preferred = preferred_formats(settings.format);
+    if (mjpeg_allowed && (settings.format == PixelFormat::bgr8 || settings.format == PixelFormat::rgb8 ||
+                          settings.format == PixelFormat::grey8))
+      preferred.push_back(V4L2_PIX_FMT_MJPEG);
+    for (auto f : preferred)
       if (std::find(offered.begin(), offered.end(), f) != offered.end()) {
         want = f;
         break;
@@ -195,10 +223,14 @@ Status V4l2Camera::choose_format(const Settings& settings) {
                                        " (offers: " + list + ")");
   }
   const auto wire = wire_format_of(want);
-  if (!wire || !convertible(*wire, settings.format))
+  const bool decode_mjpeg = wire == WireFormat::mjpeg && mjpeg_allowed && convertible(WireFormat::bgr8, settings.format);
+  if (!wire || (!convertible(*wire, settings.format) && !decode_mjpeg))
     return fail(Errc::unsupported, where + fourcc_to_string(want) + " cannot be converted to " +
                                        std::string(to_string(settings.format)) +
-                                       (want == V4L2_PIX_FMT_MJPEG ? " (MJPEG decoding is not built in)" : ""));
+                                       (want == V4L2_PIX_FMT_MJPEG
+                                            ? " (MJPEG costs ~14 ms per 1296x964 frame to decode: enable it with "
+                                              "options.mjpeg = \"decode\", see bench/results/drivers.md)"
+                                            : ""));
 
   v4l2_format fmt{};
   fmt.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
@@ -218,6 +250,13 @@ Status V4l2Camera::choose_format(const Settings& settings) {
   width_ = static_cast<std::int32_t>(fmt.fmt.pix.width);
   height_ = static_cast<std::int32_t>(fmt.fmt.pix.height);
   stride_ = static_cast<std::int32_t>(fmt.fmt.pix.bytesperline);
+  mjpeg_.reset();
+  if (decode_mjpeg) {
+    mjpeg_ = std::make_unique<MjpegDecoder>();
+    mjpeg_->data = v4lconvert_create_with_dev_ops(fd_, &ops_, &MjpegDecoder::kOps);
+    if (!mjpeg_->data) return fail(Errc::internal, where + "libv4lconvert could not be set up for MJPEG");
+    mjpeg_->bgr.assign(static_cast<std::size_t>(width_) * static_cast<std::size_t>(height_) * 3, 0);
+  }
   if ((settings.width > 0 && settings.width != width_) || (settings.height > 0 && settings.height != height_))
     RS_LOG(warning, "camera", "%s: asked for %dx%d, the camera delivers %dx%d", config_.name.c_str(), settings.width,
            settings.height, width_, height_);
@@ -386,6 +425,26 @@ Result<PooledBuffer> V4l2Camera::dequeue(FramePool& pool, Nanos timeout_ns) {
     return fail(Errc::exhausted, "camera '" + config_.name + "': pool '" + pool.name() + "' empty");
   }
   WireFrame frame{wire_, static_cast<const std::byte*>(buffers_[b.index].data), b.bytesused, width_, height_, stride_};
+  if (mjpeg_) {
+    v4l2_format from{}, to{};
+    from.type = to.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
+    from.fmt.pix.width = to.fmt.pix.width = static_cast<std::uint32_t>(width_);
+    from.fmt.pix.height = to.fmt.pix.height = static_cast<std::uint32_t>(height_);
+    from.fmt.pix.pixelformat = fourcc_;
+    from.fmt.pix.sizeimage = b.bytesused;
+    to.fmt.pix.pixelformat = V4L2_PIX_FMT_BGR24;
+    to.fmt.pix.bytesperline = static_cast<std::uint32_t>(width_ * 3);
+    to.fmt.pix.sizeimage = static_cast<std::uint32_t>(mjpeg_->bgr.size());
+    const int n = v4lconvert_convert(mjpeg_->data, &from, &to, static_cast<std::uint8_t*>(buffers_[b.index].data),
+                                     static_cast<int>(b.bytesused), mjpeg_->bgr.data(), static_cast<int>(mjpeg_->bgr.size()));
+    if (n != static_cast<int>(mjpeg_->bgr.size())) {
+      ++stats_.failures;
+      return fail(Errc::bad_input, "camera '" + config_.name + "': MJPEG frame " + std::to_string(b.sequence) +
+                                       " does not decode: " + v4lconvert_get_error_message(mjpeg_->data));
+    }
+    frame = {WireFormat::bgr8, reinterpret_cast<const std::byte*>(mjpeg_->bgr.data()), mjpeg_->bgr.size(), width_,
+             height_, width_ * 3};
+  }
   RangeScale scale{config_.range_unit_mm, 0.0, config_.range_invalid_high};
   if (auto st = convert_frame(frame, settings_.format, scale, *out); !st) {
     ++stats_.failures;
@@ -447,6 +506,7 @@ Status V4l2Camera::recover(RecoveryStep step) {
       return start();
     case RecoveryStep::reopen:
       (void)stop();
+      mjpeg_.reset();  // holds the old file descriptor
       close_fd();
       if (auto st = open(); !st) return st;
       if (auto st = configure(settings_); !st) return st;

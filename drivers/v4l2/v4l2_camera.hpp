@@ -91,6 +91,8 @@ class V4l2Camera final : public Camera {
   Stats stats_;
   struct Clock;
   std::unique_ptr<Clock> clock_;
+  struct MjpegDecoder;  // libv4lconvert, only with options.mjpeg = "decode"
+  std::unique_ptr<MjpegDecoder> mjpeg_;
 };
 
 Result<std::unique_ptr<Camera>> make_v4l2_camera(const CameraConfig& config);

@@ -197,6 +197,40 @@ TEST(V4l2, RealYuyvFrameMatchesLibv4lconvert) {
   EXPECT_LT(cv::mean(diff)[0], 6.0) << "decoded frame far from the scene it was encoded from";
 }
 
+TEST(V4l2, MjpegIsDecodedOnlyWhenAskedFor) {
+  const cv::Mat scene = real_frame(640, 480);
+  if (scene.empty()) GTEST_SKIP() << "shared data not found under " << RANGESIFT_DATA_DIR;
+  std::vector<std::uint8_t> jpeg;
+  cv::imencode(".jpg", scene, jpeg, {cv::IMWRITE_JPEG_QUALITY, 90});
+  FakeUvcDevice dev(kDev, FakeCameraModel{.formats = {V4L2_PIX_FMT_MJPEG}});
+  dev.set_filler(copy_from(jpeg));
+  auto c = config();
+  c.options["mjpeg"] = "sometimes";
+  V4l2Camera bad(c, dev);
+  ASSERT_TRUE(bad.open());
+  auto st = bad.configure(c.settings);
+  ASSERT_FALSE(st);
+  EXPECT_NE(st.error().what().find("sometimes"), std::string::npos);
+
+  c.options["mjpeg"] = "decode";
+  auto cam = started(dev, c);
+  EXPECT_EQ(cam->pixel_format(), static_cast<std::uint32_t>(V4L2_PIX_FMT_MJPEG));
+  FramePool pool("colour", 2, 640 * 480 * 3);
+  auto f = cam->dequeue(pool, 0);
+  ASSERT_TRUE(f) << f.error().message();
+  const cv::Mat ours(480, 640, CV_8UC3, f->data().data(), static_cast<std::size_t>(f->meta().stride));
+  cv::Mat diff;
+  cv::absdiff(ours, scene, diff);
+  EXPECT_LT(cv::mean(diff)[0], 6.0);
+
+  std::vector<std::uint8_t> garbage(1000, 0x55);  // not a JPEG: a counted failure, then streaming goes on
+  dev.set_filler(copy_from(garbage));
+  auto g = cam->dequeue(pool, 0);
+  ASSERT_FALSE(g);
+  EXPECT_EQ(g.error().code(), Errc::bad_input);
+  EXPECT_EQ(cam->stats().failures, 1u);
+}
+
 TEST(V4l2, RealDepthFrameZ16IsPixelExact) {
   const std::string path = std::string(RANGESIFT_DATA_DIR) + "/pcl_organized_rgbd/converted/five_people_depth_mm.png";
   cv::Mat depth = cv::imread(path, cv::IMREAD_UNCHANGED);
