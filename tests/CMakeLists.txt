@@ -12,7 +12,7 @@ function(rangesift_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}")
 endfunction()
 
-foreach(concern base ipc config sift fusion segment search db net daemon tap record tools drivers functional fuzz)
+foreach(concern base ipc config sift fusion segment search db net daemon tap record tools drivers hil functional fuzz)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${concern}/CMakeLists.txt)
     add_subdirectory(${concern})
   endif()
