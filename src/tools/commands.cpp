@@ -4,6 +4,7 @@ namespace rangesift::tools {
 
 // Verb registrations, one line each: declare `void register_<verb>(CLI::App&, int&);` and list it in kVerbs.
 void register_version_info(CLI::App& app, int& exit_code);
+void register_camera(CLI::App& app, int& exit_code);
 void register_config(CLI::App& app, int& exit_code);
 void register_demo(CLI::App& app, int& exit_code);
 void register_listen(CLI::App& app, int& exit_code);
@@ -15,6 +16,7 @@ namespace {
 using Register = void (*)(CLI::App&, int&);
 constexpr Register kVerbs[] = {
     register_version_info,
+    register_camera,
     register_config,
     register_demo,
     register_listen,
