@@ -7,6 +7,8 @@
 
 #include "base/log.hpp"
 #include "iceoryx_hoofs/log/logmanager.hpp"
+#include "iceoryx_posh/internal/runtime/ipc_interface_base.hpp"
+#include "iceoryx_posh/internal/runtime/ipc_message.hpp"
 #include "iceoryx_posh/popo/untyped_publisher.hpp"
 #include "iceoryx_posh/runtime/posh_runtime.hpp"
 
@@ -107,10 +109,11 @@ TapStats IceoryxTapSink::stats() const noexcept {
 }
 
 void IceoryxTapSink::attach() noexcept {
-  // Registration answers within milliseconds when RouDi is up (checked just before).
-  iox::log::LogManager::GetLogManager().SetDefaultLogLevel(iox::log::LogLevel::kWarn);
-  iox::runtime::PoshRuntime::initRuntime(iox::RuntimeName_t(iox::cxx::TruncateToCapacity,
-                                                            options_.runtime_name.c_str()));
+  // Registration answers within milliseconds when RouDi is up (checked just before). iceoryx's own log would print
+  // a line per failed loan (pool exhausted by slow subscribers): our counters and rate-limited lines say it.
+  iox::log::LogManager::GetLogManager().SetDefaultLogLevel(iox::log::LogLevel::kFatal);
+  iox::runtime::PoshRuntime::initRuntime(
+      iox::RuntimeName_t(iox::cxx::TruncateToCapacity, options_.runtime_name.c_str()));
   pubs_->fused = make_publisher(options_.instance, "fused");
   pubs_->raw = make_publisher(options_.instance, "raw");
   pubs_->segments = make_publisher(options_.instance, "segments");
@@ -124,7 +127,7 @@ void IceoryxTapSink::run() noexcept {
   Nanos next_probe = 0;
   while (!stop_.load()) {
     const Nanos now = monotonic_ns();
-    if (now >= next_probe) {
+    if (now >= next_probe || (roudi_stopping_.load() && live_.load())) {
       next_probe = now + options_.retry_ns;
       const bool present = roudi_present();
       if (!registered && present) {
@@ -136,6 +139,16 @@ void IceoryxTapSink::run() noexcept {
       } else if (!registered && !said_absent) {
         RS_LOG(notice, "tap", "RouDi not running: pipeline runs without taps, attaching when it starts");
         said_absent = true;
+      } else if (registered && roudi_stopping_.load() && live_.load()) {
+        // Leave RouDi the way PoshRuntime's destructor does, so RouDi's shutdown does not SIGKILL us later.
+        live_.store(false, std::memory_order_release);
+        iox::runtime::IpcMessage request;
+        request << iox::runtime::IpcMessageTypeToString(iox::runtime::IpcMessageType::TERMINATION)
+                << options_.runtime_name;
+        iox::runtime::IpcMessage answer;
+        const bool ok = iox::runtime::PoshRuntime::getInstance().sendRequestToRouDi(request, answer);
+        RS_LOG(warning, "tap", "RouDi is shutting down: taps off, %s", ok ? "left RouDi" : "could not leave RouDi");
+        said_lost = true;
       } else if (registered && !present && live_.load()) {
         live_.store(false, std::memory_order_release);
         if (!said_lost) {
@@ -159,6 +172,11 @@ void IceoryxTapSink::run() noexcept {
     }
     wake_.wait(epoch, std::min<Nanos>(options_.retry_ns, 100'000'000));
   }
+}
+
+void IceoryxTapSink::on_roudi_shutdown() noexcept {
+  roudi_stopping_.store(true);
+  wake_.notify_all();
 }
 
 void IceoryxTapSink::push_job(Job&& job) noexcept {

@@ -23,8 +23,8 @@
 namespace rangesift::tap {
 
 struct TapOptions {
-  std::string instance = "rangesiftd";  // service instance: tells two daemons on one host apart
-  std::string runtime_name;             // iceoryx runtime name; default "<instance>-<pid>"
+  std::string instance = "rangesiftd";                     // service instance: tells two daemons on one host apart
+  std::string runtime_name;                                // iceoryx runtime name; default "<instance>-<pid>"
   std::string roudi_config = "/etc/rangesift/roudi.toml";  // the config RouDi runs with (mempool sizes)
   std::uint64_t max_fused_image_bytes = 0;  // colour + range image bytes at the configured sizes (start-up check)
   std::uint64_t max_segment_image_bytes = 0;
@@ -49,6 +49,7 @@ class IceoryxTapSink final : public TapSink {
   void on_raw(std::uint16_t stream_id, const PooledBuffer& frame) noexcept override;
   void on_segment(const SegmentInfo& segment) noexcept override;
   void on_result(const ResultInfo& result) noexcept override;
+  void on_roudi_shutdown() noexcept override;
   [[nodiscard]] bool attached() const noexcept override { return live_.load(std::memory_order_acquire); }
 
   [[nodiscard]] TapStats stats() const noexcept;
@@ -79,13 +80,14 @@ class IceoryxTapSink final : public TapSink {
   std::unique_ptr<Publishers> pubs_;
   std::atomic<bool> live_{false};
   std::atomic<bool> stop_{false};
+  std::atomic<bool> roudi_stopping_{false};
   std::mutex jobs_mutex_;
   std::array<Job, kPending> jobs_;
   std::size_t job_head_ = 0, job_count_ = 0;
   ipc::WakeSignal wake_;
   std::atomic<std::uint64_t> published_{0}, dropped_{0}, loan_failed_{0}, too_large_{0};
-  std::uint64_t seq_fused_ = 0, seq_raw_ = 0;        // worker thread
-  std::uint64_t seq_segment_ = 0, seq_result_ = 0;   // their stage threads
+  std::uint64_t seq_fused_ = 0, seq_raw_ = 0;       // worker thread
+  std::uint64_t seq_segment_ = 0, seq_result_ = 0;  // their stage threads
   std::thread worker_;
 };
 

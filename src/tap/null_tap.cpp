@@ -9,4 +9,6 @@ std::unique_ptr<TapSink> make_tap_sink(const TapOptions&, bool enabled) {
   return std::make_unique<TapSink>();
 }
 
+bool is_roudi_process(int) noexcept { return false; }
+
 }  // namespace rangesift::tap

@@ -1,11 +1,12 @@
 #include "tap/roudi.hpp"
 
+#include <fcntl.h>
 #include <sys/socket.h>
 #include <sys/un.h>
+#include <toml++/toml.h>
 #include <unistd.h>
 
 #include <cstring>
-#include <toml++/toml.h>
 
 #include "iceoryx_posh/mepoo/chunk_settings.hpp"
 
@@ -49,6 +50,25 @@ Result<std::vector<Mempool>> read_roudi_mempools(const std::string& path) {
   return pools;
 }
 
+bool is_roudi_process(int pid) noexcept {
+  // Only async-signal-safe calls: this runs in signal handlers.
+  char path[32] = "/proc/";
+  int n = 6;
+  char digits[12];
+  int d = 0;
+  if (pid <= 0) return false;
+  for (int v = pid; v > 0 && d < 11; v /= 10) digits[d++] = static_cast<char>('0' + v % 10);
+  while (d > 0) path[n++] = digits[--d];
+  const char suffix[] = "/comm";
+  for (char c : suffix) path[n++] = c;
+  const int fd = ::open(path, O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return false;
+  char comm[32] = {};
+  const auto got = ::read(fd, comm, sizeof comm - 1);
+  ::close(fd);
+  return got >= 9 && std::strncmp(comm, "iox-roudi", 9) == 0;
+}
+
 std::uint64_t chunk_bytes_for_payload(std::uint64_t payload_bytes) noexcept {
   if (payload_bytes > 0xffffffffull) return ~0ull;
   auto settings = iox::mepoo::ChunkSettings::create(static_cast<std::uint32_t>(payload_bytes), 8);
@@ -63,7 +83,10 @@ std::uint64_t largest_payload(const std::vector<Mempool>& pools) noexcept {
   std::uint64_t lo = 0, hi = largest;
   while (lo < hi) {
     const std::uint64_t mid = (lo + hi + 1) / 2;
-    if (chunk_bytes_for_payload(mid) <= largest) lo = mid; else hi = mid - 1;
+    if (chunk_bytes_for_payload(mid) <= largest)
+      lo = mid;
+    else
+      hi = mid - 1;
   }
   return lo;
 }

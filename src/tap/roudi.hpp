@@ -15,7 +15,7 @@ namespace rangesift::tap {
 bool roudi_present() noexcept;
 
 struct Mempool {
-  std::uint32_t size = 0;   // chunk size in bytes (iceoryx chunk header included)
+  std::uint32_t size = 0;  // chunk size in bytes (iceoryx chunk header included)
   std::uint32_t count = 0;
 };
 

@@ -71,8 +71,17 @@ class TapSink {
   virtual void on_segment(const SegmentInfo& /*segment*/) noexcept {}
   virtual void on_result(const ResultInfo& /*result*/) noexcept {}
 
+  // RouDi is stopping and has sent this process SIGTERM (see is_roudi_process()): the daemon calls this instead
+  // of shutting down. Async-signal-safe. The sink leaves RouDi so that RouDi does not SIGKILL the daemon later.
+  virtual void on_roudi_shutdown() noexcept {}
+
   // Whether samples currently reach subscribers' shared memory.
   [[nodiscard]] virtual bool attached() const noexcept { return false; }
 };
+
+// Whether `pid` is an iox-roudi process (reads /proc/<pid>/comm; async-signal-safe). A graceful RouDi stop
+// SIGTERMs every registered process, and SIGKILLs it after --kill-delay: the daemon's SIGTERM handling asks this
+// about the sender (siginfo si_pid / signalfd ssi_pid) and then calls TapSink::on_roudi_shutdown().
+bool is_roudi_process(int pid) noexcept;
 
 }  // namespace rangesift::tap

@@ -13,10 +13,14 @@ namespace rangesift::tap {
 
 const char* event_name(WireKind kind) noexcept {
   switch (kind) {
-    case WireKind::fused: return "fused";
-    case WireKind::segment: return "segments";
-    case WireKind::result: return "results";
-    case WireKind::raw: return "raw";
+    case WireKind::fused:
+      return "fused";
+    case WireKind::segment:
+      return "segments";
+    case WireKind::result:
+      return "results";
+    case WireKind::raw:
+      return "raw";
   }
   return "?";
 }
@@ -148,8 +152,7 @@ Result<std::unique_ptr<TapSubscriber>> TapSubscriber::create(const SubscribeOpti
     so.historyRequest = 0;
     so.queueFullPolicy = iox::popo::QueueFullPolicy::DISCARD_OLDEST_DATA;
     auto sub = std::make_unique<iox::popo::UntypedSubscriber>(
-        iox::capro::ServiceDescription(id_string(kServiceName), id_string(options.instance),
-                                       id_string(event_name(k))),
+        iox::capro::ServiceDescription(id_string(kServiceName), id_string(options.instance), id_string(event_name(k))),
         so);
     if (impl->waitset->attachState(*sub, iox::popo::SubscriberState::HAS_DATA).has_error()) {
       return fail(Errc::internal, "tap: cannot attach subscriber to the wait set");
@@ -170,7 +173,8 @@ std::optional<Sample> TapSubscriber::take(WireKind kind) noexcept {
 }
 
 bool TapSubscriber::wait(Nanos timeout_ns) noexcept {
-  auto triggered = impl_->waitset->timedWait(iox::units::Duration::fromNanoseconds(static_cast<std::uint64_t>(timeout_ns)));
+  auto triggered =
+      impl_->waitset->timedWait(iox::units::Duration::fromNanoseconds(static_cast<std::uint64_t>(timeout_ns)));
   return !triggered.empty();
 }
 

@@ -1,0 +1,59 @@
+// Test helper process: subscribes to a tap service and reports what it gets on stdout, one line per sample:
+//   fused <fused_id> <colour crc32c> <range crc32c>
+// With --hold N it keeps the first N samples (never releases them), prints "holding N" and sleeps until killed.
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "record/crc32c.hpp"
+#include "tap/tap_subscriber.hpp"
+
+int main(int argc, char** argv) {
+  using namespace rangesift;
+  std::string instance = "tap-test";
+  int hold = 0;
+  int count = 1000000;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    if (!std::strcmp(argv[i], "--instance")) instance = argv[i + 1];
+    if (!std::strcmp(argv[i], "--hold")) hold = std::atoi(argv[i + 1]);
+    if (!std::strcmp(argv[i], "--count")) count = std::atoi(argv[i + 1]);
+  }
+  setvbuf(stdout, nullptr, _IOLBF, 0);
+  tap::SubscribeOptions o;
+  o.instance = instance;
+  o.queue_depth = 2;
+  o.kinds = {tap::WireKind::fused};
+  auto sub = tap::TapSubscriber::create(o);
+  if (!sub) {
+    std::fprintf(stderr, "tap_consumer: %s\n", sub.error().message().c_str());
+    return 1;
+  }
+  std::printf("subscribed\n");
+  std::vector<tap::Sample> held;
+  int got = 0;
+  while (got < count) {
+    (*sub)->wait(200'000'000);
+    while (auto s = (*sub)->take(tap::WireKind::fused)) {
+      auto f = tap::decode_fused(s->bytes());
+      if (!f) {
+        std::printf("bad %s\n", f.error().message().c_str());
+        continue;
+      }
+      std::printf("fused %llu %08x %08x\n", static_cast<unsigned long long>(f->wire->fused_id),
+                  record::crc32c(f->colour.pixels), record::crc32c(f->range.pixels));
+      ++got;
+      if (static_cast<int>(held.size()) < hold) {
+        held.push_back(std::move(*s));
+        if (static_cast<int>(held.size()) == hold) {
+          std::printf("holding %d\n", hold);
+          for (;;) pause();
+        }
+      }
+    }
+  }
+  return 0;
+}

@@ -1,0 +1,227 @@
+// Taps with a real RouDi: attach when RouDi appears, survive RouDi's death and a consumer SIGKILLed while
+// holding samples, deliver the frames intact. Each test runs in its own process (one iceoryx runtime each).
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <thread>
+
+#include "record/crc32c.hpp"
+#include "roudi_fixture.hpp"
+#include "tap/iceoryx_tap.hpp"
+
+namespace rangesift::tap {
+namespace {
+
+using namespace testing;
+
+constexpr int kW = 32, kH = 24;
+constexpr const char* kConsumer = TAP_CONSUMER_PATH;
+
+TapOptions test_options() {
+  TapOptions o;
+  o.instance = "tap-test";
+  o.roudi_config = kTestRoudiConfig;
+  o.max_fused_image_bytes = kW * kH * 5;
+  o.retry_ns = 100'000'000;
+  return o;
+}
+
+// A producer thread feeding on_fused like the fuse stage would, counting calls and the slowest call.
+struct Feeder {
+  explicit Feeder(TapSink& s) : sink(s), pool("tap-test", 16, kW * kH * 3) {
+    thread = std::thread([this] { run(); });
+  }
+  ~Feeder() {
+    stop = true;
+    thread.join();
+  }
+  void run() {
+    std::uint64_t id = 0;
+    while (!stop) {
+      auto c = PooledBuffer::acquire(pool);
+      auto r = PooledBuffer::acquire(pool);
+      if (c && r) {
+        fill(*c, PixelFormat::bgr8, 3, id);
+        fill(*r, PixelFormat::range_u16, 2, id);
+        const Nanos t0 = monotonic_ns();
+        sink.on_fused(id, *c, *r);
+        const Nanos dt = monotonic_ns() - t0;
+        if (dt > slowest.load()) slowest = dt;
+        ++id;
+        calls = id;
+      }
+      c.reset();
+      r.reset();
+      sleep_until_ns(monotonic_ns() + 5'000'000);
+    }
+  }
+  static void fill(PooledBuffer& b, PixelFormat f, int bpp, std::uint64_t id) {
+    auto& m = b.meta();
+    m.format = f;
+    m.width = kW;
+    m.height = kH;
+    m.stride = kW * bpp;
+    m.frame_id = id;
+    m.t_capture_ns = monotonic_ns();
+    auto d = b.data();
+    for (std::size_t i = 0; i < static_cast<std::size_t>(kW * kH * bpp); ++i) {
+      d[i] = static_cast<std::byte>((i + id * 3 + static_cast<std::size_t>(bpp)) & 0xff);
+    }
+  }
+  TapSink& sink;
+  FramePool pool;
+  std::atomic<bool> stop{false};
+  std::atomic<std::uint64_t> calls{0};
+  std::atomic<Nanos> slowest{0};
+  std::thread thread;
+};
+
+void skip_if_roudi_running() {
+  if (roudi_present()) GTEST_SKIP() << "a RouDi is already running on this host; these tests start their own";
+}
+
+TEST(Tap, PoolCheckRefusesSamplesLargerThanEveryMempool) {
+  auto o = test_options();
+  o.max_fused_image_bytes = 1'000'000;  // > 64 KiB, the largest test pool
+  auto sink = IceoryxTapSink::create(o);
+  ASSERT_FALSE(sink);
+  EXPECT_NE(sink.error().what().find("roudi_test.toml"), std::string::npos) << sink.error().what();
+  EXPECT_NE(sink.error().what().find("largest mempool"), std::string::npos);
+  o.roudi_config = "/nonexistent/roudi.toml";
+  EXPECT_FALSE(IceoryxTapSink::create(o));
+}
+
+TEST(Tap, StartsWithoutRoudiAndAttachesWhenItStarts) {
+  skip_if_roudi_running();
+  if (::testing::Test::IsSkipped()) return;
+  auto sink = IceoryxTapSink::create(test_options());
+  ASSERT_TRUE(sink) << sink.error().message();
+  Feeder feeder(**sink);
+  sleep_until_ns(monotonic_ns() + 500'000'000);
+  EXPECT_FALSE((*sink)->attached());
+  const auto before = feeder.calls.load();
+  EXPECT_GT(before, 20u) << "the producer was held up while RouDi was absent";
+  auto roudi = start_roudi();
+  ASSERT_TRUE(roudi_present());
+  ASSERT_TRUE(eventually([&] { return (*sink)->attached(); })) << "did not attach after RouDi started";
+  Child consumer({kConsumer, "--instance", "tap-test", "--count", "3"}, true);
+  EXPECT_EQ(consumer.line(), "subscribed");
+  const auto l = consumer.line_starting("fused");
+  ASSERT_FALSE(l.empty()) << "no sample reached the consumer";
+  EXPECT_GT(feeder.calls.load(), before);
+  EXPECT_LT(feeder.slowest.load(), 50'000'000) << "on_fused blocked";
+}
+
+TEST(Tap, SamplesArriveIntact) {
+  skip_if_roudi_running();
+  if (::testing::Test::IsSkipped()) return;
+  auto roudi = start_roudi();
+  auto sink = IceoryxTapSink::create(test_options());
+  ASSERT_TRUE(sink);
+  ASSERT_TRUE(eventually([&] { return (*sink)->attached(); }));
+  Child consumer({kConsumer, "--instance", "tap-test", "--count", "5"}, true);
+  ASSERT_EQ(consumer.line(), "subscribed");
+  Feeder feeder(**sink);
+  for (int i = 0; i < 5; ++i) {
+    const auto l = consumer.line_starting("fused");
+    ASSERT_FALSE(l.empty());
+    unsigned long long id = 0;
+    unsigned c = 0, r = 0;
+    ASSERT_EQ(std::sscanf(l.c_str(), "fused %llu %x %x", &id, &c, &r), 3) << l;
+    // Rebuild what the feeder wrote for this id and compare checksums.
+    FramePool pool("ref", 2, kW * kH * 3);
+    auto cb = PooledBuffer::acquire(pool);
+    auto rb = PooledBuffer::acquire(pool);
+    Feeder::fill(*cb, PixelFormat::bgr8, 3, id);
+    Feeder::fill(*rb, PixelFormat::range_u16, 2, id);
+    EXPECT_EQ(c, record::crc32c(cb->data().first(kW * kH * 3))) << l;
+    EXPECT_EQ(r, record::crc32c(rb->data().first(kW * kH * 2))) << l;
+  }
+}
+
+TEST(Tap, ConsumerKilledWhileHoldingSamplesDoesNotDisturbThePublisher) {
+  skip_if_roudi_running();
+  if (::testing::Test::IsSkipped()) return;
+  auto roudi = start_roudi();
+  auto sink = IceoryxTapSink::create(test_options());
+  ASSERT_TRUE(sink);
+  ASSERT_TRUE(eventually([&] { return (*sink)->attached(); }));
+  Feeder feeder(**sink);
+  Child consumer({kConsumer, "--instance", "tap-test", "--hold", "2"}, true);
+  ASSERT_EQ(consumer.line_starting("holding"), "holding 2");
+  // 2 held + 2 queued = the whole 4-chunk pool: loans now fail, the producer does not notice.
+  ASSERT_TRUE(eventually([&] { return (*sink)->stats().loan_failed > 5; })) << "pool never ran dry";
+  const auto calls_before = feeder.calls.load();
+  consumer.kill_now(SIGKILL);
+  // RouDi notices the dead process (keep-alive timeout) and returns its chunks: loans succeed again.
+  const auto published = (*sink)->stats().published;
+  ASSERT_TRUE(eventually([&] { return (*sink)->stats().published > published + 10; }, 20'000'000'000))
+      << "the pool did not return to its baseline after the consumer died";
+  // And a new consumer gets samples from the same publisher.
+  Child again({kConsumer, "--instance", "tap-test", "--count", "2"}, true);
+  EXPECT_FALSE(again.line_starting("fused").empty());
+  EXPECT_GT(feeder.calls.load(), calls_before);
+  EXPECT_LT(feeder.slowest.load(), 50'000'000);
+}
+
+TEST(Tap, RoudiKilledMidRunLeavesTheProducerRunning) {
+  skip_if_roudi_running();
+  if (::testing::Test::IsSkipped()) return;
+  auto roudi = start_roudi();
+  auto sink = IceoryxTapSink::create(test_options());
+  ASSERT_TRUE(sink);
+  ASSERT_TRUE(eventually([&] { return (*sink)->attached(); }));
+  Feeder feeder(**sink);
+  sleep_until_ns(monotonic_ns() + 200'000'000);
+  roudi.kill_now(SIGKILL);
+  ASSERT_TRUE(eventually([&] { return !(*sink)->attached(); })) << "did not notice RouDi's death";
+  const auto calls = feeder.calls.load();
+  sleep_until_ns(monotonic_ns() + 500'000'000);
+  EXPECT_GT(feeder.calls.load(), calls + 20);
+  EXPECT_LT(feeder.slowest.load(), 50'000'000);
+}
+
+// A graceful RouDi stop SIGTERMs every registered process: the daemon's handler asks is_roudi_process() about
+// the sender and calls on_roudi_shutdown(); the sink then leaves RouDi, so RouDi exits without killing us.
+TapSink* g_sink = nullptr;  // for the signal handler only
+std::atomic<int> g_foreign_sigterm{0};
+void on_sigterm(int, siginfo_t* info, void*) {
+  if (g_sink != nullptr && is_roudi_process(info->si_pid)) {
+    g_sink->on_roudi_shutdown();
+  } else {
+    g_foreign_sigterm.fetch_add(1);
+  }
+}
+
+TEST(Tap, GracefulRoudiStopDoesNotKillThePublisher) {
+  skip_if_roudi_running();
+  if (::testing::Test::IsSkipped()) return;
+  auto roudi = start_roudi();
+  auto sink = IceoryxTapSink::create(test_options());
+  ASSERT_TRUE(sink);
+  ASSERT_TRUE(eventually([&] { return (*sink)->attached(); }));
+  g_sink = sink->get();
+  struct sigaction sa {};
+  sa.sa_sigaction = on_sigterm;
+  sa.sa_flags = SA_SIGINFO;
+  struct sigaction old {};
+  sigaction(SIGTERM, &sa, &old);
+  Feeder feeder(**sink);
+  EXPECT_FALSE(is_roudi_process(::getpid()));
+  EXPECT_TRUE(is_roudi_process(roudi.pid()));
+  ::kill(roudi.pid(), SIGTERM);
+  // RouDi waits for registered processes up to its kill delay (45 s) before SIGKILL: leaving makes it exit now.
+  int status = 0;
+  const bool exited = eventually([&] { return waitpid(roudi.pid(), &status, WNOHANG) == roudi.pid(); }, 20'000'000'000);
+  EXPECT_TRUE(exited) << "RouDi did not finish its shutdown";
+  EXPECT_FALSE((*sink)->attached());
+  EXPECT_EQ(g_foreign_sigterm.load(), 0);
+  const auto calls = feeder.calls.load();
+  sleep_until_ns(monotonic_ns() + 300'000'000);
+  EXPECT_GT(feeder.calls.load(), calls);
+  sigaction(SIGTERM, &old, nullptr);
+  g_sink = nullptr;
+}
+
+}  // namespace
+}  // namespace rangesift::tap
