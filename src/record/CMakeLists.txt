@@ -15,3 +15,10 @@ add_library(rangesift_record reader.cpp writer.cpp playback_camera.cpp)
 target_include_directories(rangesift_record PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(rangesift_record PUBLIC rangesift_record_format rangesift_base rangesift_camera
                       PRIVATE rangesift_flags)
+
+# PNG import/export for the tools and tests (imgcodecs is never linked into the daemon).
+if(RANGESIFT_WITH_IMGCODECS)
+  add_library(rangesift_record_images image_files.cpp)
+  target_link_libraries(rangesift_record_images PUBLIC rangesift_record PRIVATE rangesift::opencv_core
+                        rangesift::opencv_imgcodecs rangesift_flags)
+endif()

@@ -4,9 +4,17 @@ namespace rangesift::tools {
 
 // Verb registrations: add `void register_<verb>(CLI::App&, int&);` and its call below (one line each).
 void register_version_info(CLI::App& app, int& exit_code);
+void register_play(CLI::App& app, int& exit_code);
+void register_export(CLI::App& app, int& exit_code);
+void register_import(CLI::App& app, int& exit_code);
 
 void register_all(CLI::App& app, int& exit_code) {
   register_version_info(app, exit_code);
+  register_play(app, exit_code);
+#if RANGESIFT_WITH_IMGCODECS
+  register_export(app, exit_code);
+  register_import(app, exit_code);
+#endif
 }
 
 }  // namespace rangesift::tools
