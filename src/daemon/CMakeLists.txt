@@ -1,9 +1,9 @@
 # rangesiftd: threads, rings, pools, supervision; the synthetic source; the daemon executable.
 add_library(rangesift_daemon pipeline.cpp stage_options.cpp camera_factory.cpp scene.cpp synthetic_camera.cpp notifier.cpp
-                             watchdog.cpp status_server.cpp status_report.cpp daemon.cpp)
+                             watchdog.cpp status_server.cpp status_report.cpp daemon.cpp tap_bridge.cpp)
 target_include_directories(rangesift_daemon PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(rangesift_daemon PUBLIC rangesift_base rangesift_ipc rangesift_config rangesift_net rangesift_camera
-                      rangesift_db rangesift::opencv_core rangesift::opencv_imgproc
+                      rangesift_db rangesift_record rangesift_tap rangesift::opencv_core rangesift::opencv_imgproc
                       PRIVATE PkgConfig::SYSTEMD Threads::Threads rangesift_flags)
 foreach(stage sift fusion segment search)
   if(TARGET rangesift_${stage})

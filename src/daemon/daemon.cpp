@@ -12,6 +12,8 @@
 #include "daemon/pipeline.hpp"
 #include "daemon/status_report.hpp"
 #include "daemon/status_server.hpp"
+#include "daemon/tap_bridge.hpp"
+#include "tap/tap_sink.hpp"
 #include "daemon/watchdog.hpp"
 
 extern char** environ;
@@ -21,9 +23,15 @@ namespace {
 
 // Waits for SIGTERM/SIGINT/SIGHUP up to timeout_ns; 0 when none arrived. The signals are blocked in every thread
 // (set before any thread starts), so they are only ever taken here, synchronously: no async handler at all.
-int wait_signal(const sigset_t& set, Nanos timeout_ns) {
+int wait_signal(const sigset_t& set, Nanos timeout_ns, TapBridge* taps = nullptr) {
   const timespec ts{static_cast<time_t>(timeout_ns / 1'000'000'000), static_cast<long>(timeout_ns % 1'000'000'000)};
-  const int s = sigtimedwait(&set, nullptr, &ts);
+  siginfo_t info{};
+  const int s = sigtimedwait(&set, &info, &ts);
+  // A stopping RouDi SIGTERMs every process registered with it: that only ends the taps, not the daemon.
+  if (s == SIGTERM && taps != nullptr && tap::is_roudi_process(info.si_pid)) {
+    taps->sink().on_roudi_shutdown();
+    return 0;
+  }
   return s < 0 ? 0 : s;
 }
 
@@ -68,13 +76,15 @@ int run(const std::string& config_path) {
   auto notifier = make_notifier();
   const Nanos t_start = monotonic_ns();
 
-  auto pipeline = Pipeline::create(*cfg);
+  TapBridge taps(*cfg, tap_options_from_env());  // outlives the pipeline that calls it
+  auto pipeline = Pipeline::create(*cfg, &taps);
   if (!pipeline) {
     RS_LOG(err, "daemon", "cannot build the pipeline: %s", pipeline.error().message().c_str());
     notifier->status("failed: " + pipeline.error().message());
     return 1;
   }
   Pipeline& p = **pipeline;
+  taps.set_pipeline(&p);
   std::unique_ptr<Watchdog> watchdog;
   std::unique_ptr<StatusServer> status;
   if (!cfg->daemon.status_socket.empty()) {
@@ -104,7 +114,7 @@ int run(const std::string& config_path) {
       p.stop();
       return 1;
     }
-    const int s = wait_signal(set, 10'000'000);
+    const int s = wait_signal(set, 10'000'000, &taps);
     if (s == SIGTERM || s == SIGINT) {
       notifier->stopping();
       p.stop();
@@ -126,7 +136,7 @@ int run(const std::string& config_path) {
   log_params("runtime parameters", p.params());
 
   for (;;) {
-    const int s = wait_signal(set, 200'000'000);
+    const int s = wait_signal(set, 200'000'000, &taps);
     if (s == SIGTERM || s == SIGINT) {
       RS_LOG(notice, "daemon", "%s: stopping", s == SIGTERM ? "SIGTERM" : "SIGINT");
       break;

@@ -123,6 +123,7 @@ void setup_thread(const std::string& name, const config::ThreadSpec& spec, int w
 
 struct Pipeline::Impl {
   config::Config cfg;
+  record::PlaybackSessions playback;  // recordings shared by the playback cameras
   Tap null_tap;
   Tap* tap = &null_tap;
   std::atomic<bool> stopping{false};
@@ -560,7 +561,7 @@ Result<std::unique_ptr<Pipeline>> Pipeline::create(const config::Config& cfg, Ta
       (cc.role == camera::Role::colour ? m.colour_k : m.range_k) = cam->intrinsics();
       src.cam = std::move(cam);
     } else {
-      auto cam = make_camera(cc);
+      auto cam = make_camera(cc, static_cast<std::uint32_t>(&cc - cfg.cameras.data()), m.playback);
       if (!cam) return std::unexpected(cam.error().context("camera \"" + cc.name + "\""));
       src.cam = std::move(*cam);
       const int bpp = bytes_per_pixel(cc.settings.format);

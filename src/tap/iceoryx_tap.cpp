@@ -208,64 +208,88 @@ void IceoryxTapSink::on_raw(std::uint16_t stream_id, const PooledBuffer& frame) 
 }
 
 void IceoryxTapSink::publish_job(Job& job) noexcept {
-  static log::RateLimit too_large_log(10'000'000'000);
   if (job.kind == WireKind::fused) {
-    const FrameMeta& c = job.a.meta();
-    const FrameMeta& r = job.b.meta();
-    const std::size_t c_off = align8(sizeof(WireFused));
-    const std::size_t r_off = align8(c_off + packed_bytes(c));
-    const std::size_t total = r_off + packed_bytes(r);
-    if (total > max_payload_) {
-      too_large_.fetch_add(1, std::memory_order_relaxed);
-      if (too_large_log.allow()) RS_LOG(err, "tap", "fused sample of %zu bytes exceeds the largest mempool", total);
-      return;
-    }
-    auto loan = pubs_->fused->loan(static_cast<std::uint32_t>(total), 8);
-    if (loan.has_error()) {
-      loan_failed_.fetch_add(1, std::memory_order_relaxed);
-      return;
-    }
-    auto* base = static_cast<std::byte*>(loan.value());
-    WireFused head;
-    head.header.kind = WireKind::fused;
-    head.header.sequence = seq_fused_++;
-    head.fused_id = job.id;
-    head.colour = wire_image(c, static_cast<std::uint32_t>(c_off));
-    head.range = wire_image(r, static_cast<std::uint32_t>(r_off));
-    if (!pack_rows(base + c_off, c, job.a.data()) || !pack_rows(base + r_off, r, job.b.data())) {
-      pubs_->fused->release(loan.value());
-      return;
-    }
-    head.header.t_publish_ns = monotonic_ns();
-    std::memcpy(base, &head, sizeof head);
-    pubs_->fused->publish(loan.value());
+    publish_fused(job.id, job.a.meta(), job.a.data(), job.b.meta(), job.b.data());
   } else {
-    const FrameMeta& m = job.a.meta();
-    const std::size_t off = align8(sizeof(WireRaw));
-    const std::size_t total = off + packed_bytes(m);
-    if (total > max_payload_) {
-      too_large_.fetch_add(1, std::memory_order_relaxed);
-      return;
-    }
-    auto loan = pubs_->raw->loan(static_cast<std::uint32_t>(total), 8);
-    if (loan.has_error()) {
-      loan_failed_.fetch_add(1, std::memory_order_relaxed);
-      return;
-    }
-    auto* base = static_cast<std::byte*>(loan.value());
-    WireRaw head;
-    head.header.kind = WireKind::raw;
-    head.header.sequence = seq_raw_++;
-    head.stream_id = static_cast<std::uint16_t>(job.id);
-    head.image = wire_image(m, static_cast<std::uint32_t>(off));
-    if (!pack_rows(base + off, m, job.a.data())) {
-      pubs_->raw->release(loan.value());
-      return;
-    }
-    head.header.t_publish_ns = monotonic_ns();
-    std::memcpy(base, &head, sizeof head);
-    pubs_->raw->publish(loan.value());
+    std::lock_guard lock(raw_mutex_);
+    publish_raw(static_cast<std::uint16_t>(job.id), job.a.meta(), job.a.data());
   }
+}
+
+void IceoryxTapSink::on_fused_copy(std::uint64_t fused_id, const FrameMeta& colour,
+                                   std::span<const std::byte> colour_pixels, const FrameMeta& range,
+                                   std::span<const std::byte> range_pixels) noexcept {
+  if (!live_.load(std::memory_order_acquire)) return;
+  publish_fused(fused_id, colour, colour_pixels, range, range_pixels);
+}
+
+void IceoryxTapSink::on_raw_copy(std::uint16_t stream_id, const FrameMeta& meta,
+                                 std::span<const std::byte> pixels) noexcept {
+  if (!live_.load(std::memory_order_acquire)) return;
+  std::unique_lock lock(raw_mutex_, std::try_to_lock);
+  if (!lock.owns_lock()) {
+    dropped_.fetch_add(1, std::memory_order_relaxed);
+    return;
+  }
+  publish_raw(stream_id, meta, pixels);
+}
+
+void IceoryxTapSink::publish_fused(std::uint64_t fused_id, const FrameMeta& c, std::span<const std::byte> cpix,
+                                   const FrameMeta& r, std::span<const std::byte> rpix) noexcept {
+  const std::size_t c_off = align8(sizeof(WireFused));
+  const std::size_t r_off = align8(c_off + packed_bytes(c));
+  const std::size_t total = r_off + packed_bytes(r);
+  if (total > max_payload_) {
+    too_large_.fetch_add(1, std::memory_order_relaxed);
+    return;
+  }
+  auto loan = pubs_->fused->loan(static_cast<std::uint32_t>(total), 8);
+  if (loan.has_error()) {
+    loan_failed_.fetch_add(1, std::memory_order_relaxed);
+    return;
+  }
+  auto* base = static_cast<std::byte*>(loan.value());
+  WireFused head;
+  head.header.kind = WireKind::fused;
+  head.header.sequence = seq_fused_++;
+  head.fused_id = fused_id;
+  head.colour = wire_image(c, static_cast<std::uint32_t>(c_off));
+  head.range = wire_image(r, static_cast<std::uint32_t>(r_off));
+  if (!pack_rows(base + c_off, c, cpix) || !pack_rows(base + r_off, r, rpix)) {
+    pubs_->fused->release(loan.value());
+    return;
+  }
+  head.header.t_publish_ns = monotonic_ns();
+  std::memcpy(base, &head, sizeof head);
+  pubs_->fused->publish(loan.value());
+  published_.fetch_add(1, std::memory_order_relaxed);
+}
+
+void IceoryxTapSink::publish_raw(std::uint16_t stream_id, const FrameMeta& m, std::span<const std::byte> pix) noexcept {
+  const std::size_t off = align8(sizeof(WireRaw));
+  const std::size_t total = off + packed_bytes(m);
+  if (total > max_payload_) {
+    too_large_.fetch_add(1, std::memory_order_relaxed);
+    return;
+  }
+  auto loan = pubs_->raw->loan(static_cast<std::uint32_t>(total), 8);
+  if (loan.has_error()) {
+    loan_failed_.fetch_add(1, std::memory_order_relaxed);
+    return;
+  }
+  auto* base = static_cast<std::byte*>(loan.value());
+  WireRaw head;
+  head.header.kind = WireKind::raw;
+  head.header.sequence = seq_raw_++;
+  head.stream_id = stream_id;
+  head.image = wire_image(m, static_cast<std::uint32_t>(off));
+  if (!pack_rows(base + off, m, pix)) {
+    pubs_->raw->release(loan.value());
+    return;
+  }
+  head.header.t_publish_ns = monotonic_ns();
+  std::memcpy(base, &head, sizeof head);
+  pubs_->raw->publish(loan.value());
   published_.fetch_add(1, std::memory_order_relaxed);
 }
 

@@ -47,6 +47,9 @@ class IceoryxTapSink final : public TapSink {
 
   void on_fused(std::uint64_t fused_id, const PooledBuffer& colour, const PooledBuffer& range) noexcept override;
   void on_raw(std::uint16_t stream_id, const PooledBuffer& frame) noexcept override;
+  void on_fused_copy(std::uint64_t fused_id, const FrameMeta& colour, std::span<const std::byte> colour_pixels,
+                     const FrameMeta& range, std::span<const std::byte> range_pixels) noexcept override;
+  void on_raw_copy(std::uint16_t stream_id, const FrameMeta& meta, std::span<const std::byte> pixels) noexcept override;
   void on_segment(const SegmentInfo& segment) noexcept override;
   void on_result(const ResultInfo& result) noexcept override;
   void on_roudi_shutdown() noexcept override;
@@ -73,6 +76,9 @@ class IceoryxTapSink final : public TapSink {
   void run() noexcept;
   void attach() noexcept;
   void publish_job(Job& job) noexcept;
+  void publish_fused(std::uint64_t fused_id, const FrameMeta& c, std::span<const std::byte> cpix, const FrameMeta& r,
+                     std::span<const std::byte> rpix) noexcept;
+  void publish_raw(std::uint16_t stream_id, const FrameMeta& m, std::span<const std::byte> pix) noexcept;
   void push_job(Job&& job) noexcept;
 
   TapOptions options_;
@@ -82,6 +88,7 @@ class IceoryxTapSink final : public TapSink {
   std::atomic<bool> stop_{false};
   std::atomic<bool> roudi_stopping_{false};
   std::mutex jobs_mutex_;
+  std::mutex raw_mutex_;  // the raw publisher is shared by the capture threads (try_lock only)
   std::array<Job, kPending> jobs_;
   std::size_t job_head_ = 0, job_count_ = 0;
   ipc::WakeSignal wake_;

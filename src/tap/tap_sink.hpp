@@ -67,6 +67,14 @@ class TapSink {
                         const PooledBuffer& /*range*/) noexcept {}
   // One camera frame as captured (for `rangesift record --streams raw`), same ownership rule.
   virtual void on_raw(std::uint16_t /*stream_id*/, const PooledBuffer& /*frame*/) noexcept {}
+  // The same with borrowed pixels (valid only during the call): copied at once into a loaned chunk on the
+  // calling thread (one memcpy per frame, no allocation, no lock on the fused path).
+  virtual void on_fused_copy(std::uint64_t /*fused_id*/, const FrameMeta& /*colour*/,
+                             std::span<const std::byte> /*colour_pixels*/, const FrameMeta& /*range*/,
+                             std::span<const std::byte> /*range_pixels*/) noexcept {}
+  // May be called from several capture threads: one of them publishes, a concurrent one drops its frame.
+  virtual void on_raw_copy(std::uint16_t /*stream_id*/, const FrameMeta& /*meta*/,
+                           std::span<const std::byte> /*pixels*/) noexcept {}
   // Copied at once (segments are small).
   virtual void on_segment(const SegmentInfo& /*segment*/) noexcept {}
   virtual void on_result(const ResultInfo& /*result*/) noexcept {}
