@@ -5,15 +5,46 @@ target_include_directories(rangesift_daemon PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(rangesift_daemon PUBLIC rangesift_base rangesift_ipc rangesift_config rangesift_net rangesift_camera
                       rangesift_db rangesift::opencv_core rangesift::opencv_imgproc
                       PRIVATE PkgConfig::SYSTEMD Threads::Threads rangesift_flags)
-foreach(stage sift fusion segment search)
-  if(TARGET rangesift_${stage})
-    target_link_libraries(rangesift_daemon PUBLIC rangesift_${stage})
-  elseif(EXISTS ${PROJECT_SOURCE_DIR}/build/stubs)
-    target_include_directories(rangesift_daemon PUBLIC ${PROJECT_SOURCE_DIR}/build/stubs)  # LOCAL STUB, remove
-  endif()
-endforeach()
+target_link_libraries(rangesift_daemon PUBLIC rangesift_sift rangesift_fusion rangesift_segment rangesift_search)
 
 add_executable(rangesiftd main.cpp)
 target_include_directories(rangesiftd PRIVATE ${CLI11_INCLUDE_DIR})
 target_link_libraries(rangesiftd PRIVATE rangesift_daemon rangesift_flags)
 install(TARGETS rangesiftd RUNTIME DESTINATION ${CMAKE_INSTALL_SBINDIR})
+
+# The demo: config/demo.toml, its photographs and its databases (multi-octave and single-octave) in the build tree's
+# config/ directory, so `rangesift demo` runs from a fresh build with no install step.
+add_executable(rangesift_demo_db demo_db_main.cpp)
+target_include_directories(rangesift_demo_db PRIVATE ${TOMLPP_INCLUDE_DIR})
+target_link_libraries(rangesift_demo_db PRIVATE rangesift_daemon rangesift_flags)
+set(_demo_src ${PROJECT_SOURCE_DIR}/config)
+set(_demo_out ${CMAKE_BINARY_DIR}/config)
+file(GLOB _demo_photos CONFIGURE_DEPENDS ${_demo_src}/demo/*.ppm)
+set(_demo_copies ${_demo_out}/demo.toml ${_demo_out}/demo/objects.toml)
+foreach(_p ${_demo_photos})
+  get_filename_component(_n ${_p} NAME)
+  list(APPEND _demo_copies ${_demo_out}/demo/${_n})
+endforeach()
+add_custom_command(OUTPUT ${_demo_copies}
+                   COMMAND ${CMAKE_COMMAND} -E make_directory ${_demo_out}/demo
+                   COMMAND ${CMAKE_COMMAND} -E copy ${_demo_src}/demo.toml ${_demo_out}/demo.toml
+                   COMMAND ${CMAKE_COMMAND} -E copy ${_demo_src}/demo/objects.toml ${_demo_photos} ${_demo_out}/demo/
+                   DEPENDS ${_demo_src}/demo.toml ${_demo_src}/demo/objects.toml ${_demo_photos}
+                   COMMENT "demo configuration and photographs")
+if(EXISTS ${PROJECT_SOURCE_DIR}/src/tools/db_command.cpp)
+  set(_db_all $<TARGET_FILE:rangesift> db build --manifest ${_demo_out}/demo/objects.toml --out ${_demo_out}/demo/objects.rsdb
+              --octaves all --ref-distance 3000)
+  set(_db_one $<TARGET_FILE:rangesift> db build --manifest ${_demo_out}/demo/objects.toml --out ${_demo_out}/demo/objects-1oct.rsdb
+              --octaves 1 --ref-distance 3000)
+  set(_db_tool rangesift)
+else()
+  set(_db_all $<TARGET_FILE:rangesift_demo_db> ${_demo_out}/demo/objects.toml ${_demo_out}/demo/objects.rsdb 3000 0)
+  set(_db_one $<TARGET_FILE:rangesift_demo_db> ${_demo_out}/demo/objects.toml ${_demo_out}/demo/objects-1oct.rsdb 3000 1)
+  set(_db_tool rangesift_demo_db)
+endif()
+add_custom_command(OUTPUT ${_demo_out}/demo/objects.rsdb ${_demo_out}/demo/objects-1oct.rsdb
+                   COMMAND ${_db_all}
+                   COMMAND ${_db_one}
+                   DEPENDS ${_demo_copies} ${_db_tool}
+                   COMMENT "demo object databases (multi-octave and single-octave, reference 3000 mm)")
+add_custom_target(rangesift_demo ALL DEPENDS ${_demo_out}/demo/objects.rsdb ${_demo_out}/demo/objects-1oct.rsdb)

@@ -103,6 +103,20 @@ struct Job {
   std::uint32_t votes = 0, runner_up_votes = 0;
 };
 
+Status validate_stage_options(const config::Config& cfg, const config::RuntimeParams& p, const db::Database& db,
+                              const Intrinsics& colour, const Intrinsics& range) {
+  if (auto st = sift::validate(make_sift_options(cfg, p)); !st) return std::unexpected(st.error().context("sift"));
+  if (auto st = segment::validate(make_segmenter_options(cfg, p)); !st) return std::unexpected(st.error().context("segment"));
+  if (auto st = segment::validate(make_calibration(cfg, colour, range), cv::Size(colour.width, colour.height),
+                                  cv::Size(range.width, range.height));
+      !st) {
+    return std::unexpected(st.error().context("calibration"));
+  }
+  if (auto st = segment::validate(make_rescale_options(cfg, p, db)); !st) return std::unexpected(st.error().context("rescale"));
+  if (auto st = search::validate(make_search_options(cfg, p)); !st) return std::unexpected(st.error().context("search"));
+  return {};
+}
+
 // Logs one warning for the whole process when pinning or RT priority is refused.
 std::atomic<bool> g_rt_warned{false};
 
@@ -158,7 +172,7 @@ struct Pipeline::Impl {
   std::vector<StageRecord*> sift_recs;
   std::vector<std::thread> threads;
 
-  std::atomic<std::uint64_t> next_sid{1}, sequence{0}, segment_drops{0}, results{0};
+  std::atomic<std::uint64_t> sequence{0}, segment_drops{0}, results{0};
   std::atomic<std::uint64_t> gt_segments{0}, gt_right{0}, gt_objects{0}, gt_objects_right{0};
   PerfCounter latency;  // work = capture -> publish
 
@@ -250,7 +264,9 @@ struct Pipeline::Impl {
         continue;
       }
       const Nanos t0 = monotonic_ns();
-      auto pair = fuser.process(stream, PooledBuffer(*src->pool, tok->index), t0);
+      // Paired by capture time (each source maps its timestamps to CLOCK_MONOTONIC), not by when we popped them.
+      const Nanos t_frame = src->pool->meta(tok->index).t_capture_ns;
+      auto pair = fuser.process(stream, PooledBuffer(*src->pool, tok->index), t_frame);
       if (pair) {
         tap->on_pair(pair->colour.meta(), pair->colour.data(), pair->range.meta(), pair->range.data());
         const PairToken pt{pair->colour.release(), pair->range.release()};
@@ -265,10 +281,8 @@ struct Pipeline::Impl {
     setup_thread("segment", cfg.threads.segment);
     std::uint32_t gen = 0;
     config::RuntimeParams p = current_params(gen);
-    auto make_segmenter = [&] { return segment::Segmenter(make_segmenter_options(cfg, p), make_calibration(cfg, colour_k, range_k)); };
-    auto make_rescaler = [&] { return segment::Rescaler(make_rescale_options(cfg, p, *database)); };
-    std::optional<segment::Segmenter> segmenter(make_segmenter());
-    std::optional<segment::Rescaler> rescaler(make_rescaler());
+    segment::Segmenter segmenter(make_segmenter_options(cfg, p), make_calibration(cfg, colour_k, range_k));
+    std::optional<segment::Rescaler> rescaler(std::in_place, make_rescale_options(cfg, p, *database));
     cv::Mat scratch;
     std::vector<TapSegment> tap_segments;
     tap_segments.reserve(256);
@@ -278,8 +292,8 @@ struct Pipeline::Impl {
       segment_rec->perf.beat(monotonic_ns());
       if (params_gen.load(std::memory_order_acquire) != gen) {
         p = current_params(gen);
-        segmenter.emplace(make_segmenter());
-        rescaler.emplace(make_rescaler());
+        (void)segmenter.set_options(make_segmenter_options(cfg, p));  // validated by apply()
+        rescaler.emplace(make_rescale_options(cfg, p, *database));
       }
       auto tok = pairs->pop_wait(kPollNs);
       if (!tok) continue;
@@ -291,7 +305,7 @@ struct Pipeline::Impl {
       const cv::Mat range_img(rm.height, rm.width, CV_16UC1, range.pool->data(tok->range).data(),
                               static_cast<std::size_t>(rm.stride));
       const segment::RangeInput in{range_img, rm.range_unit_mm, rm.range_invalid_high};
-      auto segs = segmenter->process(colour_img.size(), in, cm.frame_id, cm.t_capture_ns, rm.t_capture_ns);
+      auto segs = segmenter.process(colour_img.size(), in, cm.frame_id, cm.t_capture_ns, rm.t_capture_ns);
       if (!segs) {
         if (limit.allow()) RS_LOG(warning, "segment", "frame %llu: %s", static_cast<unsigned long long>(cm.frame_id),
                                   segs.error().message().c_str());
@@ -322,7 +336,7 @@ struct Pipeline::Impl {
       return;
     }
     Job& job = jobs[*slot];
-    job.sid = next_sid.fetch_add(1, std::memory_order_relaxed);
+    job.sid = seg.sid;
     job.frame_id = cm.frame_id;
     job.box = seg.box_colour;
     job.range_mm = seg.median_range_mm;
@@ -425,7 +439,7 @@ struct Pipeline::Impl {
       search_rec->perf.beat(monotonic_ns());
       if (params_gen.load(std::memory_order_acquire) != gen) {
         p = current_params(gen);
-        searcher.emplace(*database, make_search_options(cfg, p));
+        (void)searcher->set_options(make_search_options(cfg, p));  // validated by apply()
       }
       std::optional<JobToken> tok;
       for (std::size_t i = 0; i < from_sift.size() && !tok; ++i) {
@@ -440,8 +454,8 @@ struct Pipeline::Impl {
       if (rec) {
         job.object_id = rec->object_id;
         job.runner_up_id = rec->runner_up_id;
-        job.votes = static_cast<std::uint32_t>(rec->votes);
-        job.runner_up_votes = static_cast<std::uint32_t>(rec->runner_up_votes);
+        job.votes = rec->votes;
+        job.runner_up_votes = rec->runner_up_votes;
         if (rec->object_id >= 0) job.flags |= net::kRecognised;
         if (cfg.search.verify_geometry) job.flags |= net::kGeometryChecked;
       } else {
@@ -635,7 +649,9 @@ Result<std::unique_ptr<Pipeline>> Pipeline::create(const config::Config& cfg, Ta
   m.broadcast_rec->queue_drops = [&m] { return m.to_broadcast->drops(); };
 
   // Validate the stage options once here, so a bad value fails start-up instead of a stage thread.
-  if (auto st = sift::validate(make_sift_options(cfg, m.params)); !st) return std::unexpected(st.error().context("sift"));
+  if (auto st = validate_stage_options(cfg, m.params, *m.database, m.colour_k, m.range_k); !st) {
+    return std::unexpected(st.error());
+  }
   return std::unique_ptr<Pipeline>(new Pipeline(std::move(impl)));
 }
 
@@ -710,8 +726,9 @@ std::string Pipeline::not_running() const {
 }
 
 Status Pipeline::apply(const config::RuntimeParams& p) {
-  config::Config probe = impl_->cfg;
-  if (auto st = sift::validate(make_sift_options(probe, p)); !st) return std::unexpected(st.error().context("sift"));
+  if (auto st = validate_stage_options(impl_->cfg, p, *impl_->database, impl_->colour_k, impl_->range_k); !st) {
+    return std::unexpected(st.error());
+  }
   {
     std::lock_guard lock(impl_->params_mu);
     impl_->params = p;
@@ -733,6 +750,13 @@ std::vector<StageView> Pipeline::stages() const {
     v.name = r->name;
     v.source = r->source;
     v.perf = r->perf.snapshot();
+    const Nanos since = r->rate_since_ns.load(std::memory_order_relaxed);
+    if (since == 0 || now - since >= 1'000'000'000) {
+      const std::uint64_t c0 = r->rate_cycles.exchange(v.perf.cycles, std::memory_order_relaxed);
+      if (since != 0) r->rate_hz.store(static_cast<double>(v.perf.cycles - c0) * 1e9 / static_cast<double>(now - since));
+      r->rate_since_ns.store(now, std::memory_order_relaxed);
+    }
+    v.perf.fps = r->rate_hz.load(std::memory_order_relaxed);
     if (r->queue_size) v.queue_size = r->queue_size();
     v.queue_capacity = r->queue_capacity;
     if (r->queue_drops) v.queue_drops = r->queue_drops();

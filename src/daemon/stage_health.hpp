@@ -18,6 +18,10 @@ struct StageRecord {
   std::function<std::size_t()> queue_size;
   std::size_t queue_capacity = 0;
   std::function<std::uint64_t()> queue_drops;
+  // Cycle rate over the last second or so (the median period misleads for bursty stages such as SIFT workers).
+  std::atomic<std::uint64_t> rate_cycles{0};
+  std::atomic<Nanos> rate_since_ns{0};
+  std::atomic<double> rate_hz{0};
 };
 
 struct StageView {

@@ -23,12 +23,14 @@ segment::SegmenterOptions make_segmenter_options(const config::Config& c, const 
 }
 
 segment::Calibration make_calibration(const config::Config&, const Intrinsics& colour, const Intrinsics& range) {
-  // Co-located, same optical axis: u_colour = cx_c + (u_range - cx_r) * fx_c / fx_r, per axis.
+  // Co-located, same optical axis, own focal lengths: colour = cx_c + (range - cx_r) * fx_c / fx_r, per axis
+  // (the segment library's "linear" mode; pixel-edge coordinates, so cx = width / 2 maps exactly).
   segment::Calibration cal;
-  cal.sx = colour.fx / range.fx;
-  cal.sy = colour.fy / range.fy;
-  cal.ox = colour.cx - range.cx * cal.sx;
-  cal.oy = colour.cy - range.cy * cal.sy;
+  cal.mode = segment::Calibration::Mode::linear;
+  cal.scale_x = colour.fx / range.fx;
+  cal.scale_y = colour.fy / range.fy;
+  cal.offset_x = colour.cx - range.cx * cal.scale_x;
+  cal.offset_y = colour.cy - range.cy * cal.scale_y;
   return cal;
 }
 
@@ -59,12 +61,12 @@ sift::SiftOptions make_sift_options(const config::Config& c, const config::Runti
 
 search::SearchOptions make_search_options(const config::Config& c, const config::RuntimeParams& p) {
   search::SearchOptions o;
-  o.cutoff = p.cutoff;
-  o.min_votes = p.min_votes;
+  o.cutoff = static_cast<float>(p.cutoff);
+  o.min_votes = static_cast<std::uint32_t>(p.min_votes);
   o.min_margin = static_cast<float>(c.search.min_margin);
   o.ratio = static_cast<float>(c.search.ratio);
   o.verify_geometry = c.search.verify_geometry;
-  o.min_inliers = c.search.min_inliers;
+  o.min_inliers = static_cast<std::uint32_t>(c.search.min_inliers);
   return o;
 }
 

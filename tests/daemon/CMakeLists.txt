@@ -1,0 +1,5 @@
+rangesift_test(test_daemon SOURCES watchdog_test.cpp scene_test.cpp LIBS rangesift_daemon)
+# Its own binary: the counting operator new must not leak into other tests.
+rangesift_test(test_daemon_alloc SOURCES alloc_test.cpp LIBS rangesift_daemon LABELS functional)
+add_dependencies(test_daemon_alloc rangesift_demo)
+target_compile_definitions(test_daemon_alloc PRIVATE RANGESIFT_DEMO_CONFIG_PATH="${CMAKE_BINARY_DIR}/config/demo.toml")

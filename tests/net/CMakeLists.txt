@@ -1,0 +1,1 @@
+rangesift_test(test_net SOURCES protocol_test.cpp LIBS rangesift_net)
