@@ -23,8 +23,8 @@
 namespace rangesift::tap {
 
 struct TapOptions {
-  std::string instance = "rangesiftd";  // service instance: tells two daemons on one host apart
-  std::string runtime_name;             // iceoryx runtime name; default "<instance>-<pid>"
+  std::string instance = "rangesiftd";                     // service instance: tells two daemons on one host apart
+  std::string runtime_name;                                // iceoryx runtime name; default "<instance>-<pid>"
   std::string roudi_config = "/etc/rangesift/roudi.toml";  // the config RouDi runs with (mempool sizes)
   std::uint64_t max_fused_image_bytes = 0;  // colour + range image bytes at the configured sizes (start-up check)
   std::uint64_t max_segment_image_bytes = 0;
@@ -47,8 +47,12 @@ class IceoryxTapSink final : public TapSink {
 
   void on_fused(std::uint64_t fused_id, const PooledBuffer& colour, const PooledBuffer& range) noexcept override;
   void on_raw(std::uint16_t stream_id, const PooledBuffer& frame) noexcept override;
+  void on_fused_copy(std::uint64_t fused_id, const FrameMeta& colour, std::span<const std::byte> colour_pixels,
+                     const FrameMeta& range, std::span<const std::byte> range_pixels) noexcept override;
+  void on_raw_copy(std::uint16_t stream_id, const FrameMeta& meta, std::span<const std::byte> pixels) noexcept override;
   void on_segment(const SegmentInfo& segment) noexcept override;
   void on_result(const ResultInfo& result) noexcept override;
+  void on_roudi_shutdown() noexcept override;
   [[nodiscard]] bool attached() const noexcept override { return live_.load(std::memory_order_acquire); }
 
   [[nodiscard]] TapStats stats() const noexcept;
@@ -72,6 +76,9 @@ class IceoryxTapSink final : public TapSink {
   void run() noexcept;
   void attach() noexcept;
   void publish_job(Job& job) noexcept;
+  void publish_fused(std::uint64_t fused_id, const FrameMeta& c, std::span<const std::byte> cpix, const FrameMeta& r,
+                     std::span<const std::byte> rpix) noexcept;
+  void publish_raw(std::uint16_t stream_id, const FrameMeta& m, std::span<const std::byte> pix) noexcept;
   void push_job(Job&& job) noexcept;
 
   TapOptions options_;
@@ -79,13 +86,15 @@ class IceoryxTapSink final : public TapSink {
   std::unique_ptr<Publishers> pubs_;
   std::atomic<bool> live_{false};
   std::atomic<bool> stop_{false};
+  std::atomic<bool> roudi_stopping_{false};
   std::mutex jobs_mutex_;
+  std::mutex raw_mutex_;  // the raw publisher is shared by the capture threads (try_lock only)
   std::array<Job, kPending> jobs_;
   std::size_t job_head_ = 0, job_count_ = 0;
   ipc::WakeSignal wake_;
   std::atomic<std::uint64_t> published_{0}, dropped_{0}, loan_failed_{0}, too_large_{0};
-  std::uint64_t seq_fused_ = 0, seq_raw_ = 0;        // worker thread
-  std::uint64_t seq_segment_ = 0, seq_result_ = 0;   // their stage threads
+  std::uint64_t seq_fused_ = 0, seq_raw_ = 0;       // worker thread
+  std::uint64_t seq_segment_ = 0, seq_result_ = 0;  // their stage threads
   std::thread worker_;
 };
 

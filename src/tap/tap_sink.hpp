@@ -67,12 +67,29 @@ class TapSink {
                         const PooledBuffer& /*range*/) noexcept {}
   // One camera frame as captured (for `rangesift record --streams raw`), same ownership rule.
   virtual void on_raw(std::uint16_t /*stream_id*/, const PooledBuffer& /*frame*/) noexcept {}
+  // The same with borrowed pixels (valid only during the call): copied at once into a loaned chunk on the
+  // calling thread (one memcpy per frame, no allocation, no lock on the fused path).
+  virtual void on_fused_copy(std::uint64_t /*fused_id*/, const FrameMeta& /*colour*/,
+                             std::span<const std::byte> /*colour_pixels*/, const FrameMeta& /*range*/,
+                             std::span<const std::byte> /*range_pixels*/) noexcept {}
+  // May be called from several capture threads: one of them publishes, a concurrent one drops its frame.
+  virtual void on_raw_copy(std::uint16_t /*stream_id*/, const FrameMeta& /*meta*/,
+                           std::span<const std::byte> /*pixels*/) noexcept {}
   // Copied at once (segments are small).
   virtual void on_segment(const SegmentInfo& /*segment*/) noexcept {}
   virtual void on_result(const ResultInfo& /*result*/) noexcept {}
 
+  // RouDi is stopping and has sent this process SIGTERM (see is_roudi_process()): the daemon calls this instead
+  // of shutting down. Async-signal-safe. The sink leaves RouDi so that RouDi does not SIGKILL the daemon later.
+  virtual void on_roudi_shutdown() noexcept {}
+
   // Whether samples currently reach subscribers' shared memory.
   [[nodiscard]] virtual bool attached() const noexcept { return false; }
 };
+
+// Whether `pid` is an iox-roudi process (reads /proc/<pid>/comm; async-signal-safe). A graceful RouDi stop
+// SIGTERMs every registered process, and SIGKILLs it after --kill-delay: the daemon's SIGTERM handling asks this
+// about the sender (siginfo si_pid / signalfd ssi_pid) and then calls TapSink::on_roudi_shutdown().
+bool is_roudi_process(int pid) noexcept;
 
 }  // namespace rangesift::tap

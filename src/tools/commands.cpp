@@ -7,7 +7,10 @@ void register_version_info(CLI::App& app, int& exit_code);
 void register_camera(CLI::App& app, int& exit_code);
 void register_config(CLI::App& app, int& exit_code);
 void register_demo(CLI::App& app, int& exit_code);
+void register_export(CLI::App& app, int& exit_code);
+void register_import(CLI::App& app, int& exit_code);
 void register_listen(CLI::App& app, int& exit_code);
+void register_play(CLI::App& app, int& exit_code);
 void register_segment(CLI::App& app, int& exit_code);
 void register_sift(CLI::App& app, int& exit_code);
 void register_status(CLI::App& app, int& exit_code);
@@ -19,7 +22,10 @@ constexpr Register kVerbs[] = {
     register_camera,
     register_config,
     register_demo,
+    register_export,
+    register_import,
     register_listen,
+    register_play,
     register_segment,
     register_sift,
     register_status,
