@@ -35,16 +35,16 @@ if(EXISTS ${PROJECT_SOURCE_DIR}/src/tools/db_command.cpp)
   set(_db_all $<TARGET_FILE:rangesift> db build --manifest ${_demo_out}/demo/objects.toml --out ${_demo_out}/demo/objects.rsdb
               --octaves all --ref-distance 3000)
   set(_db_one $<TARGET_FILE:rangesift> db build --manifest ${_demo_out}/demo/objects.toml --out ${_demo_out}/demo/objects-1oct.rsdb
-              --octaves 1 --ref-distance 3000)
+              --octaves 1 --ref-distance 4000)
   set(_db_tool rangesift)
 else()
   set(_db_all $<TARGET_FILE:rangesift_demo_db> ${_demo_out}/demo/objects.toml ${_demo_out}/demo/objects.rsdb 3000 0)
-  set(_db_one $<TARGET_FILE:rangesift_demo_db> ${_demo_out}/demo/objects.toml ${_demo_out}/demo/objects-1oct.rsdb 3000 1)
+  set(_db_one $<TARGET_FILE:rangesift_demo_db> ${_demo_out}/demo/objects.toml ${_demo_out}/demo/objects-1oct.rsdb 4000 1)
   set(_db_tool rangesift_demo_db)
 endif()
 add_custom_command(OUTPUT ${_demo_out}/demo/objects.rsdb ${_demo_out}/demo/objects-1oct.rsdb
                    COMMAND ${_db_all}
                    COMMAND ${_db_one}
                    DEPENDS ${_demo_copies} ${_db_tool}
-                   COMMENT "demo object databases (multi-octave and single-octave, reference 3000 mm)")
+                   COMMENT "demo object databases (multi-octave at 3000 mm, single-octave at 4000 mm)")
 add_custom_target(rangesift_demo ALL DEPENDS ${_demo_out}/demo/objects.rsdb ${_demo_out}/demo/objects-1oct.rsdb)

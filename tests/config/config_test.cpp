@@ -43,7 +43,7 @@ TEST(Config, DefaultsAndResolvedPaths) {
 TEST(Config, OutOfRangeNamesFileLineKeyValueAndRange) {
   auto c = load(std::string(kMinimal) + "[segment]\nbins = 0\n");
   ASSERT_FALSE(c);
-  EXPECT_NE(c.error().message().find("test.toml:15:8: segment.bins: 0: out of range (allowed 1..256)"), std::string::npos)
+  EXPECT_NE(c.error().message().find("test.toml:14:8: segment.bins: 0: out of range (allowed 1..256)"), std::string::npos)
       << c.error().message();
 }
 

@@ -1,6 +1,7 @@
 // Hot-path allocation check: a counting global operator new (this test binary only) tallies heap allocations per
 // pipeline thread while the demo pipeline runs in-process, after a warm-up. The stages whose per-frame path the
-// daemon owns (capture, fusion, broadcast) must not allocate at all; the others are reported per frame.
+// daemon owns (capture, fusion, broadcast) and search must not allocate at all (a thread that never allocated
+// does not appear in the report); segment and SIFT are reported per frame (OpenCV contours/morphology allocate).
 #include <gtest/gtest.h>
 #include <pthread.h>
 
@@ -89,7 +90,7 @@ TEST(HotPath, NoAllocationsPerFrameAfterWarmUp) {
     std::printf("[ alloc ] thread %-10s %6llu allocations over %llu colour frames / %llu results (%.2f per frame)\n",
                 name.c_str(), static_cast<unsigned long long>(n), static_cast<unsigned long long>(frames),
                 static_cast<unsigned long long>(results), frames ? static_cast<double>(n) / static_cast<double>(frames) : 0.0);
-    if (name.starts_with("cap-") || name == "fusion" || name == "broadcast") {
+    if (name.starts_with("cap-") || name == "fusion" || name == "search" || name == "broadcast") {
       EXPECT_EQ(n, 0u) << "thread " << name << " allocated on the frame path";
     }
   }

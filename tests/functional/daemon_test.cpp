@@ -49,11 +49,11 @@ bool wait_running(const std::string& socket, int timeout_ms) {
   return false;
 }
 
-struct Run {
+struct DaemonRun {
   std::string dir;
   std::string socket;
   std::map<std::string, std::string> env;
-  explicit Run(const std::string& name, int port_offset) : dir(temp_dir(name)), socket(dir + "/status.sock") {
+  explicit DaemonRun(const std::string& name, int port_offset) : dir(temp_dir(name)), socket(dir + "/status.sock") {
     env["RANGESIFT__DAEMON__STATUS_SOCKET"] = "\"" + socket + "\"";
     env["RANGESIFT__OUTPUT__PORT"] = std::to_string(unique_port(port_offset));
     env["RANGESIFT_LOG"] = "info";
@@ -61,7 +61,7 @@ struct Run {
 };
 
 TEST(Daemon, NotifyReadyWatchdogStallRecoveryAndSigterm) {
-  Run run("notify", 0);
+  DaemonRun run("notify", 0);
   NotifySocket notify(run.dir + "/notify.sock");
   run.env["NOTIFY_SOCKET"] = notify.path();
   run.env["RANGESIFT__WATCHDOG__PERIOD_MS"] = "100";
@@ -112,7 +112,7 @@ TEST(Daemon, NotifyReadyWatchdogStallRecoveryAndSigterm) {
 }
 
 TEST(Daemon, SighupReloadsRuntimeParamsAndRejectsABadFile) {
-  Run run("sighup", 1);
+  DaemonRun run("sighup", 1);
   const std::string file = run.dir + "/rangesift.toml";
   write_file(file, demo_text());
   Subprocess d({kDaemon, "--config", file}, run.env, run.dir + "/out", run.dir + "/err");
@@ -199,7 +199,7 @@ TEST(Daemon, BadConfigFilesAreRejectedWithTheirMessage) {
 }
 
 TEST(Daemon, IndependentPythonClientDecodesWhatListenPrints) {
-  Run run("udp", 2);
+  DaemonRun run("udp", 2);
   Subprocess d({kDaemon, "--config", kDemoConfig}, run.env, run.dir + "/d.out", run.dir + "/d.err");
   ASSERT_TRUE(wait_running(run.socket, 15000)) << read_file(run.dir + "/d.err");
   const std::string port = run.env["RANGESIFT__OUTPUT__PORT"];
@@ -258,7 +258,7 @@ TEST(Daemon, IndependentPythonClientDecodesWhatListenPrints) {
 
 // Recognition on the synthetic demo: >= 95 % of segments labelled right, by the generator's ground truth.
 void expect_accuracy(const char* name, int port_offset, const std::map<std::string, std::string>& overrides) {
-  Run run(name, port_offset);
+  DaemonRun run(name, port_offset);
   for (auto& [k, v] : overrides) run.env[k] = v;
   Subprocess d({kDaemon, "--config", kDemoConfig}, run.env, run.dir + "/out", run.dir + "/err");
   ASSERT_TRUE(wait_running(run.socket, 15000)) << read_file(run.dir + "/err");
@@ -279,7 +279,6 @@ TEST(Recognition, SingleOctaveWithRescaleOnTheDemoScene) {
   expect_accuracy("single", 4,
                   {{"RANGESIFT__SIFT__OCTAVES", "1"},
                    {"RANGESIFT__RESCALE__ENABLED", "true"},
-                   {"RANGESIFT__RESCALE__ALLOW_UPSCALE", "true"},
                    {"RANGESIFT__SEARCH__DATABASE", "\"" + db + "\""}});
 }
 

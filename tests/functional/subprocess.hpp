@@ -2,6 +2,7 @@
 // Test helpers: a child process with its own environment and captured stderr/stdout files, a systemd-style
 // NOTIFY_SOCKET the test owns, and small file utilities. Functional tests only.
 #include <signal.h>
+#include <fcntl.h>
 #include <spawn.h>
 #include <sys/socket.h>
 #include <sys/un.h>
