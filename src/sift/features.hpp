@@ -1,6 +1,7 @@
 #pragma once
-// What SIFT produces, shared by the Sifter, the database and the Searcher. Caller-owned and reusable:
-// clear() keeps capacity so a warmed-up pipeline does not allocate per frame.
+// What SIFT produces, shared by the Sifter, the database and the Searcher.
+// Caller-owned and reusable: clear() keeps capacity so a warmed-up pipeline
+// does not allocate per frame.
 #include <cstddef>
 #include <cstdint>
 #include <span>
