@@ -8,6 +8,7 @@ void register_config(CLI::App& app, int& exit_code);
 void register_status(CLI::App& app, int& exit_code);
 void register_listen(CLI::App& app, int& exit_code);
 void register_demo(CLI::App& app, int& exit_code);
+void register_camera(CLI::App& app, int& exit_code);
 
 void register_all(CLI::App& app, int& exit_code) {
   register_version_info(app, exit_code);
@@ -15,6 +16,7 @@ void register_all(CLI::App& app, int& exit_code) {
   register_status(app, exit_code);
   register_listen(app, exit_code);
   register_demo(app, exit_code);
+  register_camera(app, exit_code);
 }
 
 }  // namespace rangesift::tools
