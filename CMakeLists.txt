@@ -32,3 +32,5 @@ endif()
 if(RANGESIFT_BENCH)
   add_subdirectory(bench)
 endif()
+
+include(RangesiftPackaging)

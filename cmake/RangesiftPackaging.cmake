@@ -1,0 +1,145 @@
+# Install rules and the CPack .deb for the appliance (amd64 from the host build, arm64 from the `aarch64` preset).
+#   cmake --build build/release && (cd build/release && cpack -G DEB)   -> build/release/rangesift_<ver>-1_amd64.deb
+# Runtime dependencies are listed by Debian package name per optional part; image/check-deb-deps.sh verifies
+# against the built package that every library its ELF files need (readelf -d) is owned (dpkg -S) by a listed
+# package, so a new link dependency fails CI instead of failing on the robot.
+include_guard(GLOBAL)
+
+set(RANGESIFT_PKG_DIR ${PROJECT_SOURCE_DIR}/image)
+set(RANGESIFT_PKG_BUILD ${PROJECT_BINARY_DIR}/package)
+
+# --- what goes where --------------------------------------------------------------------------------------------
+# Binaries: the daemon in sbin (started by systemd), the CLI (src/tools installs itself) and the benchmark tool.
+if(TARGET rangesiftd)
+  install(TARGETS rangesiftd RUNTIME DESTINATION ${CMAKE_INSTALL_SBINDIR})
+endif()
+if(TARGET rangesift-bench)
+  install(TARGETS rangesift-bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
+
+# Configuration: /etc/rangesift/*.toml are conffiles (an upgrade keeps the integrator's edits).
+set(RANGESIFT_CONFFILES "")
+if(EXISTS ${PROJECT_SOURCE_DIR}/config/rangesift.toml)
+  install(FILES ${PROJECT_SOURCE_DIR}/config/rangesift.toml DESTINATION /etc/rangesift)
+  list(APPEND RANGESIFT_CONFFILES /etc/rangesift/rangesift.toml)
+endif()
+
+# Demo: config, photos and the database built from them, all under /usr/share/rangesift/ so that
+# `rangesiftd --config /usr/share/rangesift/demo.toml` runs without cameras (relative paths in demo.toml resolve
+# against its directory).
+if(EXISTS ${PROJECT_SOURCE_DIR}/config/demo.toml)
+  install(FILES ${PROJECT_SOURCE_DIR}/config/demo.toml DESTINATION ${CMAKE_INSTALL_DATADIR}/rangesift)
+endif()
+if(IS_DIRECTORY ${PROJECT_SOURCE_DIR}/config/demo)
+  install(DIRECTORY ${PROJECT_SOURCE_DIR}/config/demo DESTINATION ${CMAKE_INSTALL_DATADIR}/rangesift)
+endif()
+# The demo database is a build product (the daemon's CMake sets RANGESIFT_DEMO_DB to its path).
+if(RANGESIFT_DEMO_DB)
+  install(FILES ${RANGESIFT_DEMO_DB} DESTINATION ${CMAKE_INSTALL_DATADIR}/rangesift/demo)
+endif()
+
+# systemd units (bookworm's debhelper and lintian still expect /lib, not /usr/lib) and udev rules.
+set(RANGESIFT_UNIT_CPU_AFFINITY "" CACHE STRING
+    "CPUAffinity= of rangesift.service (default mask for threads the thread table leaves unpinned); empty = all")
+if(RANGESIFT_WITH_ICEORYX)
+  set(RANGESIFT_UNIT_ROUDI_ORDER " rangesift-roudi.service")
+  set(RANGESIFT_UNIT_ROUDI_WANTS
+      "# The taps need RouDi; its /tmp holds iceoryx's unix sockets, so both units share one private /tmp.\nWants=rangesift-roudi.service\nJoinsNamespaceOf=rangesift-roudi.service\n")
+else()
+  set(RANGESIFT_UNIT_ROUDI_ORDER "")
+  set(RANGESIFT_UNIT_ROUDI_WANTS "")
+endif()
+configure_file(${RANGESIFT_PKG_DIR}/systemd/rangesift.service.in ${RANGESIFT_PKG_BUILD}/rangesift.service @ONLY)
+install(FILES ${RANGESIFT_PKG_BUILD}/rangesift.service DESTINATION /lib/systemd/system)
+if(RANGESIFT_WITH_ICEORYX)
+  install(FILES ${RANGESIFT_PKG_DIR}/systemd/rangesift-roudi.service DESTINATION /lib/systemd/system)
+  set(_roudi_config ${PROJECT_SOURCE_DIR}/config/roudi.toml)
+  if(NOT EXISTS ${_roudi_config})
+    set(_roudi_config ${RANGESIFT_PKG_DIR}/systemd/roudi.toml)
+  endif()
+  install(FILES ${_roudi_config} DESTINATION /etc/rangesift RENAME roudi.toml)
+  list(APPEND RANGESIFT_CONFFILES /etc/rangesift/roudi.toml)
+endif()
+install(FILES ${RANGESIFT_PKG_DIR}/udev/70-rangesift.rules DESTINATION /lib/udev/rules.d)
+
+# Debian documentation: copyright (machine-readable) and a gzip -n changelog, both required by policy/lintian.
+install(FILES ${RANGESIFT_PKG_DIR}/debian/copyright ${RANGESIFT_PKG_DIR}/systemd/README-units.md
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/rangesift)
+file(MAKE_DIRECTORY ${RANGESIFT_PKG_BUILD})
+add_custom_command(
+  OUTPUT ${RANGESIFT_PKG_BUILD}/changelog.Debian.gz
+  COMMAND gzip -n -9 -c ${RANGESIFT_PKG_DIR}/debian/changelog > ${RANGESIFT_PKG_BUILD}/changelog.Debian.gz
+  DEPENDS ${RANGESIFT_PKG_DIR}/debian/changelog
+  VERBATIM)
+add_custom_target(rangesift_package_files ALL DEPENDS ${RANGESIFT_PKG_BUILD}/changelog.Debian.gz)
+install(FILES ${RANGESIFT_PKG_BUILD}/changelog.Debian.gz DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/rangesift)
+
+# --- the .deb ---------------------------------------------------------------------------------------------------
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm64|ARM64)$")
+  set(RANGESIFT_DEB_ARCH arm64)
+elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+  set(RANGESIFT_DEB_ARCH amd64)
+else()
+  message(WARNING "rangesift: no Debian architecture known for ${CMAKE_SYSTEM_PROCESSOR}; .deb packaging disabled")
+  return()
+endif()
+
+# Debian 12 runtime packages, one per shared library the product links (verified by image/check-deb-deps.sh).
+set(_deps
+    libc6 libgcc-s1 libstdc++6
+    libopencv-core406 libopencv-imgproc406
+    libhwy1 libsystemd0 libusb-1.0-0
+    # maintainer scripts: adduser/addgroup (deb-systemd-helper is in the essential init-system-helpers)
+    adduser)
+if(RANGESIFT_WITH_IMGCODECS)
+  list(APPEND _deps libopencv-imgcodecs406)
+endif()
+if(RANGESIFT_WITH_ARAVIS)
+  list(APPEND _deps libaravis-0.8-0 libglib2.0-0)
+endif()
+if(RANGESIFT_WITH_ICEORYX)
+  # libraries of the taps + iox-roudi for rangesift-roudi.service
+  list(APPEND _deps libiceoryx-posh2 libiceoryx-hoofs2 libiceoryx-platform2 iceoryx)
+endif()
+list(JOIN _deps ", " CPACK_DEBIAN_PACKAGE_DEPENDS)
+
+set(CPACK_GENERATOR DEB)
+set(CPACK_PACKAGE_NAME rangesift)
+set(CPACK_PACKAGE_VERSION ${PROJECT_VERSION})
+set(CPACK_PACKAGE_VENDOR "rangesift")
+set(CPACK_PACKAGE_CONTACT "Rangesift maintainers <maintainers@users.noreply.rangesift.example>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "range-enhanced SIFT object recognition appliance")
+set(CPACK_DEBIAN_PACKAGE_DESCRIPTION
+    "rangesift recognises objects in real time from a colour camera and a\n"
+    "time-of-flight range camera: the range image cuts each frame into\n"
+    "segments, each segment is rescaled to the object database's reference\n"
+    "distance, described with SIFT and matched against the database. Every\n"
+    "recognition is sent as a UDP datagram.\n"
+    "\n"
+    "This package contains the rangesiftd daemon with its systemd unit,\n"
+    "the rangesift command-line tool, udev rules for the cameras and a demo\n"
+    "configuration with its database that runs without cameras.")
+string(REPLACE ";" "" CPACK_DEBIAN_PACKAGE_DESCRIPTION "${CPACK_DEBIAN_PACKAGE_DESCRIPTION}")
+set(CPACK_DEBIAN_PACKAGE_ARCHITECTURE ${RANGESIFT_DEB_ARCH})
+set(CPACK_DEBIAN_PACKAGE_RELEASE 1)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SECTION misc)
+set(CPACK_DEBIAN_PACKAGE_PRIORITY optional)
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_STRIP_FILES ON)
+# Debian wants 0755 directories; CMake's default honours the umask of whoever builds.
+set(CPACK_INSTALL_DEFAULT_DIRECTORY_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE
+    WORLD_READ WORLD_EXECUTE)
+
+# Maintainer scripts + conffiles list, copied with strict permissions.
+list(JOIN RANGESIFT_CONFFILES "\n" _conffiles)
+file(WRITE ${RANGESIFT_PKG_BUILD}/conffiles.tmp "${_conffiles}\n")
+configure_file(${RANGESIFT_PKG_BUILD}/conffiles.tmp ${RANGESIFT_PKG_BUILD}/conffiles COPYONLY)
+set(CPACK_DEBIAN_PACKAGE_CONTROL_EXTRA
+    ${RANGESIFT_PKG_DIR}/debian/postinst ${RANGESIFT_PKG_DIR}/debian/prerm ${RANGESIFT_PKG_DIR}/debian/postrm)
+if(RANGESIFT_CONFFILES)
+  list(APPEND CPACK_DEBIAN_PACKAGE_CONTROL_EXTRA ${RANGESIFT_PKG_BUILD}/conffiles)
+endif()
+set(CPACK_DEBIAN_PACKAGE_CONTROL_STRICT_PERMISSION ON)
+
+include(CPack)
