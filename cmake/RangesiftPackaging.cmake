@@ -74,6 +74,32 @@ add_custom_command(
 add_custom_target(rangesift_package_files ALL DEPENDS ${RANGESIFT_PKG_BUILD}/changelog.Debian.gz)
 install(FILES ${RANGESIFT_PKG_BUILD}/changelog.Debian.gz DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/rangesift)
 
+# --- tests (label `package`) -------------------------------------------------------------------------------------
+# The harness must fail each way a service can break the notify protocol; then the installed unit's ExecStart=
+# (DESTDIR staging install of this build) must reach READY=1 and keep petting the watchdog on the demo config,
+# in a network namespace with only lo (the results go to 127.0.0.1).
+if(RANGESIFT_TESTS)
+  find_package(Python3 COMPONENTS Interpreter)
+endif()
+if(RANGESIFT_TESTS AND Python3_Interpreter_FOUND)
+  add_test(NAME package_run_unit_selftest COMMAND ${Python3_EXECUTABLE}
+                                                  ${PROJECT_SOURCE_DIR}/tests/package/run_unit_selftest.py)
+  set_tests_properties(package_run_unit_selftest PROPERTIES LABELS package TIMEOUT 120)
+  if(TARGET rangesiftd AND NOT CMAKE_CROSSCOMPILING)
+    set(_stage ${RANGESIFT_PKG_BUILD}/stage)
+    add_test(NAME package_stage_install
+             COMMAND sh -c "rm -rf '${_stage}' && DESTDIR='${_stage}' '${CMAKE_COMMAND}' --install '${PROJECT_BINARY_DIR}' --prefix /usr > /dev/null")
+    set_tests_properties(package_stage_install PROPERTIES FIXTURES_SETUP package_stage LABELS package)
+    add_test(NAME package_unit_execstart
+             COMMAND unshare -n sh -c "ip link set lo up && exec \"$@\"" sh
+                     ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/package/run_unit.py
+                     /lib/systemd/system/rangesift.service --prefix ${_stage}
+                     --env RANGESIFT_CONFIG=/usr/share/rangesift/demo.toml ${RANGESIFT_RUN_UNIT_TEST_ENV})
+    set_tests_properties(package_unit_execstart PROPERTIES FIXTURES_REQUIRED package_stage LABELS package
+                         TIMEOUT 180)
+  endif()
+endif()
+
 # --- the .deb ---------------------------------------------------------------------------------------------------
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm64|ARM64)$")
   set(RANGESIFT_DEB_ARCH arm64)
