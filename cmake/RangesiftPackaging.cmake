@@ -41,6 +41,13 @@ endif()
 # systemd units (bookworm's debhelper and lintian still expect /lib, not /usr/lib) and udev rules.
 set(RANGESIFT_UNIT_CPU_AFFINITY "" CACHE STRING
     "CPUAffinity= of rangesift.service (default mask for threads the thread table leaves unpinned); empty = all")
+if(RANGESIFT_UNIT_CPU_AFFINITY)
+  set(RANGESIFT_UNIT_CPU_AFFINITY_LINE "CPUAffinity=${RANGESIFT_UNIT_CPU_AFFINITY}")
+else()
+  # config/rangesift.toml's thread table pins nothing (cpu = -1 everywhere), so neither does the unit.
+  set(RANGESIFT_UNIT_CPU_AFFINITY_LINE
+      "# CPUAffinity= unset: the default thread table pins nothing (cpu = -1); see README-units.md for boards.")
+endif()
 if(RANGESIFT_WITH_ICEORYX)
   set(RANGESIFT_UNIT_ROUDI_ORDER " rangesift-roudi.service")
   set(RANGESIFT_UNIT_ROUDI_WANTS
