@@ -9,10 +9,8 @@ set(RANGESIFT_PKG_DIR ${PROJECT_SOURCE_DIR}/image)
 set(RANGESIFT_PKG_BUILD ${PROJECT_BINARY_DIR}/package)
 
 # --- what goes where --------------------------------------------------------------------------------------------
-# Binaries: the daemon in sbin (started by systemd), the CLI (src/tools installs itself) and the benchmark tool.
-if(TARGET rangesiftd)
-  install(TARGETS rangesiftd RUNTIME DESTINATION ${CMAKE_INSTALL_SBINDIR})
-endif()
+# Binaries: rangesiftd (sbin) and the rangesift CLI (bin) install themselves (src/daemon, src/tools); the board
+# benchmark tool (bench/) is installed here.
 if(TARGET rangesift-bench)
   install(TARGETS rangesift-bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
@@ -24,18 +22,17 @@ if(EXISTS ${PROJECT_SOURCE_DIR}/config/rangesift.toml)
   list(APPEND RANGESIFT_CONFFILES /etc/rangesift/rangesift.toml)
 endif()
 
-# Demo: config, photos and the database built from them, all under /usr/share/rangesift/ so that
+# Demo: config, photos and the databases built from them, under /usr/share/rangesift/ so that
 # `rangesiftd --config /usr/share/rangesift/demo.toml` runs without cameras (relative paths in demo.toml resolve
-# against its directory).
-if(EXISTS ${PROJECT_SOURCE_DIR}/config/demo.toml)
+# against its directory). The daemon's build (target rangesift_demo) assembles them in <build>/config/.
+if(TARGET rangesift_demo)
+  install(FILES ${CMAKE_BINARY_DIR}/config/demo.toml DESTINATION ${CMAKE_INSTALL_DATADIR}/rangesift)
+  install(DIRECTORY ${CMAKE_BINARY_DIR}/config/demo DESTINATION ${CMAKE_INSTALL_DATADIR}/rangesift
+          FILES_MATCHING PATTERN "*.toml" PATTERN "*.ppm" PATTERN "*.rsdb" PATTERN "*.md")
+elseif(EXISTS ${PROJECT_SOURCE_DIR}/config/demo.toml)
+  message(STATUS "rangesift: no rangesift_demo target: the package's demo has no database")
   install(FILES ${PROJECT_SOURCE_DIR}/config/demo.toml DESTINATION ${CMAKE_INSTALL_DATADIR}/rangesift)
-endif()
-if(IS_DIRECTORY ${PROJECT_SOURCE_DIR}/config/demo)
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/config/demo DESTINATION ${CMAKE_INSTALL_DATADIR}/rangesift)
-endif()
-# The demo database is a build product (the daemon's CMake sets RANGESIFT_DEMO_DB to its path).
-if(RANGESIFT_DEMO_DB)
-  install(FILES ${RANGESIFT_DEMO_DB} DESTINATION ${CMAKE_INSTALL_DATADIR}/rangesift/demo)
 endif()
 
 # systemd units (bookworm's debhelper and lintian still expect /lib, not /usr/lib) and udev rules.

@@ -167,6 +167,9 @@ def main():
     ap.add_argument("--watch", type=float, default=None,
                     help="seconds to keep watching WATCHDOG=1 pings after READY (default: 2.5 x WatchdogSec)")
     ap.add_argument("--log", help="write the process's stdout+stderr here")
+    ap.add_argument("--expect-udp", type=int, metavar="PORT",
+                    help="also require result datagrams on this UDP port (any local address, broadcast included) "
+                         "between READY and the end of --watch")
     args = ap.parse_args()
     base = args.root or args.prefix
     unit_path = os.path.join(base, args.unit.lstrip("/")) if args.unit.startswith("/") else args.unit
@@ -215,6 +218,25 @@ def main():
     env["NOTIFY_SOCKET"] = "/run/" + os.path.basename(sock_path) if args.root else sock_path
     env["WATCHDOG_USEC"] = str(int(watchdog_s * 1e6))
 
+    results = None
+    if args.expect_udp:
+        results = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        results.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        results.setsockopt(socket.SOL_SOCKET, socket.SO_BROADCAST, 1)
+        results.bind(("", args.expect_udp))
+        results.setblocking(False)
+    datagrams = 0
+
+    def drain_results():
+        nonlocal datagrams
+        while results is not None:
+            try:
+                results.recv(65536)
+            except BlockingIOError:
+                return
+            if ready_at is not None:
+                datagrams += 1
+
     preexec = None
     if args.root:
         user, group = last(svc, "User"), last(svc, "Group")
@@ -262,6 +284,7 @@ def main():
 
     def receive(deadline):
         nonlocal foreign
+        drain_results()
         remaining = deadline - time.monotonic()
         if remaining <= 0:
             return None
@@ -315,6 +338,11 @@ def main():
                 failures.append("no WATCHDOG=1 after READY=1")
             elif worst >= watchdog_s:
                 failures.append(f"watchdog gap {worst:.2f}s >= WatchdogSec={watchdog_s}s: systemd would kill it")
+        if results is not None:
+            drain_results()
+            print(f"run-unit: {datagrams} result datagram(s) on UDP port {args.expect_udp} after READY", flush=True)
+            if ready_at is not None and datagrams == 0:
+                failures.append(f"no result datagram on UDP port {args.expect_udp} within {watch:.1f}s after READY")
         if foreign:
             failures.append(f"{foreign} notify message(s) from a pid other than the main process (NotifyAccess=main)")
         if statuses:
