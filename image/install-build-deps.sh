@@ -30,9 +30,13 @@ test_pkgs=(
   libopencv-features2d-dev libvlfeat-dev
   clang libclang-rt-14-dev
   python3 iproute2 util-linux
+  # packaging checks (image/ci-package.sh): lintian on the .deb, mmdebstrap for the clean-root install test
+  lintian mmdebstrap
 )
 cross_pkgs=(
   g++-aarch64-linux-gnu qemu-user-static binfmt-support
+  # the arm64 image's boot test (image/boot-test.sh)
+  qemu-system-arm
 )
 arm64_libs=(
   libopencv-core-dev:arm64 libopencv-imgproc-dev:arm64
