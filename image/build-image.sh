@@ -166,6 +166,11 @@ systemctl --root="$rootfs" is-enabled rangesift.service >/dev/null || {
 if [ -n "${BOARD_RANGESIFT_CONFIG:-}" ]; then
   echo "RANGESIFT_CONFIG=$BOARD_RANGESIFT_CONFIG" > "$rootfs/etc/default/rangesift"
 fi
+# The units as installed on this board: verify prints nothing, exposure <= 3.0; the boot check unit verifies too.
+"$here/check-units.sh" "$rootfs"
+out_verify=$(SYSTEMD_LOG_COLOR=0 systemd-analyze verify --root="$rootfs" --man=no --generators=no \
+  "$rootfs/etc/systemd/system/rangesift-bootcheck.service" 2>&1) || true
+[ -z "$out_verify" ] || { echo "build-image.sh: rangesift-bootcheck.service: $out_verify" >&2; exit 1; }
 rm -rf "$rootfs/var/cache/apt/archives/"*.deb "$rootfs/var/lib/apt/lists/"* "$rootfs/tmp/"*
 
 # Kernel + initrd beside the image for QEMU (-kernel/-initrd) and for boards whose bootloader loads them.
