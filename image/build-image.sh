@@ -75,9 +75,11 @@ ensure_binfmt() {
   }
 }
 
-# The .deb's dependencies go into the base (first alternative, versions dropped) so stage 2 needs no network.
-deb_deps=$(dpkg-deb -f "$deb" Depends | tr ',' '\n' | sed -e 's/|.*//' -e 's/(.*)//' -e 's/[[:space:]]//g' | grep -v '^$' | sort -u | tr '\n' ' ')
-base_pkgs="systemd-sysv udev dbus kmod e2fsprogs initramfs-tools zstd iproute2 $BOARD_KERNEL_PACKAGE $BOARD_BOOTLOADER_PACKAGES $BOARD_EXTRA_PACKAGES $deb_deps"
+# Base packages: the system, the board's kernel/bootloader/extras, and the runtime libraries the package is
+# known to need (pre-installed so stage 2 is usually offline; the .deb's actual Depends: are resolved from the
+# mirror in stage 2 if they are not all here). The .deb itself does not enter the cache key.
+runtime_prefetch="adduser libc6 libgcc-s1 libstdc++6 libopencv-core406 libopencv-imgproc406 libhwy1 libsystemd0 libusb-1.0-0 libaravis-0.8-0 libglib2.0-0"
+base_pkgs="systemd-sysv udev dbus kmod e2fsprogs initramfs-tools zstd iproute2 $BOARD_KERNEL_PACKAGE $BOARD_BOOTLOADER_PACKAGES $BOARD_EXTRA_PACKAGES $runtime_prefetch"
 base_pkgs=$(printf '%s\n' $base_pkgs | sort -u | tr '\n' ' ')
 base_recipe=2  # bump when the mmdebstrap call below changes
 key=$(printf '%s|%s|%s|%s|%s|%s' "$base_recipe" "$suite" "$mirror" "$BOARD_ARCH" "$base_pkgs" "$BOARD_INITRAMFS_MODULES" | sha256sum | cut -c1-16)
@@ -127,7 +129,21 @@ cp "$deb" "$rootfs/tmp/rangesift.deb"
 mount -t proc proc "$rootfs/proc"
 mount --bind /dev "$rootfs/dev"
 # No running systemd or udev in the chroot: the postinst enables the unit but starts nothing.
-chroot "$rootfs" env DEBIAN_FRONTEND=noninteractive dpkg -i /tmp/rangesift.deb
+in_root() { chroot "$rootfs" env -i PATH=/usr/sbin:/usr/bin:/sbin:/bin DEBIAN_FRONTEND=noninteractive LANG=C.UTF-8 "$@"; }
+if ! in_root dpkg -i /tmp/rangesift.deb > "$work/dpkg-install.log" 2>&1; then
+  # Dependencies that are not in the base: fetch them from the mirror (resolv.conf only for this step).
+  log "rootfs: installing the package's missing dependencies from $mirror"
+  cp /etc/resolv.conf "$rootfs/etc/resolv.conf.rangesift-build"
+  mv "$rootfs/etc/resolv.conf" "$rootfs/etc/resolv.conf.image" 2>/dev/null || true
+  mv "$rootfs/etc/resolv.conf.rangesift-build" "$rootfs/etc/resolv.conf"
+  in_root apt-get update -q >> "$work/dpkg-install.log" 2>&1
+  in_root apt-get install -y -q -f --no-install-recommends >> "$work/dpkg-install.log" 2>&1 ||
+    { tail -30 "$work/dpkg-install.log" >&2; echo "build-image.sh: installing $deb failed" >&2; exit 1; }
+  rm -f "$rootfs/etc/resolv.conf"
+  mv "$rootfs/etc/resolv.conf.image" "$rootfs/etc/resolv.conf" 2>/dev/null || true
+fi
+in_root dpkg-query -W -f='${Status}\n' rangesift | grep -qx 'install ok installed' ||
+  { tail -30 "$work/dpkg-install.log" >&2; echo "build-image.sh: rangesift is not installed" >&2; exit 1; }
 rm "$rootfs/tmp/rangesift.deb"
 cleanup
 
