@@ -179,8 +179,12 @@ systemctl --root="$rootfs" is-enabled rangesift.service >/dev/null || {
 }
 # The boot check (and integrators) run the service on the demo config when no cameras are configured yet:
 # BOARD_RANGESIFT_CONFIG in the board file, default the shipped production config.
-if [ -n "${BOARD_RANGESIFT_CONFIG:-}" ]; then
-  echo "RANGESIFT_CONFIG=$BOARD_RANGESIFT_CONFIG" > "$rootfs/etc/default/rangesift"
+if [ -n "${BOARD_RANGESIFT_CONFIG:-}${BOARD_RANGESIFT_ENV:-}" ]; then
+  {
+    echo "# Written by image/build-image.sh for board $board (image/boards/$board.conf)."
+    [ -z "${BOARD_RANGESIFT_CONFIG:-}" ] || echo "RANGESIFT_CONFIG=$BOARD_RANGESIFT_CONFIG"
+    for assignment in ${BOARD_RANGESIFT_ENV:-}; do echo "$assignment"; done
+  } > "$rootfs/etc/default/rangesift"
 fi
 # The units as installed on this board: verify prints nothing, exposure <= 3.0; the boot check unit verifies too.
 "$here/check-units.sh" "$rootfs"
