@@ -34,3 +34,5 @@ endif()
 if(RANGESIFT_BENCH)
   add_subdirectory(bench)
 endif()
+
+include(RangesiftPackaging)
