@@ -30,6 +30,7 @@ test_pkgs=(
   libopencv-features2d-dev libvlfeat-dev
   clang libclang-rt-14-dev
   python3 iproute2 util-linux
+  gnuplot-nox  # bench/: renders the PNG plots of the thesis-reproduction benchmarks (no X, no network)
 )
 cross_pkgs=(
   g++-aarch64-linux-gnu qemu-user-static binfmt-support

@@ -1,6 +1,6 @@
 # Thesis chapter 5: transports between pipeline components (threads over our ring, processes over iceoryx,
 # TCP and UDP multicast on loopback), and the product's fused-stage answer.
-add_executable(bench_transport main.cpp harness.cpp components.cpp board.cpp report.cpp ring_link.cpp socket_link.cpp)
+add_executable(bench_transport main.cpp harness.cpp components.cpp board.cpp report.cpp shape.cpp ring_link.cpp socket_link.cpp)
 target_include_directories(bench_transport PRIVATE ${PROJECT_SOURCE_DIR} ${CLI11_INCLUDE_DIR})
 target_link_libraries(bench_transport PRIVATE rangesift_ipc rangesift_base rangesift::opencv_imgproc
                                               rangesift::opencv_core rangesift_flags)

@@ -13,6 +13,7 @@
 
 #include "bench/transport/harness.hpp"
 #include "bench/transport/report.hpp"
+#include "bench/transport/shape.hpp"
 
 using namespace rangesift;
 using namespace rangesift::bench;
@@ -43,7 +44,7 @@ set ylabel 'dropped frames (% of produced)'
 set yrange [0:*]
 plot for [i=2:*] 'linear_drops.dat' using 1:i title columnheader(i)
 set output 'fig5_4_linear_latency.png'
-set title 'Exp. 1: latency of received frames (p50; bars to p99)'
+set title 'Exp. 1: latency of received frames (p50)'
 set ylabel 'latency (ms)'
 set logscale y
 set yrange [*:*]
@@ -94,8 +95,8 @@ int main(int argc, char** argv) {
   int max_ops = 5;
   bool smoke = false;
   app.add_option("--out", out_dir, "directory for CSV, markdown, gnuplot data and PNGs (created)");
-  app.add_option("--experiment", experiment, "linear | parallel | sync | all")
-      ->check(CLI::IsMember({"linear", "parallel", "sync", "all"}));
+  app.add_option("--experiment", experiment, "linear | parallel | sync | shape | all")
+      ->check(CLI::IsMember({"linear", "parallel", "sync", "shape", "all"}));
   app.add_option("--transport", transport_names, "ring iceoryx tcp mcast mcast-mtu (default: all built)");
   app.add_option("--frames", frames, "frames per configuration (the thesis ran 50000)")->check(CLI::Range(10, 1000000));
   app.add_option("--max-operators", max_ops, "1..N blur operators")->check(CLI::Range(1, 5));
@@ -259,6 +260,18 @@ int main(int argc, char** argv) {
             "components (user + system).\n\n"
          << markdown_sync(rows) << '\n';
     }
+    if (experiment == "shape" || experiment == "all") {
+      std::fprintf(stderr, "experiment 4: the product's pipeline shape (SIFT-sized work per stage)\n");
+      const ShapeWorkload w = stand_in_workload();
+      const std::uint64_t shape_frames = smoke ? 10 : std::max<std::uint64_t>(frames / 2, 20);
+      const auto rows = run_shape(w, {{4}, {2, 2}, {2, 1, 1}, {1, 1, 1, 1}}, shape_frames);
+      md << "### Experiment 4: stages sized so a hop is small against the work (the product's answer)\n\n"
+         << "Same run, same work: the single-thread loop against 2-4 threads joined by lossless SpscRings. "
+            "Latency: synchronous (one frame in flight), overhead = end-to-end minus the stages' own work, per "
+            "frame. Throughput: free-running with stages+2 frames in flight. "
+         << shape_frames << " frames each.\n\n"
+         << markdown_shape(w, rows) << '\n';
+    }
     md << "load average after: " << load_average() << "\n";
     {
       std::ofstream f(out_dir + "/transport.md");
@@ -266,8 +279,28 @@ int main(int argc, char** argv) {
       std::ofstream g(out_dir + "/transport_plots.gp");
       g << kPlots;
     }
-    if (experiment == "all") render_plots(out_dir, "transport_plots.gp");
+    const bool plotted = experiment == "all" && render_plots(out_dir, "transport_plots.gp");
     std::printf("%s", md.str().c_str());
+    if (smoke) {
+      // CI: the run must have produced every output it promises (PNGs only where gnuplot exists).
+      std::vector<std::string> expected = {"transport.md", "transport_plots.gp"};
+      if (experiment == "linear" || experiment == "all") expected.push_back("transport_linear.csv");
+      if (experiment == "parallel" || experiment == "all") expected.push_back("transport_parallel.csv");
+      if (experiment == "sync" || experiment == "all") expected.push_back("transport_sync.csv");
+      if (plotted) {
+        for (const char* p : {"fig5_2_linear_fps.png", "fig5_3_linear_drops.png", "fig5_4_linear_latency.png",
+                              "fig5_6_parallel_drops.png", "fig5_7_parallel_latency.png", "fig5_8_sync_latency.png"}) {
+          expected.emplace_back(p);
+        }
+      }
+      for (const auto& name : expected) {
+        struct stat st {};
+        if (::stat((out_dir + "/" + name).c_str(), &st) != 0 || st.st_size == 0) {
+          std::fprintf(stderr, "bench_transport --smoke: %s/%s missing or empty\n", out_dir.c_str(), name.c_str());
+          return 1;
+        }
+      }
+    }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_transport: %s\n", e.what());
     return 1;

@@ -1,0 +1,263 @@
+#include "bench/transport/shape.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cstdio>
+#include <memory>
+#include <thread>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "bench/transport/board.hpp"
+#include "ipc/spsc_ring.hpp"
+
+namespace rangesift::bench {
+
+inline constexpr int kMaxSteps = 8;
+
+struct ShapeFrame {
+  std::uint64_t seq = 0;
+  Nanos t_capture_ns = 0;
+  Nanos work_ns[kMaxSteps] = {};
+  cv::Mat source;  // the camera's frame (shared, read-only)
+  cv::Mat colour, grey, segment;
+  std::vector<cv::Mat> scales;
+  cv::Mat descriptors, distances;
+  const cv::Mat* database = nullptr;
+  double checksum = 0;  // keeps the optimiser honest
+};
+
+namespace {
+
+Nanos pct(std::vector<Nanos> v, double q) {
+  if (v.empty()) return 0;
+  const auto k = static_cast<std::size_t>(q * static_cast<double>(v.size() - 1) + 0.5);
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return v[k];
+}
+
+struct Shared {
+  cv::Mat source;
+  cv::Mat database;
+};
+
+const Shared& shared_inputs() {
+  static const Shared s = [] {
+    Shared x;
+    x.source.create(964, 1296, CV_8UC3);
+    cv::RNG rng(7);
+    cv::Mat small(121, 162, CV_8UC3);
+    rng.fill(small, cv::RNG::UNIFORM, 0, 256);
+    cv::resize(small, x.source, x.source.size(), 0, 0, cv::INTER_CUBIC);  // textured, not noise
+    x.database.create(2000, 128, CV_32F);
+    rng.fill(x.database, cv::RNG::UNIFORM, 0.f, 1.f);
+    return x;
+  }();
+  return s;
+}
+
+void run_steps(const ShapeWorkload& w, ShapeFrame& f, int first, int count) {
+  for (int s = first; s < first + count; ++s) {
+    const Nanos t0 = monotonic_ns();
+    w.steps[static_cast<std::size_t>(s)].run(f);
+    f.work_ns[s] = monotonic_ns() - t0;
+  }
+}
+
+}  // namespace
+
+ShapeWorkload stand_in_workload() {
+  ShapeWorkload w;
+  w.what =
+      "stand-in: capture copy of a 1296x964 BGR frame; segment = grey + crop the central 648x482 box; "
+      "sift = one 6-level Gaussian octave + 5 DoG + 3x3 extremum dilation on the segment; search = 256x128 query "
+      "vs 2000x128 database by GEMM (float)";
+  w.steps.push_back({"capture", [](ShapeFrame& f) { f.source.copyTo(f.colour); }});
+  w.steps.push_back({"segment", [](ShapeFrame& f) {
+                       cv::cvtColor(f.colour, f.grey, cv::COLOR_BGR2GRAY);
+                       f.segment = f.grey(cv::Rect(324, 241, 648, 482));
+                     }});
+  w.steps.push_back({"sift", [](ShapeFrame& f) {
+                       f.scales.resize(6);
+                       f.segment.convertTo(f.scales[0], CV_32F, 1.0 / 255);
+                       double sigma = 1.6;
+                       for (std::size_t i = 1; i < f.scales.size(); ++i) {
+                         cv::GaussianBlur(f.scales[i - 1], f.scales[i], cv::Size(), sigma);
+                         sigma *= 1.26;
+                       }
+                       cv::Mat dog, peaks;
+                       double acc = 0;
+                       for (std::size_t i = 1; i < f.scales.size(); ++i) {
+                         cv::subtract(f.scales[i], f.scales[i - 1], dog);
+                         cv::dilate(dog, peaks, cv::Mat());
+                         acc += peaks.at<float>(10, 10);
+                       }
+                       f.descriptors = f.scales[2](cv::Rect(0, 0, 128, 256)).clone();
+                       f.checksum += acc;
+                     }});
+  w.steps.push_back({"search", [](ShapeFrame& f) {
+                       cv::gemm(f.descriptors, *f.database, 1.0, cv::noArray(), 0.0, f.distances, cv::GEMM_2_T);
+                       double mx = 0;
+                       cv::minMaxLoc(f.distances, nullptr, &mx);
+                       f.checksum += mx;
+                     }});
+  return w;
+}
+
+namespace {
+
+// One run of a layout. synchronous: one frame in flight (latency); else slots = stages + 2 (throughput).
+struct Measured {
+  std::vector<Nanos> e2e, work, overhead;
+  double seconds = 0;
+  Nanos cpu_ns = 0;
+};
+
+Measured run_layout(const ShapeWorkload& w, const std::vector<int>& groups, std::uint64_t frames, bool synchronous) {
+  const Shared& in = shared_inputs();
+  const int stages = static_cast<int>(groups.size());
+  const int slots = synchronous ? 1 : stages + 2;
+  std::vector<ShapeFrame> pool(static_cast<std::size_t>(slots));
+  for (auto& f : pool) {
+    f.source = in.source;
+    f.database = &in.database;
+  }
+  const int steps = static_cast<int>(w.steps.size());
+  Measured m;
+  m.e2e.reserve(frames);
+  // rings[0]: free slots back to the producer; rings[i]: into stage i.
+  std::vector<std::unique_ptr<ipc::SpscRing<std::uint32_t>>> rings;
+  for (int i = 0; i <= stages; ++i) rings.push_back(std::make_unique<ipc::SpscRing<std::uint32_t>>(slots + 1));
+  std::atomic<Nanos> cpu{0};
+  auto push = [](ipc::SpscRing<std::uint32_t>& r, std::uint32_t v) {
+    while (!r.try_push(v)) std::this_thread::yield();  // never happens: each ring holds every slot
+  };
+  auto finish = [&](ShapeFrame& f) {
+    const Nanos now = monotonic_ns();
+    Nanos work = 0;
+    for (int s = 0; s < steps; ++s) work += f.work_ns[s];
+    m.e2e.push_back(now - f.t_capture_ns);
+    m.work.push_back(work);
+    m.overhead.push_back(now - f.t_capture_ns - work);
+  };
+  const Nanos t0 = monotonic_ns();
+  if (stages == 1) {
+    const Nanos c0 = thread_cpu_ns();
+    for (std::uint64_t i = 0; i < frames; ++i) {
+      ShapeFrame& f = pool[0];
+      f.seq = i;
+      f.t_capture_ns = monotonic_ns();
+      run_steps(w, f, 0, steps);
+      finish(f);
+    }
+    cpu = thread_cpu_ns() - c0;
+  } else {
+    std::vector<std::thread> threads;
+    for (int s = 0; s < stages; ++s) {
+      int first = 0;
+      for (int k = 0; k < s; ++k) first += groups[static_cast<std::size_t>(k)];
+      threads.emplace_back([&, s, first] {
+        const Nanos c0 = rusage_cpu_ns(false);
+        const bool last = s == stages - 1;
+        for (std::uint64_t done = 0; done < frames;) {
+          std::uint32_t idx = 0;
+          if (s == 0) {
+            // The producer: takes a free slot (blocks when every slot is in flight: lossless back-pressure).
+            auto slot = rings[0]->pop_wait(1'000'000'000);
+            if (!slot) continue;
+            idx = *slot;
+            pool[idx].seq = done;
+            pool[idx].t_capture_ns = monotonic_ns();
+          } else {
+            auto got = rings[static_cast<std::size_t>(s)]->pop_wait(1'000'000'000);
+            if (!got) continue;
+            idx = *got;
+          }
+          run_steps(w, pool[idx], first, groups[static_cast<std::size_t>(s)]);
+          if (last) {
+            finish(pool[idx]);
+            push(*rings[0], idx);
+          } else {
+            push(*rings[static_cast<std::size_t>(s) + 1], idx);
+          }
+          ++done;
+        }
+        cpu += rusage_cpu_ns(false) - c0;
+      });
+    }
+    for (std::uint32_t i = 0; i < static_cast<std::uint32_t>(slots); ++i) push(*rings[0], i);
+    for (auto& t : threads) t.join();
+  }
+  m.seconds = static_cast<double>(monotonic_ns() - t0) / 1e9;
+  m.cpu_ns = cpu.load();
+  return m;
+}
+
+std::string describe(const ShapeWorkload& w, const std::vector<int>& groups) {
+  if (groups.size() == 1) return "single-thread loop";
+  std::string s = std::to_string(groups.size()) + " stages: ";
+  int step = 0;
+  for (std::size_t g = 0; g < groups.size(); ++g) {
+    if (g) s += " | ";
+    for (int k = 0; k < groups[g]; ++k, ++step) {
+      if (k) s += "+";
+      s += w.steps[static_cast<std::size_t>(step)].name;
+    }
+  }
+  return s;
+}
+
+}  // namespace
+
+std::vector<ShapeResult> run_shape(const ShapeWorkload& w, const std::vector<std::vector<int>>& layouts,
+                                   std::uint64_t frames) {
+  std::vector<ShapeResult> out;
+  run_layout(w, layouts.front(), std::min<std::uint64_t>(frames, 10), true);  // warm caches and allocations
+  double loop_fps = 0;
+  for (const auto& groups : layouts) {
+    ShapeResult r;
+    r.layout = describe(w, groups);
+    r.stages = static_cast<int>(groups.size());
+    const Measured sync = run_layout(w, groups, frames, true);
+    const Measured free = run_layout(w, groups, frames, false);
+    r.fps = static_cast<double>(frames) / free.seconds;
+    if (groups.size() == 1) loop_fps = r.fps;
+    r.fps_ratio = loop_fps > 0 ? r.fps / loop_fps : 0;
+    r.e2e_p50 = pct(sync.e2e, 0.5);
+    r.e2e_p99 = pct(sync.e2e, 0.99);
+    r.e2e_max = *std::max_element(sync.e2e.begin(), sync.e2e.end());
+    r.work_p50 = pct(sync.work, 0.5);
+    r.overhead_p50 = pct(sync.overhead, 0.5);
+    r.overhead_p99 = pct(sync.overhead, 0.99);
+    r.overhead_pct = r.e2e_p50 ? 100.0 * static_cast<double>(r.overhead_p50) / static_cast<double>(r.e2e_p50) : 0;
+    r.cpu_ms_per_frame = static_cast<double>(free.cpu_ns) / 1e6 / static_cast<double>(frames);
+    std::fprintf(stderr, "  %-50s %.1f fps (x%.2f), e2e p50 %.2f ms, overhead p50 %.0f us (%.1f %%)\n",
+                 r.layout.c_str(), r.fps, r.fps_ratio, static_cast<double>(r.e2e_p50) / 1e6,
+                 static_cast<double>(r.overhead_p50) / 1e3, r.overhead_pct);
+    out.push_back(r);
+  }
+  return out;
+}
+
+std::string markdown_shape(const ShapeWorkload& w, const std::vector<ShapeResult>& rows) {
+  auto ms = [](Nanos ns) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.2f", static_cast<double>(ns) / 1e6);
+    return std::string(b);
+  };
+  std::string s = "Work: " + w.what + ".\n\n";
+  s += "| layout | fps (free-running, lossless) | × loop | e2e p50 ms | p99 ms | max ms | stages' work p50 ms | "
+       "overhead p50 µs | p99 µs | overhead % of e2e | CPU ms/frame |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& r : rows) {
+    char line[512];
+    std::snprintf(line, sizeof line, "| %s | %.1f | %.2f | %s | %s | %s | %s | %.0f | %.0f | %.1f %% | %.2f |\n",
+                  r.layout.c_str(), r.fps, r.fps_ratio, ms(r.e2e_p50).c_str(), ms(r.e2e_p99).c_str(),
+                  ms(r.e2e_max).c_str(), ms(r.work_p50).c_str(), static_cast<double>(r.overhead_p50) / 1e3,
+                  static_cast<double>(r.overhead_p99) / 1e3, r.overhead_pct, r.cpu_ms_per_frame);
+    s += line;
+  }
+  return s;
+}
+
+}  // namespace rangesift::bench
