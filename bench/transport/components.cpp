@@ -46,6 +46,8 @@ void blur_ops(const std::byte* src, std::byte* dst, std::byte* scratch, int ops)
 
 void run_producer(Outbox& out, Board& board, const ProducerConfig& config, int slot, bool whole_process) {
   const auto& image = test_image();
+  // CPU from here on: process start-up (iceoryx maps its segments, sockets, page faults) is not the transport's cost.
+  const Nanos cpu0 = rusage_cpu_ns(whole_process);
   const Nanos period = static_cast<Nanos>(1e9 / config.fps);
   const Nanos t0 = monotonic_ns();
   board.t_first_ns.store(t0);
@@ -73,7 +75,7 @@ void run_producer(Outbox& out, Board& board, const ProducerConfig& config, int s
     }
   }
   board.t_last_ns.store(monotonic_ns());
-  board.components[slot].cpu_ns.store(rusage_cpu_ns(whole_process));
+  board.components[slot].cpu_ns.store(rusage_cpu_ns(whole_process) - cpu0);
   sleep_until_ns(monotonic_ns() + config.drain_ns);
   board.stop.store(1);
 }
@@ -81,6 +83,7 @@ void run_producer(Outbox& out, Board& board, const ProducerConfig& config, int s
 void run_blur(Inbox& in, Outbox& out, int ops, Board& board, int slot, bool whole_process) {
   std::vector<std::byte> scratch(kPixelBytes);
   ComponentSlot& me = board.components[slot];
+  const Nanos cpu0 = rusage_cpu_ns(whole_process);
   while (board.stop.load(std::memory_order_relaxed) == 0) {
     const std::byte* m = in.receive(kPollNs);
     if (m == nullptr) continue;
@@ -98,12 +101,13 @@ void run_blur(Inbox& in, Outbox& out, int ops, Board& board, int slot, bool whol
     me.drops_out.fetch_add(out.send(), std::memory_order_relaxed);
     me.frames_out.fetch_add(1, std::memory_order_relaxed);
   }
-  me.cpu_ns.store(rusage_cpu_ns(whole_process));
+  me.cpu_ns.store(rusage_cpu_ns(whole_process) - cpu0);
 }
 
 void run_receiver(Inbox& in, Board& board, int receiver, std::span<Nanos> latencies, bool synchronous, int slot,
                   bool whole_process) {
   ReceiverSlot& rx = board.receivers[receiver];
+  const Nanos cpu0 = rusage_cpu_ns(whole_process);
   while (board.stop.load(std::memory_order_relaxed) == 0) {
     const std::byte* m = in.receive(kPollNs);
     if (m == nullptr) continue;
@@ -123,7 +127,7 @@ void run_receiver(Inbox& in, Board& board, int receiver, std::span<Nanos> latenc
     }
     in.release();
   }
-  board.components[slot].cpu_ns.store(rusage_cpu_ns(whole_process));
+  board.components[slot].cpu_ns.store(rusage_cpu_ns(whole_process) - cpu0);
 }
 
 }  // namespace rangesift::bench
