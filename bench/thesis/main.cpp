@@ -389,17 +389,21 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "oxford: boat and bark zoom sequences\n");
       const char* seqs[] = {"boat", "bark"};
       md << "\n### Real images: Oxford boat and bark zoom sequences\n\n"
-         << "Database = img1 of boat and bark plus the other four poster photographs as distractors (mo or so); "
-            "queries img2-6; `rescaled` = the query resized by 1/zoom (zoom = sqrt|det| of the 2x2 part of H1toN) "
-            "back to img1's scale, i.e. up-scaled, which is the only direction this data offers. Quality / "
-            "recognition % at cutoff 100 (150).\n\n"
-         << "| sequence | image | zoom | query-db | original | rescaled | Sifter fps original | rescaled |\n"
-         << "|---|---|---|---|---|---|---|---|\n";
-      double plot[6][6] = {};
+         << "Database = img1 of boat and bark plus the other four poster photographs as distractors (mo or so). "
+            "Queries img2-6 (the same planar scene, zoomed out: the object 'farther away'). `original` = the whole "
+            "query image; `segmented` = the region of the query that img1 covers (img1's corners mapped by H1toN: "
+            "the known-object box, as the range camera would give); `rescaled` = that region resized by 1/zoom "
+            "(zoom = sqrt|det| of the 2x2 part of H1toN) back to img1's scale, i.e. up-scaled, the only direction "
+            "this data offers. Cell = quality % at cutoff 100 / recognised (quality % at cutoff 150).\n\n"
+         << "| sequence | image | zoom | query-db | original | segmented | rescaled | Sifter fps original | "
+            "segmented | rescaled |\n"
+         << "|---|---|---|---|---|---|---|---|---|---|\n";
+      std::vector<db::Database> odb;
+      std::vector<std::int32_t> oid;
       for (int dm = 0; dm < 2; ++dm) {
         db::DatabaseBuilder b(dm == 0 ? db::OctaveMode::multi : db::OctaveMode::single, 0.f,
                               build_params(sift_options(dm)));
-        std::vector<std::int32_t> oid;
+        oid.clear();
         for (const char* s : seqs) {
           const std::string p = data_dir + "/oxford_affine/" + s + "/img1.png";
           const cv::Mat img = cv::imread(p, cv::IMREAD_GRAYSCALE);
@@ -419,37 +423,52 @@ int main(int argc, char** argv) {
         if (auto st = b.write(path); !st) throw std::runtime_error(st.error().message());
         auto db = db::Database::open(path);
         if (!db) throw std::runtime_error(db.error().message());
-        Scorer scorer(*db);
-        for (int si = 0; si < 2; ++si) {
-          for (int n = 2; n <= 6; ++n) {
-            const std::string dir = data_dir + "/oxford_affine/" + seqs[si];
-            const cv::Mat img = cv::imread(dir + "/img" + std::to_string(n) + ".png", cv::IMREAD_GRAYSCALE);
-            std::ifstream hf(dir + "/H1to" + std::to_string(n) + "p");
-            double h[9];
-            for (double& v : h) hf >> v;
-            if (img.empty() || !hf)
-              throw std::runtime_error("cannot read " + dir + " image/homography " + std::to_string(n));
-            const double zoom = std::sqrt(std::abs(h[0] * h[4] - h[1] * h[3]));
-            for (int qm = 0; qm < 2; ++qm) {
-              sift::Features fo, fr;
-              const Timed to = sift_into(sifter[qm], img, fo);
-              cv::Mat up;
-              cv::resize(img, up, cv::Size(), 1.0 / zoom, 1.0 / zoom, cv::INTER_LINEAR);
-              const Timed tr = sift_into(sifter[qm], up, fr);
-              const QueryScore so = scorer.score(fo, oid[static_cast<std::size_t>(si)]);
-              const QueryScore sr = scorer.score(fr, oid[static_cast<std::size_t>(si)]);
+        odb.push_back(std::move(*db));
+      }
+      Scorer oscorer[2] = {Scorer(odb[0]), Scorer(odb[1])};
+      double plot[5][6] = {};
+      for (int si = 0; si < 2; ++si) {
+        const std::string dir = data_dir + "/oxford_affine/" + seqs[si];
+        const cv::Mat first = cv::imread(dir + "/img1.png", cv::IMREAD_GRAYSCALE);
+        for (int n = 2; n <= 6; ++n) {
+          const cv::Mat img = cv::imread(dir + "/img" + std::to_string(n) + ".png", cv::IMREAD_GRAYSCALE);
+          std::ifstream hf(dir + "/H1to" + std::to_string(n) + "p");
+          double h[9];
+          for (double& v : h) hf >> v;
+          if (img.empty() || first.empty() || !hf)
+            throw std::runtime_error("cannot read " + dir + " image/homography " + std::to_string(n));
+          const double zoom = std::sqrt(std::abs(h[0] * h[4] - h[1] * h[3]));
+          std::vector<cv::Point2f> corners = {{0.f, 0.f},
+                                              {static_cast<float>(first.cols), 0.f},
+                                              {static_cast<float>(first.cols), static_cast<float>(first.rows)},
+                                              {0.f, static_cast<float>(first.rows)}};
+          std::vector<cv::Point2f> mapped(4);
+          cv::perspectiveTransform(corners, mapped, cv::Mat(3, 3, CV_64F, h));
+          const cv::Rect box = cv::boundingRect(mapped) & cv::Rect(0, 0, img.cols, img.rows);
+          for (int qm = 0; qm < 2; ++qm) {
+            sift::Features fo, fs, fr;
+            const Timed to = sift_into(sifter[qm], img, fo);
+            const Timed ts = sift_into(sifter[qm], img(box), fs);
+            cv::Mat up;
+            cv::resize(img(box), up, cv::Size(), 1.0 / zoom, 1.0 / zoom, cv::INTER_LINEAR);
+            const Timed tr = sift_into(sifter[qm], up, fr);
+            for (int dm = 0; dm < 2; ++dm) {
+              const std::int32_t truth = oid[static_cast<std::size_t>(si)];
+              const QueryScore so = oscorer[dm].score(fo, truth);
+              const QueryScore ss = oscorer[dm].score(fs, truth);
+              const QueryScore sr = oscorer[dm].score(fr, truth);
               auto q = [](const QueryScore& s, int c) {
                 return s.descriptors
                            ? 100.0 * static_cast<double>(s.right_under[c]) / static_cast<double>(s.descriptors)
                            : 0.0;
               };
-              auto ok = [&](const QueryScore& s, int c) {
-                return s.top_object[c] == oid[static_cast<std::size_t>(si)] ? "yes" : "no";
+              auto cell = [&](const QueryScore& s) {
+                return f1(q(s, 0)) + " / " + (s.top_object[0] == truth ? "yes" : "no") + " (" + f1(q(s, 1)) + ")";
               };
               md << "| " << seqs[si] << " | img" << n << " | " << f2(zoom) << " | " << kModeName[qm] << '-'
-                 << kModeName[dm] << " | " << f1(q(so, 0)) << " / " << ok(so, 0) << " (" << f1(q(so, 1)) << ") | "
-                 << f1(q(sr, 0)) << " / " << ok(sr, 0) << " (" << f1(q(sr, 1)) << ") | "
-                 << f1(1e9 / static_cast<double>(to.wall)) << " | " << f1(1e9 / static_cast<double>(tr.wall)) << " |\n";
+                 << kModeName[dm] << " | " << cell(so) << " | " << cell(ss) << " | " << cell(sr) << " | "
+                 << f1(1e9 / static_cast<double>(to.wall)) << " | " << f1(1e9 / static_cast<double>(ts.wall)) << " | "
+                 << f1(1e9 / static_cast<double>(tr.wall)) << " |\n";
               if (dm == 0) {
                 if (qm == 0) plot[n - 2][si * 3 + 0] = q(so, 0);
                 if (qm == 1) {
