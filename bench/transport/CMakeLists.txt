@@ -11,6 +11,11 @@ if(RANGESIFT_WITH_ICEORYX)
   target_compile_definitions(bench_transport PRIVATE RANGESIFT_BENCH_ICEORYX)
   target_link_libraries(bench_transport PRIVATE iceoryx_posh::iceoryx_posh)
 endif()
+if(TARGET rangesift_sift AND TARGET rangesift_search AND RANGESIFT_WITH_IMGCODECS)
+  # Experiment 4 also runs the product's real Sifter and exact search, not only the stand-in.
+  target_compile_definitions(bench_transport PRIVATE RANGESIFT_BENCH_REAL_SIFT RANGESIFT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_link_libraries(bench_transport PRIVATE rangesift_sift rangesift_search rangesift::opencv_imgcodecs)
+endif()
 add_test(NAME bench_transport_smoke
          COMMAND bench_transport --smoke --experiment all --out ${CMAKE_CURRENT_BINARY_DIR}/smoke)
 set_tests_properties(bench_transport_smoke PROPERTIES LABELS bench-smoke TIMEOUT 300)

@@ -262,15 +262,23 @@ int main(int argc, char** argv) {
     }
     if (experiment == "shape" || experiment == "all") {
       std::fprintf(stderr, "experiment 4: the product's pipeline shape (SIFT-sized work per stage)\n");
-      const ShapeWorkload w = stand_in_workload();
+      std::vector<ShapeWorkload> workloads{stand_in_workload()};
+#ifdef RANGESIFT_BENCH_REAL_SIFT
+      workloads.push_back(real_sift_workload(RANGESIFT_SOURCE_DIR "/config/demo/graf.ppm"));
+#endif
       const std::uint64_t shape_frames = smoke ? 10 : std::max<std::uint64_t>(frames / 2, 20);
-      const auto rows = run_shape(w, {{4}, {2, 2}, {2, 1, 1}, {1, 1, 1, 1}}, shape_frames);
-      md << "### Experiment 4: stages sized so a hop is small against the work (the product's answer)\n\n"
-         << "Same run, same work: the single-thread loop against 2-4 threads joined by lossless SpscRings. "
-            "Latency: synchronous (one frame in flight), overhead = end-to-end minus the stages' own work, per "
-            "frame. Throughput: free-running with stages+2 frames in flight. "
-         << shape_frames << " frames each.\n\n"
-         << markdown_shape(w, rows) << '\n';
+      for (std::size_t wi = 0; wi < workloads.size(); ++wi) {
+        const ShapeWorkload& w = workloads[wi];
+        // The real Sifter costs ~10x the stand-in: fewer frames keep the run short.
+        const std::uint64_t n = wi == 0 ? shape_frames : std::min<std::uint64_t>(shape_frames, smoke ? 4 : 40);
+        const auto rows = run_shape(w, {{4}, {2, 2}, {2, 1, 1}, {1, 1, 1, 1}}, n);
+        md << "### Experiment 4: stages sized so a hop is small against the work (the product's answer)\n\n"
+           << "Same run, same work: the single-thread loop against 2-4 threads joined by lossless SpscRings. "
+              "Latency: synchronous (one frame in flight), overhead = end-to-end minus the stages' own work, per "
+              "frame. Throughput: free-running with stages+2 frames in flight. "
+           << shape_frames << " frames each.\n\n"
+           << markdown_shape(w, rows) << '\n';
+      }
     }
     md << "load average after: " << load_average() << "\n";
     {

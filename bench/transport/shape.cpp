@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cstdio>
 #include <memory>
+#include <stdexcept>
 #include <thread>
 
 #include <opencv2/core.hpp>
@@ -11,6 +12,12 @@
 
 #include "bench/transport/board.hpp"
 #include "ipc/spsc_ring.hpp"
+#ifdef RANGESIFT_BENCH_REAL_SIFT
+#include <opencv2/imgcodecs.hpp>
+
+#include "search/exact_index.hpp"
+#include "sift/sifter.hpp"
+#endif
 
 namespace rangesift::bench {
 
@@ -26,6 +33,10 @@ struct ShapeFrame {
   cv::Mat descriptors, distances;
   const cv::Mat* database = nullptr;
   double checksum = 0;  // keeps the optimiser honest
+#ifdef RANGESIFT_BENCH_REAL_SIFT
+  sift::Features features;
+  std::vector<search::Neighbour> neighbours;
+#endif
 };
 
 namespace {
@@ -104,6 +115,54 @@ ShapeWorkload stand_in_workload() {
                      }});
   return w;
 }
+
+#ifdef RANGESIFT_BENCH_REAL_SIFT
+ShapeWorkload real_sift_workload(const std::string& image_path) {
+  // The real stages: our Sifter (single octave, as on a rescaled segment) and the exact scan of the Searcher.
+  struct Shared {
+    cv::Mat source;
+    std::unique_ptr<search::ExactIndex> index;
+    std::size_t db_rows = 0;
+  };
+  auto shared = std::make_shared<Shared>();
+  cv::Mat photo = cv::imread(image_path, cv::IMREAD_COLOR);
+  if (photo.empty()) throw std::runtime_error("cannot read " + image_path);
+  cv::resize(photo, shared->source, cv::Size(1296, 964), 0, 0, cv::INTER_LINEAR);
+  {
+    sift::Sifter mo;  // database: multi-octave over the whole photograph
+    sift::Features f;
+    if (auto st = mo.process(shared->source, f); !st) throw std::runtime_error(st.error().message());
+    shared->db_rows = f.size();
+    shared->index = std::make_unique<search::ExactIndex>(f.descriptors.data(), f.size());
+  }
+  ShapeWorkload w;
+  w.what = "real stages: capture copy of a 1296x964 BGR photograph (" + image_path +
+           "); segment = grey + crop the central 648x482 box; sift = rangesift::sift::Sifter single-octave on the "
+           "segment; search = search::ExactIndex over " +
+           std::to_string(shared->db_rows) + " multi-octave descriptors of the whole photograph";
+  w.steps.push_back({"capture", [shared](ShapeFrame& f) { shared->source.copyTo(f.colour); }});
+  w.steps.push_back({"segment", [](ShapeFrame& f) {
+                       cv::cvtColor(f.colour, f.grey, cv::COLOR_BGR2GRAY);
+                       f.segment = f.grey(cv::Rect(324, 241, 648, 482)).clone();
+                     }});
+  w.steps.push_back({"sift", [](ShapeFrame& f) {
+                       thread_local sift::Sifter so([] {
+                         sift::SiftOptions o;
+                         o.octaves = 1;
+                         return o;
+                       }());
+                       if (auto st = so.process(f.segment, f.features); !st) f.checksum = -1;
+                     }});
+  w.steps.push_back({"search", [shared](ShapeFrame& f) {
+                       f.neighbours.resize(f.features.size());
+                       if (!f.features.descriptors.empty()) {
+                         shared->index->search(f.features.descriptors.data(), f.features.size(), f.neighbours.data());
+                       }
+                       f.checksum += static_cast<double>(f.neighbours.size());
+                     }});
+  return w;
+}
+#endif
 
 namespace {
 

@@ -26,6 +26,8 @@ struct ShapeWorkload {
   std::vector<WorkStep> steps;  // capture-copy first, in pipeline order
 };
 ShapeWorkload stand_in_workload();
+// The real Sifter and exact search (builds with RANGESIFT_BENCH_REAL_SIFT, i.e. when the stages are in the tree).
+ShapeWorkload real_sift_workload(const std::string& image_path);
 
 struct ShapeResult {
   std::string layout;  // e.g. "loop", "2 stages: capture+segment | sift+search"
