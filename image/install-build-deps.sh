@@ -33,6 +33,7 @@ test_pkgs=(
   python3 iproute2 util-linux
   # packaging checks (image/ci-package.sh): lintian on the .deb, mmdebstrap for the clean-root install test
   lintian mmdebstrap
+  gnuplot-nox  # bench/: renders the PNG plots of the thesis-reproduction benchmarks (no X, no network)
 )
 cross_pkgs=(
   g++-aarch64-linux-gnu qemu-user-static binfmt-support
