@@ -10,6 +10,7 @@
 // object. Query segments are real photos not in the database (Oxford img2..img6, Ace_1), 500 descriptors each.
 // Everything is cached in the build tree (bench/search/cache) so only the first run extracts features.
 #include <dlfcn.h>
+#include <time.h>
 #include <sys/resource.h>
 
 #include <algorithm>
@@ -19,6 +20,8 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <memory>
 #include <numeric>
 #include <opencv2/core/utility.hpp>
 #include <random>
@@ -52,6 +55,15 @@ const std::string kCache = BENCH_CACHE_DIR;
 const char* kSequences[] = {"bark", "bikes", "boat", "graf", "leuven", "trees", "ubc", "wall"};
 
 double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+// Search timings are this thread's CPU time: the benchmark machine is shared (load average 10-20 on 2 cores while
+// these figures were taken), and wall time would mostly measure the other processes. Every method is single-threaded
+// and runs on the calling thread (FAISS with OpenMP and OpenBLAS at 1 thread).
+double thread_cpu_ms() {
+  timespec ts{};
+  ::clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) * 1e3 + double(ts.tv_nsec) / 1e6;
+}
 
 struct Stats {
   double p50 = 0, p99 = 0, max = 0, min = 0;
@@ -103,7 +115,28 @@ void append(Pool& p, const rs::sift::Features& f, std::uint32_t object, std::siz
 }
 
 // View v of every reference image: v = 0 the image itself, then rotations by 23-degree steps at scales 1, 0.8, 0.64.
+Pool make_real_pool(std::size_t target);
+
+// Beyond 100k real descriptors: noisy copies of the real ones (Gaussian sigma 6 per byte, clipped; distance to the
+// original ~ 96, the range of true matches), each labelled with its original's object. Extracting 10^6 real
+// descriptors takes over an hour on this shared machine; the copies keep the real descriptor distribution.
 Pool make_pool(std::size_t target) {
+  constexpr std::size_t kReal = 100000;
+  if (target <= kReal) return make_real_pool(target);
+  Pool p = make_real_pool(kReal);
+  p.desc.reserve(target * 128);
+  std::mt19937 rng(1234);
+  std::normal_distribution<float> noise(0.f, 6.f);
+  for (std::size_t i = 0; p.size() < target; i = (i + 1) % kReal) {
+    for (std::size_t k = 0; k < 128; ++k)
+      p.desc.push_back(static_cast<std::uint8_t>(std::clamp(std::lround(float(p.desc[i * 128 + k]) + noise(rng)), 0L, 255L)));
+    p.object.push_back(p.object[i]);
+    p.kps.push_back(p.kps[i]);
+  }
+  return p;
+}
+
+Pool make_real_pool(std::size_t target) {
   const std::string file = kCache + "/pool_" + std::to_string(target) + ".bin";
   Pool p;
   if (std::ifstream in(file, std::ios::binary); in && read_vec(in, p.desc) && read_vec(in, p.object) && read_vec(in, p.kps))
@@ -216,7 +249,7 @@ __attribute__((target("avx512f,avx512bw,avx512vnni"), noinline)) double vnni_pea
       : "+r"(iters)
       :
       : "zmm0", "zmm1", "zmm2", "zmm3", "zmm4", "zmm5", "zmm6", "zmm7", "zmm8", "zmm9", "zmm10", "zmm11", "zmm12", "zmm13", "zmm14", "zmm15", "zmm16", "zmm17", "cc");
-    const double s = ms_since(t0) / 1000.0;
+    const double s = ms_since(t0) / 1000.0;  // wall: a preempted trial only lowers the figure, and the best is kept
     best = std::max(best, 100'000.0 * 16 * 64 / s / 1e9);
   }
   return best;
@@ -300,7 +333,7 @@ int main(int argc, char** argv) {
   std::vector<std::size_t> sizes = smoke ? std::vector<std::size_t>{2000} : std::vector<std::size_t>{10000, 100000};
   if (full) sizes.push_back(1000000);
   const std::size_t nq = smoke ? 100 : 500;
-  const int reps = smoke ? 2 : 15;
+  const int reps_base = smoke ? 2 : 15;
   const Pool pool = make_pool(sizes.back());
   // Queries: 500 real descriptors of boat/img2 (not in the database).
   const auto qf = rs::testing::opencv_sift(rs::testing::load_gray(kData + "/oxford_affine/boat/img2.png"));
@@ -309,6 +342,7 @@ int main(int argc, char** argv) {
   const auto segments = make_segments(smoke ? 1 : 3, smoke ? 1 : 5);
 
   for (const std::size_t n : sizes) {
+    const int reps = n >= 1000000 ? 5 : reps_base;
     std::printf("## %zu database descriptors, %zu queries per batch, %d batches\n\n", n, nq, reps);
     // Database file: objects contiguous, as `db build` writes it.
     rs::db::DatabaseBuilder builder(rs::db::OctaveMode::multi, 0.f);
@@ -352,93 +386,84 @@ int main(int argc, char** argv) {
       for (std::uint32_t k = 0; k < db->object(i).descriptor_count; ++k)
         object_of_row[db->object(i).first_descriptor + k] = std::uint32_t(i);
 
-    std::vector<Row> table;
+    // Every method is built first, then the batches run round-robin (method A, B, C, A, B, C, ...) so that load
+    // from other processes on this shared machine hits all methods alike; min (best batch) is also reported.
+    struct Method {
+      Row row;
+      std::function<void()> run;
+      std::function<std::string()> check;
+      int reps;
+      std::vector<double> times;
+    };
+    std::vector<Method> methods;
     std::vector<search::Neighbour> ours(nq);
-    // Ours, exact, best kernel.
     t0 = Clock::now();
     search::ExactIndex exact(rows, n, best);
-    Row r_exact{std::string("ours exact (") + std::string(search::kernel::to_string(best.isa)) + ")", {}, ms_since(t0),
-                0, "reference"};
-    {
-      std::vector<double> t;
-      for (int i = 0; i < reps + 1; ++i) {
-        const auto s = Clock::now();
-        exact.search(queries.data(), nq, ours.data());
-        if (i > 0) t.push_back(ms_since(s));  // first call warms up the scratch buffers
-      }
-      r_exact.t = stats(t);
-      r_exact.memory = exact.memory_bytes();
-    }
-    table.push_back(r_exact);
-    // Ours, exact, portable Highway kernel (what an AVX2-only or Cortex-A72 machine runs).
+    methods.push_back({{std::string("ours exact (") + std::string(search::kernel::to_string(best.isa)) + ")", {},
+                        ms_since(t0), exact.memory_bytes(), ""},
+                       [&] { exact.search(queries.data(), nq, ours.data()); },
+                       [] { return std::string("reference"); }, reps, {}});
+    exact.search(queries.data(), nq, ours.data());  // reference answer (and warm-up)
+    std::unique_ptr<search::ExactIndex> hwy;
+    std::vector<search::Neighbour> hwy_out(nq);
     if (best.isa != search::kernel::Isa::highway && n <= 100000) {
       t0 = Clock::now();
-      search::ExactIndex hwy(rows, n, search::kernel::kernel_for(search::kernel::Isa::highway));
-      Row r{"ours exact (highway fallback)", {}, ms_since(t0), hwy.memory_bytes(), ""};
-      std::vector<search::Neighbour> got(nq);
-      std::vector<double> t;
-      for (int i = 0; i < std::max(2, reps / 3) + 1; ++i) {
-        const auto s = Clock::now();
-        hwy.search(queries.data(), nq, got.data());
-        if (i > 0) t.push_back(ms_since(s));
-      }
-      r.t = stats(t);
-      std::size_t same = 0;
-      for (std::size_t i = 0; i < nq; ++i) same += got[i].index == ours[i].index && got[i].dist2 == ours[i].dist2;
-      r.identical = std::to_string(same) + "/" + std::to_string(nq);
-      table.push_back(r);
+      hwy = std::make_unique<search::ExactIndex>(rows, n, search::kernel::kernel_for(search::kernel::Isa::highway));
+      methods.push_back({{"ours exact (highway fallback)", {}, ms_since(t0), hwy->memory_bytes(), ""},
+                         [&] { hwy->search(queries.data(), nq, hwy_out.data()); },
+                         [&] {
+                           std::size_t same = 0;
+                           for (std::size_t i = 0; i < nq; ++i)
+                             same += hwy_out[i].index == ours[i].index && hwy_out[i].dist2 == ours[i].dist2;
+                           return std::to_string(same) + "/" + std::to_string(nq);
+                         },
+                         std::max(2, reps / 3), {}});
     }
 #if RANGESIFT_WITH_FAISS
-    {
-      std::vector<float> rows_f(rows, rows + n * 128);
-      t0 = Clock::now();
-      faiss::IndexFlatL2 flat(128);
-      flat.add(faiss::Index::idx_t(n), rows_f.data());
-      Row r{"FAISS IndexFlatL2", {}, ms_since(t0), n * 128 * sizeof(float), ""};
-      std::vector<float> dist(nq * 2);
-      std::vector<faiss::Index::idx_t> idx(nq * 2);
-      std::vector<double> t;
-      for (int i = 0; i < reps + 1; ++i) {
-        const auto s = Clock::now();
-        flat.search(faiss::Index::idx_t(nq), queries_f.data(), 2, dist.data(), idx.data());
-        if (i > 0) t.push_back(ms_since(s));
-      }
-      r.t = stats(t);
-      // Identical: same row, or a row at exactly the same distance (a tie FAISS may order differently; its float
-      // distances carry rounding, so a tie is judged on our exact integer distance of its row).
-      std::size_t same = 0, ties = 0;
-      for (std::size_t i = 0; i < nq; ++i) {
-        if (idx[2 * i] == ours[i].index) {
-          ++same;
-        } else if (idx[2 * i] >= 0 &&
-                   search::kernel::l2sqr_u8_scalar(queries.data() + i * 128, rows + std::size_t(idx[2 * i]) * 128) ==
-                       ours[i].dist2) {
-          ++ties;
-        }
-      }
-      r.identical = std::to_string(same) + "/" + std::to_string(nq) + (ties ? " (+" + std::to_string(ties) + " ties)" : "");
-      table.push_back(r);
-    }
+    std::vector<float> rows_f(rows, rows + n * 128);
+    t0 = Clock::now();
+    faiss::IndexFlatL2 flat(128);
+    flat.add(faiss::Index::idx_t(n), rows_f.data());
+    const double faiss_build = ms_since(t0);
+    std::vector<float> fdist(nq * 2);
+    std::vector<faiss::Index::idx_t> fidx(nq * 2);
+    methods.push_back({{"FAISS IndexFlatL2", {}, faiss_build, n * 128 * sizeof(float), ""},
+                       [&] { flat.search(faiss::Index::idx_t(nq), queries_f.data(), 2, fdist.data(), fidx.data()); },
+                       [&] {
+                         // Same row, or a row at exactly our distance (a tie FAISS orders differently; its float
+                         // distances carry rounding, so a tie is judged on the exact integer distance of its row).
+                         std::size_t same = 0, ties = 0;
+                         for (std::size_t i = 0; i < nq; ++i) {
+                           if (fidx[2 * i] == ours[i].index) {
+                             ++same;
+                           } else if (fidx[2 * i] >= 0 &&
+                                      search::kernel::l2sqr_u8_scalar(queries.data() + i * 128,
+                                                                      rows + std::size_t(fidx[2 * i]) * 128) ==
+                                          ours[i].dist2) {
+                             ++ties;
+                           }
+                         }
+                         return std::to_string(same) + "/" + std::to_string(nq) +
+                                (ties ? " (+" + std::to_string(ties) + " ties)" : "");
+                       },
+                       reps, {}});
 #endif
+    cv::Mat bf_rows, bf_q;
+    cv::BFMatcher bf(cv::NORM_L2);
+    std::vector<std::vector<cv::DMatch>> bf_m;
     if (n <= 262143) {  // OpenCV's BFMatcher aborts above 2^18-1 training rows
-      cv::Mat rows_f(int(n), 128, CV_32F), q_f(int(nq), 128, CV_32F);
-      for (std::size_t i = 0; i < n * 128; ++i) rows_f.ptr<float>()[i] = rows[i];
-      for (std::size_t i = 0; i < nq * 128; ++i) q_f.ptr<float>()[i] = queries[i];
-      cv::BFMatcher bf(cv::NORM_L2);
-      Row r{"OpenCV BFMatcher", {}, 0, n * 128 * sizeof(float), ""};
-      std::vector<std::vector<cv::DMatch>> m;
-      std::vector<double> t;
-      const int bf_reps = n > 50000 ? std::max(2, reps / 5) : reps;
-      for (int i = 0; i < bf_reps + 1; ++i) {
-        const auto s = Clock::now();
-        bf.knnMatch(q_f, rows_f, m, 2);
-        if (i > 0) t.push_back(ms_since(s));
-      }
-      r.t = stats(t);
-      std::size_t same = 0;
-      for (std::size_t i = 0; i < nq; ++i) same += !m[i].empty() && m[i][0].trainIdx == ours[i].index;
-      r.identical = std::to_string(same) + "/" + std::to_string(nq);
-      table.push_back(r);
+      bf_rows.create(int(n), 128, CV_32F);
+      bf_q.create(int(nq), 128, CV_32F);
+      for (std::size_t i = 0; i < n * 128; ++i) bf_rows.ptr<float>()[i] = rows[i];
+      for (std::size_t i = 0; i < nq * 128; ++i) bf_q.ptr<float>()[i] = queries[i];
+      methods.push_back({{"OpenCV BFMatcher", {}, 0, n * 128 * sizeof(float), ""},
+                         [&] { bf.knnMatch(bf_q, bf_rows, bf_m, 2); },
+                         [&] {
+                           std::size_t same = 0;
+                           for (std::size_t i = 0; i < nq; ++i) same += !bf_m[i].empty() && bf_m[i][0].trainIdx == ours[i].index;
+                           return std::to_string(same) + "/" + std::to_string(nq);
+                         },
+                         n > 50000 ? std::max(2, reps / 5) : reps, {}});
     }
     // hnsw (cached graph for 10^6: its build takes minutes).
     std::unique_ptr<search::HnswIndex> hnsw;
@@ -448,7 +473,7 @@ int main(int argc, char** argv) {
                                   .threads = n >= 1000000 ? 2u : 1u};
       const std::string graph = kCache + "/hnsw_" + std::to_string(n) + ".bin";
       const std::string meta = graph + ".build_ms";
-      if (n >= 1000000) {
+      if (n >= 100000) {
         if (auto l = search::HnswIndex::load(graph, n, hp)) {
           hnsw = std::move(*l);
           std::ifstream(meta) >> hnsw_build_ms;
@@ -463,39 +488,57 @@ int main(int argc, char** argv) {
           return 1;
         }
         hnsw = std::move(*b);
-        if (n >= 1000000) {
+        if (n >= 100000) {
           (void)hnsw->save(graph);
           std::ofstream(meta) << hnsw_build_ms;
         }
       }
     }
     std::vector<std::size_t> efs = smoke ? std::vector<std::size_t>{32} : std::vector<std::size_t>{16, 32, 64};
-    for (std::size_t ef : efs) {
-      hnsw->set_ef(ef);
-      Row r{"ours hnsw M=16 ef=" + std::to_string(ef), {}, hnsw_build_ms, hnsw->memory_bytes(), ""};
-      std::vector<search::Neighbour> got(nq);
-      std::vector<double> t;
-      for (int i = 0; i < reps + 1; ++i) {
-        const auto s = Clock::now();
-        hnsw->search(queries.data(), nq, got.data());
-        if (i > 0) t.push_back(ms_since(s));
-      }
-      r.t = stats(t);
-      std::size_t same = 0;
-      for (std::size_t i = 0; i < nq; ++i) same += got[i].index == ours[i].index;
-      r.identical = "recall@1 " + std::to_string(same) + "/" + std::to_string(nq);
-      table.push_back(r);
+    std::vector<std::vector<search::Neighbour>> hnsw_out(efs.size(), std::vector<search::Neighbour>(nq));
+    for (std::size_t e = 0; e < efs.size(); ++e)
+      methods.push_back({{"ours hnsw M=16 ef=" + std::to_string(efs[e]), {}, hnsw_build_ms, hnsw->memory_bytes(), ""},
+                         [&, e] {
+                           hnsw->set_ef(efs[e]);
+                           hnsw->search(queries.data(), nq, hnsw_out[e].data());
+                         },
+                         [&, e] {
+                           std::size_t same = 0;
+                           for (std::size_t i = 0; i < nq; ++i) same += hnsw_out[e][i].index == ours[i].index;
+                           return "recall@1 " + std::to_string(same) + "/" + std::to_string(nq);
+                         },
+                         reps, {}});
+    for (auto& m : methods) m.run();  // warm-up
+    for (int rep = 0; rep < reps; ++rep)
+      for (auto& m : methods)
+        if (rep < m.reps) {
+          const double c = thread_cpu_ms();
+          m.run();
+          m.times.push_back(thread_cpu_ms() - c);
+        }
+    exact.search(queries.data(), nq, ours.data());
+    std::vector<Row> table;
+    for (auto& m : methods) {
+      m.row.t = stats(m.times);
+      m.row.identical = m.check();
+      table.push_back(m.row);
     }
-
+    const Row& r_exact = table.front();
     double faiss_p50 = 0;
     for (const auto& r : table)
       if (r.name.starts_with("FAISS")) faiss_p50 = r.t.p50;
-    std::printf("| method | p50 ms | p99 ms | max ms | FAISS p50 / this p50 | build ms | memory MB | same nearest row as ours |\n");
-    std::printf("|---|---:|---:|---:|---:|---:|---:|---|\n");
+    double faiss_min = 0;
     for (const auto& r : table)
-      std::printf("| %s | %.2f | %.2f | %.2f | %s | %.0f | %.1f | %s |\n", r.name.c_str(), r.t.p50, r.t.p99, r.t.max,
-                  faiss_p50 > 0 ? (std::to_string(faiss_p50 / r.t.p50).substr(0, 5) + "x").c_str() : "-", r.build_ms,
-                  double(r.memory) / 1e6, r.identical.c_str());
+      if (r.name.starts_with("FAISS")) faiss_min = r.t.min;
+    std::printf("| method (thread CPU time per query batch) | p50 ms | p99 ms | max ms | min ms | FAISS/this (p50) | FAISS/this (min) | build ms | memory MB | same nearest row as ours |\n");
+    std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---|\n");
+    for (const auto& r : table) {
+      char a50[32] = "-", amin[32] = "-";
+      if (faiss_p50 > 0) std::snprintf(a50, sizeof a50, "%.2fx", faiss_p50 / r.t.p50);
+      if (faiss_min > 0) std::snprintf(amin, sizeof amin, "%.2fx", faiss_min / r.t.min);
+      std::printf("| %s | %.2f | %.2f | %.2f | %.2f | %s | %s | %.0f | %.1f | %s |\n", r.name.c_str(), r.t.p50, r.t.p99,
+                  r.t.max, r.t.min, a50, amin, r.build_ms, double(r.memory) / 1e6, r.identical.c_str());
+    }
     const double macs = double(nq) * double(n) * 128.0;
     const double g50 = macs / (r_exact.t.p50 / 1e3) / 1e9, gbest = macs / (r_exact.t.min / 1e3) / 1e9;
     std::printf("\nours exact: %.1f GMAC/s at p50, %.1f GMAC/s best batch", g50, gbest);
@@ -512,17 +555,17 @@ int main(int argc, char** argv) {
     std::vector<std::vector<double>> t_ef(efs.size());
     std::vector<search::Neighbour> ex(500), ap(500);
     for (const auto& seg : segments) {
-      auto s = Clock::now();
+      double cpu0 = thread_cpu_ms();
       exact.search(seg.desc.data(), 500, ex.data());
-      t_exact.push_back(ms_since(s));
+      t_exact.push_back(thread_cpu_ms() - cpu0);
       for (std::size_t c = 0; c < std::size(cutoffs); ++c)
         correct[c] += winner(ex, object_of_row, cutoffs[c], std::uint32_t(db->object_count())) == std::int32_t(seg.truth);
       const std::int32_t w_exact = winner(ex, object_of_row, 150.f, std::uint32_t(db->object_count()));
       for (std::size_t e = 0; e < efs.size(); ++e) {
         hnsw->set_ef(efs[e]);
-        s = Clock::now();
+        cpu0 = thread_cpu_ms();
         hnsw->search(seg.desc.data(), 500, ap.data());
-        t_ef[e].push_back(ms_since(s));
+        t_ef[e].push_back(thread_cpu_ms() - cpu0);
         agree[e] += winner(ap, object_of_row, 150.f, std::uint32_t(db->object_count())) == w_exact;
       }
     }
@@ -533,12 +576,13 @@ int main(int argc, char** argv) {
       std::printf("| %.0f | %zu/%zu (%.1f %%) |\n", double(cutoffs[c]), correct[c], segments.size(),
                   100.0 * double(correct[c]) / double(segments.size()));
     const Stats se = stats(t_exact);
-    std::printf("\n| index (cutoff 150) | winner = exact | p50 ms per segment | exact p50 / this |\n|---|---:|---:|---:|\n");
-    std::printf("| exact | - | %.2f | 1 |\n", se.p50);
+    std::printf("\n| index (cutoff 150) | winner = exact | p50 ms per segment | min ms | exact/this (p50) | exact/this (min) |\n"
+                "|---|---:|---:|---:|---:|---:|\n");
+    std::printf("| exact | - | %.2f | %.2f | 1 | 1 |\n", se.p50, se.min);
     for (std::size_t e = 0; e < efs.size(); ++e) {
       const Stats sh = stats(t_ef[e]);
-      std::printf("| hnsw ef=%zu | %zu/%zu (%.1f %%) | %.2f | %.1fx |\n", efs[e], agree[e], segments.size(),
-                  100.0 * double(agree[e]) / double(segments.size()), sh.p50, se.p50 / sh.p50);
+      std::printf("| hnsw ef=%zu | %zu/%zu (%.1f %%) | %.2f | %.2f | %.1fx | %.1fx |\n", efs[e], agree[e], segments.size(),
+                  100.0 * double(agree[e]) / double(segments.size()), sh.p50, sh.min, se.p50 / sh.p50, se.min / sh.min);
     }
     std::printf("\n");
   }
