@@ -76,6 +76,9 @@ Result<Database> Database::open(const std::string& path, OpenOptions options) {
 }
 
 Result<Database> Database::view(const std::uint8_t* bytes, std::size_t size, std::string name, OpenOptions options) {
+  // The typed arrays are used in place: the image must be aligned like an mmap'ed file would be.
+  if (reinterpret_cast<std::uintptr_t>(bytes) % format::kDescriptorAlign != 0)
+    return fail(Errc::invalid_argument, name + ": in-memory database image is not 64-byte aligned");
   return parse(bytes, size, std::move(name), options);
 }
 

@@ -39,7 +39,7 @@ class Database {
  public:
   static Result<Database> open(const std::string& path, OpenOptions options = {});
   // Validates a file image already in memory (the fuzzer and tests); `name` is used in messages.
-  // The bytes must outlive the Database.
+  // The bytes must be 64-byte aligned and outlive the Database.
   static Result<Database> view(const std::uint8_t* bytes, std::size_t size, std::string name,
                                OpenOptions options = {});
 

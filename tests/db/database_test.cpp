@@ -19,6 +19,16 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// A 64-byte aligned copy, as an mmap'ed file would be.
+struct Aligned {
+  explicit Aligned(const std::vector<std::uint8_t>& b) : storage(b.size() + 64) {
+    p = storage.data() + (64 - reinterpret_cast<std::uintptr_t>(storage.data()) % 64) % 64;
+    std::memcpy(p, b.data(), b.size());
+  }
+  std::vector<std::uint8_t> storage;
+  std::uint8_t* p;
+};
+
 NewObject random_object(const std::string& name, std::size_t n, std::uint32_t seed) {
   std::mt19937 rng(seed);
   NewObject o;
@@ -228,7 +238,8 @@ TEST_F(DbTest, RefusesChecksumMismatch) {
   auto bytes = *sample().serialize();
   bytes[bytes.size() - 1] ^= 0x40;  // one bit in the last keypoint
   expect_refused(bytes, "checksum mismatch");
-  auto db = Database::view(bytes.data(), bytes.size(), "mem", OpenOptions{.verify_checksum = false});
+  const Aligned a(bytes);
+  auto db = Database::view(a.p, bytes.size(), "mem", OpenOptions{.verify_checksum = false});
   EXPECT_TRUE(db) << "structure is fine; only the checksum is wrong";
 }
 
@@ -290,7 +301,8 @@ TEST_F(DbTest, EveryHeaderByteFlipIsRefusedOrValid) {
   for (std::size_t i = 0; i < sizeof(format::FileHeader); ++i) {
     auto bytes = good;
     bytes[i] ^= 0xA5;
-    auto db = Database::view(bytes.data(), bytes.size(), "mem");
+    const Aligned a(bytes);
+    auto db = Database::view(a.p, bytes.size(), "mem");
     if (i < format::kChecksumOffset || i >= format::kChecksumOffset + 8) {
       EXPECT_FALSE(db) << "byte " << i;
     }
