@@ -74,6 +74,16 @@ void ExactIndex::search(const std::uint8_t* queries, std::size_t nq, Neighbour* 
   kernel::TileInput in{};
   for (std::size_t c0 = 0; c0 < padded_; c0 += kChunkRows) {
     const std::size_t c1 = std::min(padded_, c0 + kChunkRows);
+    if (kernel_.scan != nullptr) {
+      for (std::size_t t = 0; t < nqp; t += kTileQueries) {
+        const kernel::ScanInput si{qs_.data() + t * kDims, qn_.data() + t,     packed_.data() + c0 * kDims,
+                                   norms_.data() + c0,     bias_.data() + c0,  static_cast<std::int32_t>(c0),
+                                   static_cast<std::int32_t>(c1)};
+        kernel_.scan(si, best_d_.data() + t * kernel::kBlockRows, best_i_.data() + t * kernel::kBlockRows,
+                     second_d_.data() + t * kernel::kBlockRows);
+      }
+      continue;
+    }
     for (std::size_t t = 0; t < nqp; t += kTileQueries) {
       in.queries = q_.data() + t * kDims;
       in.queries_signed = qs_.data() + t * kDims;

@@ -50,17 +50,17 @@ bool cpu_has(Isa isa) noexcept {
 }  // namespace
 
 DotKernel kernel_for(Isa isa) {
-  if (!cpu_has(isa)) return {isa, nullptr, 0};
+  if (!cpu_has(isa)) return {isa, nullptr, nullptr, 0};
   switch (isa) {
-    case Isa::scalar: return {isa, &dot_tile_scalar, 1};
-    case Isa::highway: return {isa, &dot_tile_highway, 0};
+    case Isa::scalar: return {isa, &dot_tile_scalar, nullptr, 1};
+    case Isa::highway: return {isa, &dot_tile_highway, nullptr, 0};
 #if defined(__x86_64__)
-    case Isa::avx512_vnni: return {isa, &dot_tile_avx512_vnni, 64};
+    case Isa::avx512_vnni: return {isa, &dot_tile_avx512_vnni, &scan_avx512_vnni, 64};
 #endif
 #if defined(__aarch64__)
-    case Isa::neon_dotprod: return {isa, &dot_tile_neon_dotprod, 16};
+    case Isa::neon_dotprod: return {isa, &dot_tile_neon_dotprod, nullptr, 16};
 #endif
-    default: return {isa, nullptr, 0};
+    default: return {isa, nullptr, nullptr, 0};
   }
 }
 

@@ -37,9 +37,23 @@ using DotTileFn = void (*)(const TileInput& in, std::int32_t* dots);
 enum class Isa { scalar, highway, avx512_vnni, neon_dotprod };
 std::string_view to_string(Isa isa) noexcept;
 
+// Fused form of dot tiles + top-2 update over rows [first_row, end_row) for one tile of queries (kernels that have
+// it skip the round trip of the dots through memory). Same state and results as fn + top2_update().
+struct ScanInput {
+  const std::uint8_t* queries_signed;  // kTileQueries x 128, XOR 0x80
+  const std::int32_t* query_norms;     // kTileQueries
+  const std::uint8_t* packed;          // packed rows starting at first_row
+  const std::int32_t* row_norms;       // from first_row
+  const std::int32_t* row_bias;        // from first_row
+  std::int32_t first_row;
+  std::int32_t end_row;  // multiple of kTileRows past first_row
+};
+using ScanFn = void (*)(const ScanInput& in, std::int32_t* best_d, std::int32_t* best_i, std::int32_t* second_d);
+
 struct DotKernel {
   Isa isa = Isa::scalar;
   DotTileFn fn = nullptr;
+  ScanFn scan = nullptr;  // optional fused scan
   std::uint32_t macs_per_instruction = 0;  // for the peak measurement in the benchmark
 };
 
@@ -75,6 +89,7 @@ void dot_tile_scalar(const TileInput& in, std::int32_t* dots);
 void dot_tile_highway(const TileInput& in, std::int32_t* dots);
 #if defined(__x86_64__)
 void dot_tile_avx512_vnni(const TileInput& in, std::int32_t* dots);
+void scan_avx512_vnni(const ScanInput& in, std::int32_t* best_d, std::int32_t* best_i, std::int32_t* second_d);
 #endif
 #if defined(__aarch64__)
 void dot_tile_neon_dotprod(const TileInput& in, std::int32_t* dots);
