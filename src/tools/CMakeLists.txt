@@ -12,6 +12,12 @@ target_include_directories(rangesift PRIVATE ${TOMLPP_INCLUDE_DIR})
 if(RANGESIFT_WITH_ARAVIS)
   target_link_libraries(rangesift PRIVATE rangesift_aravis)
   target_compile_definitions(rangesift PRIVATE RANGESIFT_WITH_ARAVIS=1)
+add_executable(rangesift main.cpp commands.cpp build_info_command.cpp
+  db_command.cpp match_command.cpp object_images.cpp)
+target_link_libraries(rangesift PRIVATE rangesift_db rangesift_search rangesift_sift)
+if(RANGESIFT_WITH_IMGCODECS)
+  target_compile_definitions(rangesift PRIVATE RANGESIFT_WITH_IMGCODECS=1)
+  target_link_libraries(rangesift PRIVATE rangesift::opencv_imgcodecs rangesift::opencv_imgproc)
 endif()
 install(TARGETS rangesift RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # segment verb: range segmentation of one image pair (imgcodecs only when RANGESIFT_WITH_IMGCODECS).

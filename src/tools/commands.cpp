@@ -6,10 +6,12 @@ namespace rangesift::tools {
 void register_version_info(CLI::App& app, int& exit_code);
 void register_camera(CLI::App& app, int& exit_code);
 void register_config(CLI::App& app, int& exit_code);
+void register_db(CLI::App& app, int& exit_code);
 void register_demo(CLI::App& app, int& exit_code);
 void register_export(CLI::App& app, int& exit_code);
 void register_import(CLI::App& app, int& exit_code);
 void register_listen(CLI::App& app, int& exit_code);
+void register_match(CLI::App& app, int& exit_code);
 void register_play(CLI::App& app, int& exit_code);
 void register_segment(CLI::App& app, int& exit_code);
 void register_sift(CLI::App& app, int& exit_code);
@@ -21,10 +23,12 @@ constexpr Register kVerbs[] = {
     register_version_info,
     register_camera,
     register_config,
+    register_db,
     register_demo,
     register_export,
     register_import,
     register_listen,
+    register_match,
     register_play,
     register_segment,
     register_sift,
