@@ -8,14 +8,16 @@ void register_camera(CLI::App& app, int& exit_code);
 void register_config(CLI::App& app, int& exit_code);
 void register_db(CLI::App& app, int& exit_code);
 void register_demo(CLI::App& app, int& exit_code);
-void register_export(CLI::App& app, int& exit_code);
-void register_import(CLI::App& app, int& exit_code);
 void register_listen(CLI::App& app, int& exit_code);
 void register_match(CLI::App& app, int& exit_code);
 void register_play(CLI::App& app, int& exit_code);
 void register_segment(CLI::App& app, int& exit_code);
 void register_sift(CLI::App& app, int& exit_code);
 void register_status(CLI::App& app, int& exit_code);
+#if RANGESIFT_WITH_IMGCODECS
+void register_export(CLI::App& app, int& exit_code);
+void register_import(CLI::App& app, int& exit_code);
+#endif
 
 namespace {
 using Register = void (*)(CLI::App&, int&);
@@ -25,8 +27,10 @@ constexpr Register kVerbs[] = {
     register_config,
     register_db,
     register_demo,
+#if RANGESIFT_WITH_IMGCODECS  // export_command.cpp is built only with image-file support
     register_export,
     register_import,
+#endif
     register_listen,
     register_match,
     register_play,
