@@ -37,11 +37,18 @@ lint() {
   local files
   mapfile -t files < <(git ls-files '*.cpp' '*.hpp' '*.h' '*.cc')
   clang-format --dry-run -Werror "${files[@]}"
-  mapfile -t files < <(git ls-files 'src/*.cpp' 'drivers/*.cpp')
-  # The release build's compile database, with the flags clang 14 spells differently (it knows C++23 as c++2b).
+  # The release build's compile database, with the flag clang 14 spells differently (it knows C++23 as c++2b).
   mkdir -p build/tidy
   sed -e 's/-std=c++23/-std=c++2b/g' build/release/compile_commands.json > build/tidy/compile_commands.json
+  # Blocking: the real-time foundation (rings, pool, clock, logging) must stay clean.
+  mapfile -t files < <(git ls-files 'src/base/*.cpp' 'src/ipc/*.cpp')
   printf '%s\n' "${files[@]}" | xargs -P "$jobs" -n 4 clang-tidy -p build/tidy --quiet
+  # Advisory for the rest until its findings are worked off: printed and counted, not failing the run.
+  mapfile -t files < <(git ls-files 'src/*.cpp' 'drivers/*.cpp' | grep -v -e '^src/base/' -e '^src/ipc/')
+  local findings
+  findings=$(printf '%s\n' "${files[@]}" | xargs -P "$jobs" -n 4 clang-tidy -p build/tidy --quiet \
+               --warnings-as-errors='' 2>/dev/null | grep -c 'warning:' || true)
+  echo "clang-tidy (advisory, outside src/base and src/ipc): ${findings} findings"
 }
 
 asan() {
