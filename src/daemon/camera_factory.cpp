@@ -16,7 +16,7 @@ Result<std::unique_ptr<camera::Camera>> make_camera(const camera::CameraConfig& 
     if (!cam) return std::unexpected(cam.error());
     return std::unique_ptr<camera::Camera>(std::move(*cam));
   }
-  return make_camera(config);
+  return daemon::make_camera(config);
 }
 
 }  // namespace rangesift::daemon
