@@ -1,7 +1,5 @@
 #include "config/config.hpp"
 
-#include <toml++/toml.h>
-
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -10,6 +8,8 @@
 #include <map>
 #include <set>
 #include <sstream>
+
+#include <toml++/toml.h>
 
 namespace rangesift::config {
 namespace {
@@ -24,7 +24,8 @@ struct Diagnostics {
     if (auto it = env_keys.find(key); it != env_keys.end()) return it->second + " (environment)";
     std::ostringstream s;
     s << file;
-    if (n != nullptr && n->source().begin.line > 0) s << ':' << n->source().begin.line << ':' << n->source().begin.column;
+    if (n != nullptr && n->source().begin.line > 0)
+      s << ':' << n->source().begin.line << ':' << n->source().begin.column;
     return s.str();
   }
   void error(const toml::node* n, const std::string& key, const std::string& what) {
@@ -48,7 +49,9 @@ std::string show(const toml::node& n) {
   return s.str();
 }
 
-std::string join(const std::string& a, std::string_view b) { return a.empty() ? std::string(b) : a + "." + std::string(b); }
+std::string join(const std::string& a, std::string_view b) {
+  return a.empty() ? std::string(b) : a + "." + std::string(b);
+}
 
 template <class T>
 std::string range_text(T lo, T hi) {
@@ -227,9 +230,9 @@ struct ParamRange {
   double lo, hi;
 };
 constexpr ParamRange kSyntheticParams[] = {
-    {"hfov_deg", 10, 170},          {"jitter_ms", 0, 100},       {"clock_offset_ms", -1000, 1000},
-    {"noise_fraction", 0, 0.2},     {"dropout_fraction", 0, 0.9}, {"max_range_mm", 100, 60000},
-    {"colour_noise", 0, 50},        {"latency_ms", 0, 1000},
+    {"hfov_deg", 10, 170},      {"jitter_ms", 0, 100},        {"clock_offset_ms", -1000, 1000},
+    {"noise_fraction", 0, 0.2}, {"dropout_fraction", 0, 0.9}, {"max_range_mm", 100, 60000},
+    {"colour_noise", 0, 50},    {"latency_ms", 0, 1000},
 };
 
 void read_camera(const toml::table& t, std::size_t index, Config& c, Diagnostics& d) {
@@ -239,8 +242,10 @@ void read_camera(const toml::table& t, std::size_t index, Config& c, Diagnostics
   if (cam.name.empty()) d.error(&t, r.key("name"), "missing (every camera needs a unique name)");
   r.choice("role", cam.role, {{"colour", camera::Role::colour}, {"range", camera::Role::range}});
   r.choice("driver", cam.driver,
-           {{"synthetic", camera::Driver::synthetic}, {"playback", camera::Driver::playback},
-            {"v4l2", camera::Driver::v4l2}, {"aravis", camera::Driver::aravis}});
+           {{"synthetic", camera::Driver::synthetic},
+            {"playback", camera::Driver::playback},
+            {"v4l2", camera::Driver::v4l2},
+            {"aravis", camera::Driver::aravis}});
   r.string("device", cam.device);
   r.string("usb_id", cam.usb_id);
   auto& s = cam.settings;
@@ -248,13 +253,16 @@ void read_camera(const toml::table& t, std::size_t index, Config& c, Diagnostics
   r.integer("height", s.height, 0, 16384);
   s.format = cam.role == camera::Role::range ? PixelFormat::range_u16 : PixelFormat::bgr8;
   r.choice("format", s.format,
-           {{"grey8", PixelFormat::grey8}, {"bgr8", PixelFormat::bgr8}, {"rgb8", PixelFormat::rgb8},
+           {{"grey8", PixelFormat::grey8},
+            {"bgr8", PixelFormat::bgr8},
+            {"rgb8", PixelFormat::rgb8},
             {"range_u16", PixelFormat::range_u16}});
   r.number("fps", s.fps, 0, 1000);
   r.number("exposure_us", s.exposure_us, 0, 10e6);
   r.number("gain_db", s.gain_db, -1, 100);
   r.choice("trigger", s.trigger,
-           {{"free_run", camera::TriggerMode::free_run}, {"software", camera::TriggerMode::software},
+           {{"free_run", camera::TriggerMode::free_run},
+            {"software", camera::TriggerMode::software},
             {"hardware", camera::TriggerMode::hardware}});
   double timeout_ms = 0;
   r.number("frame_timeout_ms", timeout_ms, 0, 60000);
@@ -308,8 +316,9 @@ void read_camera(const toml::table& t, std::size_t index, Config& c, Diagnostics
   if (cam.role == camera::Role::colour && s.format == PixelFormat::range_u16) {
     d.error(r.node("format"), r.key("format"), "a colour camera cannot deliver range_u16");
   }
-  r.finish("name, role, driver, device, usb_id, width, height, format, fps, exposure_us, gain_db, trigger, "
-           "frame_timeout_ms, range_unit_mm, range_invalid_high, params, options");
+  r.finish(
+      "name, role, driver, device, usb_id, width, height, format, fps, exposure_us, gain_db, trigger, "
+      "frame_timeout_ms, range_unit_mm, range_invalid_high, params, options");
   c.cameras.push_back(std::move(cam));
 }
 
@@ -370,7 +379,8 @@ void read_all(const toml::table& root_table, Config& c, Diagnostics& d) {
     r.integer("stall_ms", c.watchdog.stall_ms, 10, 600000);
     r.integer("limit_ms", c.watchdog.limit_ms, 10, 3600000);
     r.integer("recover_interval_ms", c.watchdog.recover_interval_ms, 10, 600000);
-    if (c.watchdog.limit_ms < c.watchdog.stall_ms) d.error(r.node("limit_ms"), "watchdog.limit_ms", "must be >= stall_ms");
+    if (c.watchdog.limit_ms < c.watchdog.stall_ms)
+      d.error(r.node("limit_ms"), "watchdog.limit_ms", "must be >= stall_ms");
     r.finish("period_ms, stall_ms, limit_ms, recover_interval_ms");
   }
 
@@ -414,8 +424,9 @@ void read_all(const toml::table& root_table, Config& c, Diagnostics& d) {
     if (c.segment.max_range_mm <= c.segment.min_range_mm) {
       d.error(r.node("max_range_mm"), "segment.max_range_mm", "must be > segment.min_range_mm");
     }
-    r.finish("bins, min_range_mm, max_range_mm, ignore_beyond_mm, max_area_fraction, min_area_px, morph_open, "
-             "morph_close, merge_gap_mm");
+    r.finish(
+        "bins, min_range_mm, max_range_mm, ignore_beyond_mm, max_area_fraction, min_area_px, morph_open, "
+        "morph_close, merge_gap_mm");
   }
   if (const toml::table* t = root.subtable("rescale")) {
     Reader r(t, "rescale", d);
@@ -454,8 +465,9 @@ void read_all(const toml::table& root_table, Config& c, Diagnostics& d) {
 
   if (const toml::table* t = root.subtable("output")) {
     Reader r(t, "output", d);
-    r.choice("mode", c.output.mode,
-             {{"broadcast", OutputMode::broadcast}, {"multicast", OutputMode::multicast}, {"unicast", OutputMode::unicast}});
+    r.choice(
+        "mode", c.output.mode,
+        {{"broadcast", OutputMode::broadcast}, {"multicast", OutputMode::multicast}, {"unicast", OutputMode::unicast}});
     r.string("address", c.output.address, true);
     r.integer("port", c.output.port, 1, 65535);
     r.string("interface", c.output.interface);

@@ -24,39 +24,39 @@ struct ThreadSpec {
 };
 
 struct Threads {
-  ThreadSpec capture{{}, 0, 4, QueueKind::freshest};     // edge: camera -> fusion (one ring per camera)
-  ThreadSpec fusion{{}, 0, 2, QueueKind::freshest};      // edge: fusion -> segment
-  ThreadSpec segment{{}, 0, 16, QueueKind::lossless};    // edge: segment -> each SIFT worker
-  ThreadSpec sift{{}, 0, 16, QueueKind::lossless};       // edge: each SIFT worker -> search
-  ThreadSpec search{{}, 0, 64, QueueKind::lossless};     // edge: search -> broadcast
-  ThreadSpec broadcast{{}, 0, 0, QueueKind::lossless};   // no output edge
+  ThreadSpec capture{{}, 0, 4, QueueKind::freshest};    // edge: camera -> fusion (one ring per camera)
+  ThreadSpec fusion{{}, 0, 2, QueueKind::freshest};     // edge: fusion -> segment
+  ThreadSpec segment{{}, 0, 16, QueueKind::lossless};   // edge: segment -> each SIFT worker
+  ThreadSpec sift{{}, 0, 16, QueueKind::lossless};      // edge: each SIFT worker -> search
+  ThreadSpec search{{}, 0, 64, QueueKind::lossless};    // edge: search -> broadcast
+  ThreadSpec broadcast{{}, 0, 0, QueueKind::lossless};  // no output edge
   int sift_workers = 2;
 };
 
 struct DaemonSection {
   std::string status_socket = "/run/rangesift/status.sock";
-  int status_period_ms = 1000;    // STATUS= update period
-  int startup_timeout_ms = 10000; // every stage must have run once by then
-  bool lock_memory = false;       // mlockall
-  int segment_pool = 64;          // segment job slots (images between segment and broadcast)
-  int max_segment_px = 0;         // 0 = colour width*height
+  int status_period_ms = 1000;     // STATUS= update period
+  int startup_timeout_ms = 10000;  // every stage must have run once by then
+  bool lock_memory = false;        // mlockall
+  int segment_pool = 64;           // segment job slots (images between segment and broadcast)
+  int max_segment_px = 0;          // 0 = colour width*height
 };
 
 struct WatchdogSection {
-  int period_ms = 0;           // 0 = WATCHDOG_USEC/2 from systemd, else 500
-  int stall_ms = 1000;         // a stage heartbeat older than this is a stall
-  int limit_ms = 5000;         // stalled longer than this: stop petting, systemd restarts us
+  int period_ms = 0;              // 0 = WATCHDOG_USEC/2 from systemd, else 500
+  int stall_ms = 1000;            // a stage heartbeat older than this is a stall
+  int limit_ms = 5000;            // stalled longer than this: stop petting, systemd restarts us
   int recover_interval_ms = 500;  // capture: time between recovery steps while no frames arrive
 };
 
 struct SceneObject {
-  std::string name;           // must match the database's object name (ground truth)
-  std::string image;          // binary PPM (P6), resolved against the config file's directory
-  double width_mm = 600;      // physical width of the poster; height follows the photo's aspect
-  double x = 0, y = 0;        // direction in the colour view: fraction of the half-width/half-height, -1..1
+  std::string name;                      // must match the database's object name (ground truth)
+  std::string image;                     // binary PPM (P6), resolved against the config file's directory
+  double width_mm = 600;                 // physical width of the poster; height follows the photo's aspect
+  double x = 0, y = 0;                   // direction in the colour view: fraction of the half-width/half-height, -1..1
   double near_mm = 2000, far_mm = 5000;  // the poster moves between these distances
-  double period_s = 10;       // one near->far->near cycle; 0 = stays at near_mm
-  double phase = 0;           // 0..1 of a period
+  double period_s = 10;                  // one near->far->near cycle; 0 = stays at near_mm
+  double phase = 0;                      // 0..1 of a period
 };
 
 struct SceneSection {
@@ -73,9 +73,9 @@ struct SegmentSection {
   int bins = 9;
   double min_range_mm = 0;
   double max_range_mm = 8000;
-  double ignore_beyond_mm = 0;   // 0 = keep everything up to max_range_mm
+  double ignore_beyond_mm = 0;  // 0 = keep everything up to max_range_mm
   double max_area_fraction = 0.5;
-  int min_area_px = 20;          // in range-image pixels
+  int min_area_px = 20;  // in range-image pixels
   int morph_open = 1;
   int morph_close = 1;
   double merge_gap_mm = 0;
@@ -117,7 +117,7 @@ struct OutputSection {
   int port = 47800;
   std::string interface;  // empty = kernel's choice
   int ttl = 1;
-  bool loopback = true;   // multicast: deliver to listeners on this host too
+  bool loopback = true;  // multicast: deliver to listeners on this host too
 };
 
 struct Config {
@@ -148,7 +148,8 @@ struct RuntimeParams {
 RuntimeParams runtime_params(const Config& c) noexcept;
 
 // Environment overrides: RANGESIFT__<TABLE>__<KEY>=<toml value>, e.g. RANGESIFT__SEGMENT__BINS=12,
-// RANGESIFT__THREADS__SIFT__PRIORITY=20, RANGESIFT__CAMERA__0__FPS=15 (array index), RANGESIFT__SEARCH__DATABASE=x.rsdb.
+// RANGESIFT__THREADS__SIFT__PRIORITY=20, RANGESIFT__CAMERA__0__FPS=15 (array index),
+// RANGESIFT__SEARCH__DATABASE=x.rsdb.
 inline constexpr std::string_view kEnvPrefix = "RANGESIFT__";
 
 // Reads and validates `path`, applying environment overrides from `env` (nullptr = none; normally `environ`).

@@ -13,8 +13,8 @@
 #include "daemon/status_report.hpp"
 #include "daemon/status_server.hpp"
 #include "daemon/tap_bridge.hpp"
-#include "tap/tap_sink.hpp"
 #include "daemon/watchdog.hpp"
+#include "tap/tap_sink.hpp"
 
 extern char** environ;
 
@@ -88,8 +88,9 @@ int run(const std::string& config_path) {
   std::unique_ptr<Watchdog> watchdog;
   std::unique_ptr<StatusServer> status;
   if (!cfg->daemon.status_socket.empty()) {
-    auto s = StatusServer::open(cfg->daemon.status_socket,
-                                [&p, &watchdog](std::string_view req) { return handle_request(req, p, watchdog.get()); });
+    auto s = StatusServer::open(cfg->daemon.status_socket, [&p, &watchdog](std::string_view req) {
+      return handle_request(req, p, watchdog.get());
+    });
     if (!s) {
       RS_LOG(err, "daemon", "status socket: %s", s.error().message().c_str());
       return 1;
@@ -109,7 +110,8 @@ int run(const std::string& config_path) {
   while (!p.all_running()) {
     if (monotonic_ns() > startup_deadline) {
       const std::string missing = p.not_running();
-      RS_LOG(err, "daemon", "start-up hung: %s did not run within %d ms", missing.c_str(), cfg->daemon.startup_timeout_ms);
+      RS_LOG(err, "daemon", "start-up hung: %s did not run within %d ms", missing.c_str(),
+             cfg->daemon.startup_timeout_ms);
       notifier->status("start-up hung: " + missing);
       p.stop();
       return 1;
@@ -125,14 +127,17 @@ int run(const std::string& config_path) {
   const Nanos systemd_timeout = notifier->watchdog_timeout_ns();
   wo.period_ns = systemd_timeout > 0 ? systemd_timeout / 2
                                      : (cfg->watchdog.period_ms > 0 ? ms_to_ns(cfg->watchdog.period_ms) : 500'000'000);
-  if (systemd_timeout > 0 && cfg->watchdog.period_ms > 0) wo.period_ns = std::min(wo.period_ns, ms_to_ns(cfg->watchdog.period_ms));
+  if (systemd_timeout > 0 && cfg->watchdog.period_ms > 0)
+    wo.period_ns = std::min(wo.period_ns, ms_to_ns(cfg->watchdog.period_ms));
   wo.stall_ns = ms_to_ns(cfg->watchdog.stall_ms);
   wo.limit_ns = ms_to_ns(cfg->watchdog.limit_ms);
   wo.status_period_ns = ms_to_ns(cfg->daemon.status_period_ms);
-  watchdog = std::make_unique<Watchdog>(wo, *notifier, [&p] { return p.stages(); }, [&p] { return p.totals().results; });
+  watchdog = std::make_unique<Watchdog>(
+      wo, *notifier, [&p] { return p.stages(); }, [&p] { return p.totals().results; });
   notifier->ready();
   watchdog->start();
-  RS_LOG(notice, "daemon", "running (%s), start-up took %.0f ms", config_path.c_str(), ns_to_ms(monotonic_ns() - t_start));
+  RS_LOG(notice, "daemon", "running (%s), start-up took %.0f ms", config_path.c_str(),
+         ns_to_ms(monotonic_ns() - t_start));
   log_params("runtime parameters", p.params());
 
   for (;;) {

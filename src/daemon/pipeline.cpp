@@ -1,16 +1,19 @@
 #include "daemon/pipeline.hpp"
 
-#include <opencv2/core.hpp>
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <optional>
 #include <variant>
 
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
 #include "base/log.hpp"
 #include "base/pool.hpp"
 #include "base/thread.hpp"
+#include "daemon/camera_factory.hpp"
+#include "daemon/stage_options.hpp"
+#include "daemon/synthetic_camera.hpp"
 #include "db/database.hpp"
 #include "fusion/fuser.hpp"
 #include "ipc/freshest_ring.hpp"
@@ -21,9 +24,6 @@
 #include "segment/rescaler.hpp"
 #include "segment/segmenter.hpp"
 #include "sift/sifter.hpp"
-#include "daemon/camera_factory.hpp"
-#include "daemon/stage_options.hpp"
-#include "daemon/synthetic_camera.hpp"
 
 namespace rangesift::daemon {
 namespace {
@@ -106,14 +106,17 @@ struct Job {
 Status validate_stage_options(const config::Config& cfg, const config::RuntimeParams& p, const db::Database& db,
                               const Intrinsics& colour, const Intrinsics& range) {
   if (auto st = sift::validate(make_sift_options(cfg, p)); !st) return std::unexpected(st.error().context("sift"));
-  if (auto st = segment::validate(make_segmenter_options(cfg, p)); !st) return std::unexpected(st.error().context("segment"));
+  if (auto st = segment::validate(make_segmenter_options(cfg, p)); !st)
+    return std::unexpected(st.error().context("segment"));
   if (auto st = segment::validate(make_calibration(cfg, colour, range), cv::Size(colour.width, colour.height),
                                   cv::Size(range.width, range.height));
       !st) {
     return std::unexpected(st.error().context("calibration"));
   }
-  if (auto st = segment::validate(make_rescale_options(cfg, p, db)); !st) return std::unexpected(st.error().context("rescale"));
-  if (auto st = search::validate(make_search_options(cfg, p)); !st) return std::unexpected(st.error().context("search"));
+  if (auto st = segment::validate(make_rescale_options(cfg, p, db)); !st)
+    return std::unexpected(st.error().context("rescale"));
+  if (auto st = search::validate(make_search_options(cfg, p)); !st)
+    return std::unexpected(st.error().context("search"));
   return {};
 }
 
@@ -128,8 +131,10 @@ void setup_thread(const std::string& name, const config::ThreadSpec& spec, int w
   auto rt = spec.priority > 0 ? set_current_thread_fifo(spec.priority) : Status{};
   if ((!pin || !rt) && !g_rt_warned.exchange(true)) {
     const Error& e = !pin ? pin.error() : rt.error();
-    RS_LOG(warning, "daemon", "real-time set-up refused (%s, first seen on thread %s): running without CPU pinning/"
-           "SCHED_FIFO where refused", e.message().c_str(), name.c_str());
+    RS_LOG(warning, "daemon",
+           "real-time set-up refused (%s, first seen on thread %s): running without CPU pinning/"
+           "SCHED_FIFO where refused",
+           e.message().c_str(), name.c_str());
   }
 }
 
@@ -199,7 +204,8 @@ struct Pipeline::Impl {
   void capture_loop(Source& src) {
     setup_thread("cap-" + src.config.name, cfg.threads.capture);
     const Nanos period = static_cast<Nanos>(1e9 / std::max(1.0, src.config.settings.fps));
-    const Nanos timeout = std::min<Nanos>(std::max<Nanos>(src.config.settings.frame_timeout_ns, 2 * period), 100'000'000);
+    const Nanos timeout =
+        std::min<Nanos>(std::max<Nanos>(src.config.settings.frame_timeout_ns, 2 * period), 100'000'000);
     const Nanos stall_ns = ms_to_ns(cfg.watchdog.stall_ms);
     const Nanos recover_ns = ms_to_ns(cfg.watchdog.recover_interval_ms);
     Nanos last_frame = monotonic_ns(), last_recover = 0;
@@ -308,8 +314,9 @@ struct Pipeline::Impl {
       const segment::RangeInput in{range_img, rm.range_unit_mm, rm.range_invalid_high};
       auto segs = segmenter.process(colour_img.size(), in, cm.frame_id, cm.t_capture_ns, rm.t_capture_ns);
       if (!segs) {
-        if (limit.allow()) RS_LOG(warning, "segment", "frame %llu: %s", static_cast<unsigned long long>(cm.frame_id),
-                                  segs.error().message().c_str());
+        if (limit.allow())
+          RS_LOG(warning, "segment", "frame %llu: %s", static_cast<unsigned long long>(cm.frame_id),
+                 segs.error().message().c_str());
         release_pair(*tok);
         segment_rec->perf.record(t0, monotonic_ns());
         continue;
@@ -317,8 +324,8 @@ struct Pipeline::Impl {
       tap_segments.clear();
       for (const segment::Segment& seg : *segs) {
         if (tap_segments.size() < tap_segments.capacity()) {
-          tap_segments.push_back(TapSegment{seg.sid, seg.frame_id, seg.box_colour.x, seg.box_colour.y, seg.box_colour.width,
-                                            seg.box_colour.height, seg.median_range_mm, seg.bin});
+          tap_segments.push_back(TapSegment{seg.sid, seg.frame_id, seg.box_colour.x, seg.box_colour.y,
+                                            seg.box_colour.width, seg.box_colour.height, seg.median_range_mm, seg.bin});
         }
         dispatch(seg, colour_img, cm, *rescaler, scratch, next_worker, limit);
       }
@@ -328,8 +335,8 @@ struct Pipeline::Impl {
     }
   }
 
-  void dispatch(const segment::Segment& seg, const cv::Mat& colour_img, const FrameMeta& cm, segment::Rescaler& rescaler,
-                cv::Mat& scratch, std::size_t& next_worker, log::RateLimit& limit) {
+  void dispatch(const segment::Segment& seg, const cv::Mat& colour_img, const FrameMeta& cm,
+                segment::Rescaler& rescaler, cv::Mat& scratch, std::size_t& next_worker, log::RateLimit& limit) {
     auto slot = job_pool->acquire();
     if (!slot) {
       segment_drops.fetch_add(1, std::memory_order_relaxed);
@@ -350,8 +357,9 @@ struct Pipeline::Impl {
     if (cfg.rescale.enabled) {
       auto r = rescaler.process(colour_img, seg, scratch);
       if (!r) {
-        if (limit.allow()) RS_LOG(warning, "segment", "sid %llu: %s", static_cast<unsigned long long>(job.sid),
-                                  r.error().message().c_str());
+        if (limit.allow())
+          RS_LOG(warning, "segment", "sid %llu: %s", static_cast<unsigned long long>(job.sid),
+                 r.error().message().c_str());
         job_pool->release(*slot);
         return;
       }
@@ -582,7 +590,8 @@ Result<std::unique_ptr<Pipeline>> Pipeline::create(const config::Config& cfg, Ta
       bytes = static_cast<std::size_t>(std::max(1, cc.settings.width)) * std::max(1, cc.settings.height) * bpp;
     }
     // Every place a frame can wait: its ring, the fuser's history, the pair ring, the segment stage, capture.
-    const auto count = static_cast<std::uint32_t>(2 * cfg.threads.capture.queue_depth + 2 * cfg.threads.fusion.queue_depth + 8);
+    const auto count =
+        static_cast<std::uint32_t>(2 * cfg.threads.capture.queue_depth + 2 * cfg.threads.fusion.queue_depth + 8);
     src.pool = std::make_unique<FramePool>(cc.name, count, bytes);
     src.out = std::make_unique<Edge<FrameToken>>(cfg.threads.capture.queue_kind,
                                                  static_cast<std::size_t>(cfg.threads.capture.queue_depth));
@@ -605,10 +614,13 @@ Result<std::unique_ptr<Pipeline>> Pipeline::create(const config::Config& cfg, Ta
     j.features.descriptors.reserve(4096 * sift::kDescriptorBytes);
   }
   for (int w = 0; w < t.sift_workers; ++w) {
-    m.to_sift.push_back(std::make_unique<Edge<JobToken>>(t.segment.queue_kind, static_cast<std::size_t>(t.segment.queue_depth)));
-    m.from_sift.push_back(std::make_unique<Edge<JobToken>>(t.sift.queue_kind, static_cast<std::size_t>(t.sift.queue_depth)));
+    m.to_sift.push_back(
+        std::make_unique<Edge<JobToken>>(t.segment.queue_kind, static_cast<std::size_t>(t.segment.queue_depth)));
+    m.from_sift.push_back(
+        std::make_unique<Edge<JobToken>>(t.sift.queue_kind, static_cast<std::size_t>(t.sift.queue_depth)));
   }
-  m.to_broadcast = std::make_unique<Edge<JobToken>>(t.search.queue_kind, static_cast<std::size_t>(t.search.queue_depth));
+  m.to_broadcast =
+      std::make_unique<Edge<JobToken>>(t.search.queue_kind, static_cast<std::size_t>(t.search.queue_depth));
 
   auto sender = net::Sender::open(make_endpoint(cfg));
   if (!sender) return std::unexpected(sender.error().context("output"));
@@ -659,14 +671,17 @@ Result<std::unique_ptr<Pipeline>> Pipeline::create(const config::Config& cfg, Ta
 Status Pipeline::start() {
   Impl& m = *impl_;
   if (m.cfg.daemon.lock_memory) {
-    if (auto st = lock_all_memory(); !st) RS_LOG(warning, "daemon", "mlockall refused: %s", st.error().message().c_str());
+    if (auto st = lock_all_memory(); !st)
+      RS_LOG(warning, "daemon", "mlockall refused: %s", st.error().message().c_str());
   }
   for (Impl::Source* src : {&m.colour, &m.range}) {
-    if (auto st = src->cam->open(); !st) return std::unexpected(st.error().context("camera \"" + src->config.name + "\""));
+    if (auto st = src->cam->open(); !st)
+      return std::unexpected(st.error().context("camera \"" + src->config.name + "\""));
     if (auto st = src->cam->configure(src->config.settings); !st) {
       return std::unexpected(st.error().context("camera \"" + src->config.name + "\""));
     }
-    if (auto st = src->cam->start(); !st) return std::unexpected(st.error().context("camera \"" + src->config.name + "\""));
+    if (auto st = src->cam->start(); !st)
+      return std::unexpected(st.error().context("camera \"" + src->config.name + "\""));
   }
   m.threads.emplace_back([&m] { m.broadcast_loop(); });
   m.threads.emplace_back([&m] { m.search_loop(); });
@@ -754,7 +769,8 @@ std::vector<StageView> Pipeline::stages() const {
     const Nanos since = r->rate_since_ns.load(std::memory_order_relaxed);
     if (since == 0 || now - since >= 1'000'000'000) {
       const std::uint64_t c0 = r->rate_cycles.exchange(v.perf.cycles, std::memory_order_relaxed);
-      if (since != 0) r->rate_hz.store(static_cast<double>(v.perf.cycles - c0) * 1e9 / static_cast<double>(now - since));
+      if (since != 0)
+        r->rate_hz.store(static_cast<double>(v.perf.cycles - c0) * 1e9 / static_cast<double>(now - since));
       r->rate_since_ns.store(now, std::memory_order_relaxed);
     }
     v.perf.fps = r->rate_hz.load(std::memory_order_relaxed);
@@ -783,7 +799,8 @@ PipelineTotals Pipeline::totals() const {
 Status Pipeline::stall_camera(std::string_view name, Nanos duration_ns) {
   for (Impl::Source* src : {&impl_->colour, &impl_->range}) {
     if (src->config.name != name) continue;
-    if (src->synthetic == nullptr) return fail(Errc::unsupported, "camera \"" + std::string(name) + "\" is not synthetic");
+    if (src->synthetic == nullptr)
+      return fail(Errc::unsupported, "camera \"" + std::string(name) + "\" is not synthetic");
     src->synthetic->stall(duration_ns);
     RS_LOG(notice, "camera", "%s: stalled on request for %.0f ms", src->config.name.c_str(), ns_to_ms(duration_ns));
     return {};

@@ -1,12 +1,12 @@
 #include "daemon/scene.hpp"
 
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <numbers>
 #include <random>
+
+#include <opencv2/imgproc.hpp>
 
 namespace rangesift::daemon {
 namespace {

@@ -3,11 +3,11 @@
 // moving along its line of sight between two distances. A pure function of time, so the colour and the range
 // camera render it independently at their own capture times and the broadcast stage can ask what was really
 // there (ground truth for the demo's accuracy figure).
-#include <opencv2/core.hpp>
-
 #include <memory>
 #include <string>
 #include <vector>
+
+#include <opencv2/core.hpp>
 
 #include "base/clock.hpp"
 #include "base/error.hpp"
@@ -42,7 +42,8 @@ class Scene {
   [[nodiscard]] cv::Rect2d rect(std::size_t i, Nanos t, const Intrinsics& k) const noexcept;
 
   // `out` must be k.height x k.width CV_8UC3 (BGR); writes every pixel. `noise_seed` varies per frame.
-  void render_colour(Nanos t, const Intrinsics& k, double noise_amplitude, std::uint32_t noise_seed, cv::Mat& out) const;
+  void render_colour(Nanos t, const Intrinsics& k, double noise_amplitude, std::uint32_t noise_seed,
+                     cv::Mat& out) const;
   // `out` must be k.height x k.width CV_16UC1.
   void render_range(Nanos t, const Intrinsics& k, const RangeRender& r, std::uint32_t noise_seed, cv::Mat& out) const;
 
@@ -60,8 +61,8 @@ class Scene {
   std::vector<Poster> posters_;
   double wall_mm_ = 7000;
   Nanos t0_ns_ = 0;
-  std::vector<float> gauss_;      // N(0,1) table, power-of-two size
-  std::vector<float> uniform_;    // U(0,1) table, same size
+  std::vector<float> gauss_;    // N(0,1) table, power-of-two size
+  std::vector<float> uniform_;  // U(0,1) table, same size
 };
 
 // Reads a binary PPM (P6, maxval 255) into BGR.

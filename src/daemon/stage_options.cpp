@@ -37,8 +37,8 @@ segment::Calibration make_calibration(const config::Config&, const Intrinsics& c
 segment::RescaleOptions make_rescale_options(const config::Config& c, const config::RuntimeParams& p,
                                              const db::Database& db) {
   segment::RescaleOptions o;
-  o.reference_distance_mm = static_cast<float>(p.reference_distance_mm > 0 ? p.reference_distance_mm
-                                                                           : db.reference_distance_mm());
+  o.reference_distance_mm =
+      static_cast<float>(p.reference_distance_mm > 0 ? p.reference_distance_mm : db.reference_distance_mm());
   if (o.reference_distance_mm <= 0) o.reference_distance_mm = 3000;
   o.allow_upscale = c.rescale.allow_upscale;
   o.to_grey = true;

@@ -25,8 +25,8 @@ std::string format_table(const std::vector<StageView>& stages, const PipelineTot
     if (s.queue_capacity > 0) std::snprintf(queue, sizeof queue, "%zu/%zu", s.queue_size, s.queue_capacity);
     append(out, "%-12s %7.1f %9.2f %9.2f %9.2f %10.2f %10llu %8llu %9s %9.0f\n", s.name.c_str(), s.perf.fps,
            ms(s.perf.work.p50), ms(s.perf.work.p99), ms(s.perf.work.max), ms(s.perf.period.p50),
-           static_cast<unsigned long long>(s.perf.cycles), static_cast<unsigned long long>(s.queue_drops + s.perf.drops),
-           queue, s.age_ns < 0 ? -1.0 : ms(s.age_ns));
+           static_cast<unsigned long long>(s.perf.cycles),
+           static_cast<unsigned long long>(s.queue_drops + s.perf.drops), queue, s.age_ns < 0 ? -1.0 : ms(s.age_ns));
   }
   append(out, "results %llu, send failures %llu, segment drops %llu, watchdog pings %llu\n",
          static_cast<unsigned long long>(t.results), static_cast<unsigned long long>(t.send_failures),
@@ -37,9 +37,11 @@ std::string format_table(const std::vector<StageView>& stages, const PipelineTot
     append(out, "ground truth: %llu/%llu segments right (%.1f %%), %llu/%llu object segments right\n",
            static_cast<unsigned long long>(t.accuracy.right), static_cast<unsigned long long>(t.accuracy.segments),
            100.0 * static_cast<double>(t.accuracy.right) / static_cast<double>(t.accuracy.segments),
-           static_cast<unsigned long long>(t.accuracy.objects_right), static_cast<unsigned long long>(t.accuracy.objects));
+           static_cast<unsigned long long>(t.accuracy.objects_right),
+           static_cast<unsigned long long>(t.accuracy.objects));
   }
-  append(out, "runtime params (generation %u): bins %d, reference distance %.0f mm, octaves %d, cutoff %d, min votes %d\n",
+  append(out,
+         "runtime params (generation %u): bins %d, reference distance %.0f mm, octaves %d, cutoff %d, min votes %d\n",
          t.params_generation, p.bins, p.reference_distance_mm, p.octaves, p.cutoff, p.min_votes);
   return out;
 }
@@ -49,13 +51,14 @@ std::string format_json(const std::vector<StageView>& stages, const PipelineTota
   std::string out = "{\"stages\":[";
   for (std::size_t i = 0; i < stages.size(); ++i) {
     const auto& s = stages[i];
-    append(out,
-           "%s{\"name\":\"%s\",\"source\":%s,\"fps\":%.2f,\"work_p50_ms\":%.3f,\"work_p99_ms\":%.3f,\"work_max_ms\":%.3f,"
-           "\"cycles\":%llu,\"drops\":%llu,\"queue\":%zu,\"queue_capacity\":%zu,\"age_ms\":%.1f}",
-           i ? "," : "", s.name.c_str(), s.source ? "true" : "false", s.perf.fps, ms(s.perf.work.p50), ms(s.perf.work.p99),
-           ms(s.perf.work.max), static_cast<unsigned long long>(s.perf.cycles),
-           static_cast<unsigned long long>(s.queue_drops + s.perf.drops), s.queue_size, s.queue_capacity,
-           s.age_ns < 0 ? -1.0 : ms(s.age_ns));
+    append(
+        out,
+        "%s{\"name\":\"%s\",\"source\":%s,\"fps\":%.2f,\"work_p50_ms\":%.3f,\"work_p99_ms\":%.3f,\"work_max_ms\":%.3f,"
+        "\"cycles\":%llu,\"drops\":%llu,\"queue\":%zu,\"queue_capacity\":%zu,\"age_ms\":%.1f}",
+        i ? "," : "", s.name.c_str(), s.source ? "true" : "false", s.perf.fps, ms(s.perf.work.p50), ms(s.perf.work.p99),
+        ms(s.perf.work.max), static_cast<unsigned long long>(s.perf.cycles),
+        static_cast<unsigned long long>(s.queue_drops + s.perf.drops), s.queue_size, s.queue_capacity,
+        s.age_ns < 0 ? -1.0 : ms(s.age_ns));
   }
   append(out, "],\"results\":%llu,\"send_failures\":%llu,\"segment_drops\":%llu,\"watchdog_pings\":%llu,",
          static_cast<unsigned long long>(t.results), static_cast<unsigned long long>(t.send_failures),
@@ -64,8 +67,10 @@ std::string format_json(const std::vector<StageView>& stages, const PipelineTota
          ms(t.latency.p99), ms(t.latency.max));
   append(out, "\"gt_segments\":%llu,\"gt_right\":%llu,\"gt_objects\":%llu,\"gt_objects_right\":%llu,",
          static_cast<unsigned long long>(t.accuracy.segments), static_cast<unsigned long long>(t.accuracy.right),
-         static_cast<unsigned long long>(t.accuracy.objects), static_cast<unsigned long long>(t.accuracy.objects_right));
-  append(out, "\"params\":{\"generation\":%u,\"bins\":%d,\"reference_distance_mm\":%.1f,\"octaves\":%d,\"cutoff\":%d,"
+         static_cast<unsigned long long>(t.accuracy.objects),
+         static_cast<unsigned long long>(t.accuracy.objects_right));
+  append(out,
+         "\"params\":{\"generation\":%u,\"bins\":%d,\"reference_distance_mm\":%.1f,\"octaves\":%d,\"cutoff\":%d,"
          "\"min_votes\":%d}}\n",
          t.params_generation, p.bins, p.reference_distance_mm, p.octaves, p.cutoff, p.min_votes);
   return out;

@@ -8,9 +8,9 @@
 
 namespace rangesift::daemon {
 
-std::string format_table(const std::vector<StageView>& stages, const PipelineTotals& totals, const config::RuntimeParams& p,
-                         std::uint64_t watchdog_pets);
-std::string format_json(const std::vector<StageView>& stages, const PipelineTotals& totals, const config::RuntimeParams& p,
-                        std::uint64_t watchdog_pets);
+std::string format_table(const std::vector<StageView>& stages, const PipelineTotals& totals,
+                         const config::RuntimeParams& p, std::uint64_t watchdog_pets);
+std::string format_json(const std::vector<StageView>& stages, const PipelineTotals& totals,
+                        const config::RuntimeParams& p, std::uint64_t watchdog_pets);
 
 }  // namespace rangesift::daemon

@@ -1,13 +1,14 @@
 #include "daemon/status_server.hpp"
 
 #include <poll.h>
-#include <sys/socket.h>
-#include <sys/stat.h>
-#include <sys/un.h>
 #include <unistd.h>
 
 #include <cstring>
 #include <filesystem>
+
+#include <sys/socket.h>
+#include <sys/stat.h>
+#include <sys/un.h>
 
 #include "base/log.hpp"
 #include "base/posix.hpp"
@@ -39,7 +40,8 @@ Result<std::unique_ptr<StatusServer>> StatusServer::open(const std::string& path
   ::unlink(path.c_str());  // a stale socket of a previous run
   // umask covers the window between bind and chmod: nobody but owner/group can connect at any time.
   const mode_t old = ::umask(007);
-  auto b = posix_call("bind(" + path + ")", [&] { return ::bind(*fd, reinterpret_cast<const sockaddr*>(&*addr), sizeof *addr); });
+  auto b = posix_call("bind(" + path + ")",
+                      [&] { return ::bind(*fd, reinterpret_cast<const sockaddr*>(&*addr), sizeof *addr); });
   ::umask(old);
   if (!b) {
     ::close(*fd);
@@ -63,7 +65,9 @@ StatusServer::~StatusServer() {
   ::unlink(path_.c_str());
 }
 
-void StatusServer::start() { thread_ = std::thread([this] { run(); }); }
+void StatusServer::start() {
+  thread_ = std::thread([this] { run(); });
+}
 
 void StatusServer::stop() noexcept {
   stop_.store(true, std::memory_order_relaxed);

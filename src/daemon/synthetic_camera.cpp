@@ -6,7 +6,9 @@
 namespace rangesift::daemon {
 
 SyntheticCamera::SyntheticCamera(camera::CameraConfig config, std::shared_ptr<const Scene> scene)
-    : config_(std::move(config)), scene_(std::move(scene)), rng_(static_cast<std::uint32_t>(std::hash<std::string>{}(config_.name))) {
+    : config_(std::move(config)),
+      scene_(std::move(scene)),
+      rng_(static_cast<std::uint32_t>(std::hash<std::string>{}(config_.name))) {
   const auto& s = config_.settings;
   k_ = Intrinsics::from_hfov(s.width, s.height, param("hfov_deg", 60));
   period_ns_ = static_cast<Nanos>(1e9 / (s.fps > 0 ? s.fps : 30));

@@ -26,10 +26,11 @@ class Tap {
  public:
   virtual ~Tap() = default;
   // Capture threads (one per camera), after a frame arrived.
-  virtual void on_frame(std::string_view /*camera*/, const FrameMeta& /*meta*/, std::span<const std::byte> /*pixels*/) noexcept {}
+  virtual void on_frame(std::string_view /*camera*/, const FrameMeta& /*meta*/,
+                        std::span<const std::byte> /*pixels*/) noexcept {}
   // Fusion thread, for each colour/range pair it forms.
-  virtual void on_pair(const FrameMeta& /*colour*/, std::span<const std::byte> /*colour_pixels*/, const FrameMeta& /*range*/,
-                       std::span<const std::byte> /*range_pixels*/) noexcept {}
+  virtual void on_pair(const FrameMeta& /*colour*/, std::span<const std::byte> /*colour_pixels*/,
+                       const FrameMeta& /*range*/, std::span<const std::byte> /*range_pixels*/) noexcept {}
   // Segment thread, once per frame pair.
   virtual void on_segments(std::span<const TapSegment> /*segments*/) noexcept {}
   // Broadcast thread, for each datagram sent.

@@ -46,7 +46,9 @@ Watchdog::Watchdog(WatchdogOptions o, Notifier& notifier, StagesFn stages, Resul
 
 Watchdog::~Watchdog() { stop(); }
 
-void Watchdog::start() { thread_ = std::thread([this] { run(); }); }
+void Watchdog::start() {
+  thread_ = std::thread([this] { run(); });
+}
 
 void Watchdog::stop() noexcept {
   stop_.store(true, std::memory_order_relaxed);
@@ -71,7 +73,8 @@ void Watchdog::run() {
       const std::string line = status_line(stages, v, results_());
       notifier_.status(line);
       if (stalled && !was_stalled) RS_LOG(warning, "watchdog", "%s", line.c_str());
-      if (!v.pet && !was_past_limit) RS_LOG(err, "watchdog", "stall past its limit: no more watchdog pings (%s)", line.c_str());
+      if (!v.pet && !was_past_limit)
+        RS_LOG(err, "watchdog", "stall past its limit: no more watchdog pings (%s)", line.c_str());
       if (!stalled && was_stalled) RS_LOG(notice, "watchdog", "every stage fresh again; watchdog pings resume");
       next_status = now + o_.status_period_ns;
     }

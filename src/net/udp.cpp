@@ -1,15 +1,16 @@
 #include "net/udp.hpp"
 
-#include <arpa/inet.h>
-#include <net/if.h>
-#include <netinet/in.h>
 #include <poll.h>
-#include <sys/ioctl.h>
-#include <sys/socket.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstring>
+
+#include <arpa/inet.h>
+#include <net/if.h>
+#include <netinet/in.h>
+#include <sys/ioctl.h>
+#include <sys/socket.h>
 
 #include "base/posix.hpp"
 
@@ -33,7 +34,8 @@ Result<in_addr> parse_ipv4(const std::string& text) {
 // The IPv4 address of an interface (for IP_MULTICAST_IF).
 Result<in_addr> interface_address(int fd, const std::string& name) {
   ifreq req{};
-  if (name.size() >= sizeof req.ifr_name) return fail(Errc::invalid_argument, "interface \"" + name + "\": name too long");
+  if (name.size() >= sizeof req.ifr_name)
+    return fail(Errc::invalid_argument, "interface \"" + name + "\": name too long");
   std::memcpy(req.ifr_name, name.c_str(), name.size());
   auto r = posix_call("SIOCGIFADDR(" + name + ")", [&] { return ::ioctl(fd, SIOCGIFADDR, &req); });
   if (!r) return std::unexpected(r.error());
@@ -94,7 +96,8 @@ Result<Sender> Sender::open(const Endpoint& ep) {
     }
   } else {
     if (ttl > 0) {
-      if (auto st = set_opt(*fd, IPPROTO_IP, IP_TTL, &ttl, sizeof ttl, "IP_TTL"); !st) return std::unexpected(st.error());
+      if (auto st = set_opt(*fd, IPPROTO_IP, IP_TTL, &ttl, sizeof ttl, "IP_TTL"); !st)
+        return std::unexpected(st.error());
     }
     if (!ep.interface.empty()) {
       // Needs CAP_NET_RAW; the daemon runs as root or with that capability when an interface is named.
@@ -124,8 +127,9 @@ bool Sender::send(std::span<const std::uint8_t> bytes) noexcept {
   const int err = errno;
   const auto total = failures_.fetch_add(1, std::memory_order_relaxed) + 1;
   if (limit_.allow()) {
-    RS_LOG(warning, "net", "result send failed: %s (%llu failures so far, %llu messages suppressed)", std::strerror(err),
-           static_cast<unsigned long long>(total), static_cast<unsigned long long>(limit_.suppressed()));
+    RS_LOG(warning, "net", "result send failed: %s (%llu failures so far, %llu messages suppressed)",
+           std::strerror(err), static_cast<unsigned long long>(total),
+           static_cast<unsigned long long>(limit_.suppressed()));
   }
   return false;
 }

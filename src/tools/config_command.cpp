@@ -23,9 +23,10 @@ void register_config(CLI::App& app, int& exit_code) {
       exit_code = 2;
       return;
     }
-    std::printf("%s: ok (%zu cameras, %zu scene objects, %d SIFT workers, database %s, output %s %s:%d)\n", file->c_str(),
-                cfg->cameras.size(), cfg->scene.objects.size(), cfg->threads.sift_workers, cfg->search.database.c_str(),
-                std::string(config::to_string(cfg->output.mode)).c_str(), cfg->output.address.c_str(), cfg->output.port);
+    std::printf("%s: ok (%zu cameras, %zu scene objects, %d SIFT workers, database %s, output %s %s:%d)\n",
+                file->c_str(), cfg->cameras.size(), cfg->scene.objects.size(), cfg->threads.sift_workers,
+                cfg->search.database.c_str(), std::string(config::to_string(cfg->output.mode)).c_str(),
+                cfg->output.address.c_str(), cfg->output.port);
     exit_code = 0;
   });
 }

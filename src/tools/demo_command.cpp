@@ -3,7 +3,6 @@
 // ends with a summary: fps per stage, drops, accuracy against the generator's ground truth, latency p50/p99.
 #include <signal.h>
 #include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -13,6 +12,8 @@
 #include <map>
 #include <string>
 #include <vector>
+
+#include <sys/wait.h>
 
 #include "base/clock.hpp"
 #include "config/config.hpp"
@@ -35,7 +36,8 @@ std::string find_daemon(const std::string& given) {
   if (!given.empty()) return given;
   std::error_code ec;
   const auto self = std::filesystem::read_symlink("/proc/self/exe", ec).parent_path();
-  for (const auto& c : {self / "rangesiftd", self / ".." / "daemon" / "rangesiftd", self / ".." / "sbin" / "rangesiftd"}) {
+  for (const auto& c :
+       {self / "rangesiftd", self / ".." / "daemon" / "rangesiftd", self / ".." / "sbin" / "rangesiftd"}) {
     if (std::filesystem::exists(c, ec)) return c.lexically_normal().string();
   }
   return "rangesiftd";
@@ -93,10 +95,11 @@ void register_demo(CLI::App& app, int& exit_code) {
       std::fprintf(stderr, "rangesift demo: cannot start %s (use --daemon PATH)\n", daemon_path.c_str());
       return;
     }
-    struct sigaction sa{};
+    struct sigaction sa {};
     sa.sa_handler = on_sigint;
     sigaction(SIGINT, &sa, nullptr);
-    std::printf("rangesift demo: rangesiftd (pid %d) on %s for %.0f s; Ctrl-C stops\n", pid, a->config.c_str(), a->seconds);
+    std::printf("rangesift demo: rangesiftd (pid %d) on %s for %.0f s; Ctrl-C stops\n", pid, a->config.c_str(),
+                a->seconds);
 
     const Nanos end = monotonic_ns() + static_cast<Nanos>(a->seconds * 1e9);
     std::uint8_t buf[2048];
@@ -125,8 +128,8 @@ void register_demo(CLI::App& app, int& exit_code) {
       if (!a->quiet && now - last_shown[name] > 1'000'000'000) {
         last_shown[name] = now;
         std::printf("  %-10s at %4.2f m  votes %3u (runner-up %2u)  latency %5.1f ms  sid %llu\n", name.c_str(),
-                    static_cast<double>(d->range_mm) / 1000, d->votes, d->runner_up_votes, ns_to_ms(now - d->t_capture_ns),
-                    static_cast<unsigned long long>(d->sid));
+                    static_cast<double>(d->range_mm) / 1000, d->votes, d->runner_up_votes,
+                    ns_to_ms(now - d->t_capture_ns), static_cast<unsigned long long>(d->sid));
         std::fflush(stdout);
       }
     }
@@ -150,8 +153,8 @@ void register_demo(CLI::App& app, int& exit_code) {
     if (!json.empty()) {
       const double seg = json_number(json, "gt_segments"), right = json_number(json, "gt_right");
       const double obj = json_number(json, "gt_objects"), obj_right = json_number(json, "gt_objects_right");
-      std::printf("  accuracy vs ground truth: %.0f/%.0f segments right (%.1f %%), objects %.0f/%.0f (%.1f %%)\n", right,
-                  seg, seg > 0 ? 100 * right / seg : 0.0, obj_right, obj, obj > 0 ? 100 * obj_right / obj : 0.0);
+      std::printf("  accuracy vs ground truth: %.0f/%.0f segments right (%.1f %%), objects %.0f/%.0f (%.1f %%)\n",
+                  right, seg, seg > 0 ? 100 * right / seg : 0.0, obj_right, obj, obj > 0 ? 100 * obj_right / obj : 0.0);
     }
     const bool clean = WIFEXITED(status) && WEXITSTATUS(status) == 0;
     std::printf("  rangesiftd %s\n", clean ? "stopped cleanly" : "failed (see its log above)");

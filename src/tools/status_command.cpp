@@ -11,14 +11,16 @@ extern char** environ;
 namespace rangesift::tools {
 
 void register_status(CLI::App& app, int& exit_code) {
-  auto* cmd = app.add_subcommand("status", "print the running rangesiftd's per-stage table (fps, work time, drops, queues)");
+  auto* cmd =
+      app.add_subcommand("status", "print the running rangesiftd's per-stage table (fps, work time, drops, queues)");
   struct Args {
     std::string config = "/etc/rangesift/rangesift.toml";
     std::string socket;
     bool json = false;
   };
   auto a = std::make_shared<Args>();
-  cmd->add_option("-c,--config", a->config, "the daemon's configuration (for daemon.status_socket)")->capture_default_str();
+  cmd->add_option("-c,--config", a->config, "the daemon's configuration (for daemon.status_socket)")
+      ->capture_default_str();
   cmd->add_option("--socket", a->socket, "status socket path (overrides the config)");
   cmd->add_flag("--json", a->json, "one JSON object instead of the table");
   cmd->callback([a, &exit_code] {

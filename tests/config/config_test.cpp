@@ -1,9 +1,9 @@
 #include "config/config.hpp"
 
-#include <gtest/gtest.h>
-
 #include <string>
 #include <vector>
+
+#include <gtest/gtest.h>
 
 namespace rangesift::config {
 namespace {
@@ -43,7 +43,8 @@ TEST(Config, DefaultsAndResolvedPaths) {
 TEST(Config, OutOfRangeNamesFileLineKeyValueAndRange) {
   auto c = load(std::string(kMinimal) + "[segment]\nbins = 0\n");
   ASSERT_FALSE(c);
-  EXPECT_NE(c.error().message().find("test.toml:14:8: segment.bins: 0: out of range (allowed 1..256)"), std::string::npos)
+  EXPECT_NE(c.error().message().find("test.toml:14:8: segment.bins: 0: out of range (allowed 1..256)"),
+            std::string::npos)
       << c.error().message();
 }
 
@@ -64,8 +65,7 @@ TEST(Config, NeedsOneColourAndOneRangeCamera) {
 
 TEST(Config, EnvironmentOverridesSingleKeys) {
   auto c = load(kMinimal, {"RANGESIFT__SEGMENT__BINS=12", "RANGESIFT__THREADS__SIFT__PRIORITY=20",
-                           "RANGESIFT__CAMERA__0__FPS=15", "RANGESIFT__SEARCH__DATABASE=/data/x.rsdb",
-                           "OTHER=1"});
+                           "RANGESIFT__CAMERA__0__FPS=15", "RANGESIFT__SEARCH__DATABASE=/data/x.rsdb", "OTHER=1"});
   ASSERT_TRUE(c) << c.error().message();
   EXPECT_EQ(c->segment.bins, 12);
   EXPECT_EQ(c->threads.sift.priority, 20);
@@ -91,9 +91,10 @@ TEST(Config, SyntaxErrorHasLineAndColumn) {
 }
 
 TEST(Config, ThreadTable) {
-  auto c = load(std::string(kMinimal) +
-                "[threads]\nsift = { cpu = [0, 1], priority = 30, queue_depth = 8, queue_kind = \"freshest\", workers = 3 }\n"
-                "capture = { cpu = 1 }\n");
+  auto c = load(
+      std::string(kMinimal) +
+      "[threads]\nsift = { cpu = [0, 1], priority = 30, queue_depth = 8, queue_kind = \"freshest\", workers = 3 }\n"
+      "capture = { cpu = 1 }\n");
   ASSERT_TRUE(c) << c.error().message();
   EXPECT_EQ(c->threads.sift.cpus, (std::vector<int>{0, 1}));
   EXPECT_EQ(c->threads.sift.priority, 30);
@@ -106,8 +107,9 @@ TEST(Config, ThreadTable) {
 }
 
 TEST(Config, SyntheticParamsAreChecked) {
-  auto c = load(std::string(kMinimal).replace(std::string(kMinimal).find("driver = \"v4l2\""), 15, "driver = \"synthetic\"") +
-                "[[scene.object]]\nname = \"a\"\nimage = \"a.ppm\"\n");
+  auto c = load(
+      std::string(kMinimal).replace(std::string(kMinimal).find("driver = \"v4l2\""), 15, "driver = \"synthetic\"") +
+      "[[scene.object]]\nname = \"a\"\nimage = \"a.ppm\"\n");
   ASSERT_TRUE(c) << c.error().message();
   EXPECT_EQ(c->cameras[0].settings.width, 640);
   auto bad = load(std::string(kMinimal) + "[camera.params]\n");  // attaches to the last camera (aravis): free-form

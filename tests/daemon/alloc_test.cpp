@@ -2,7 +2,6 @@
 // pipeline thread while the demo pipeline runs in-process, after a warm-up. The stages whose per-frame path the
 // daemon owns (capture, fusion, broadcast) and search must not allocate at all (a thread that never allocated
 // does not appear in the report); segment and SIFT are reported per frame (OpenCV contours/morphology allocate).
-#include <gtest/gtest.h>
 #include <pthread.h>
 
 #include <array>
@@ -13,6 +12,8 @@
 #include <cstring>
 #include <new>
 #include <thread>
+
+#include <gtest/gtest.h>
 
 #include "config/config.hpp"
 #include "daemon/pipeline.hpp"
@@ -48,8 +49,9 @@ void* operator new(std::size_t n) {
 void* operator new[](std::size_t n) { return operator new(n); }
 void* operator new(std::size_t n, std::align_val_t a) {
   count_one();
-  if (void* p = std::aligned_alloc(static_cast<std::size_t>(a), (n + static_cast<std::size_t>(a) - 1) /
-                                                                     static_cast<std::size_t>(a) * static_cast<std::size_t>(a))) {
+  if (void* p = std::aligned_alloc(
+          static_cast<std::size_t>(a),
+          (n + static_cast<std::size_t>(a) - 1) / static_cast<std::size_t>(a) * static_cast<std::size_t>(a))) {
     return p;
   }
   throw std::bad_alloc();
@@ -89,7 +91,8 @@ TEST(HotPath, NoAllocationsPerFrameAfterWarmUp) {
     const auto n = s.count.load();
     std::printf("[ alloc ] thread %-10s %6llu allocations over %llu colour frames / %llu results (%.2f per frame)\n",
                 name.c_str(), static_cast<unsigned long long>(n), static_cast<unsigned long long>(frames),
-                static_cast<unsigned long long>(results), frames ? static_cast<double>(n) / static_cast<double>(frames) : 0.0);
+                static_cast<unsigned long long>(results),
+                frames ? static_cast<double>(n) / static_cast<double>(frames) : 0.0);
     if (name.starts_with("cap-") || name == "fusion" || name == "search" || name == "broadcast") {
       EXPECT_EQ(n, 0u) << "thread " << name << " allocated on the frame path";
     }

@@ -1,12 +1,12 @@
 // rangesiftd as a subprocess, with real sockets: sd_notify protocol over a NOTIFY_SOCKET the test owns, watchdog
 // behaviour under a stalled source, signals, configuration errors, the UDP results decoded by an independent
 // Python client, and recognition accuracy on the synthetic demo against the generator's ground truth.
-#include <gtest/gtest.h>
-
 #include <cstdlib>
 #include <filesystem>
 #include <regex>
 #include <set>
+
+#include <gtest/gtest.h>
 
 #include "daemon/status_server.hpp"
 #include "subprocess.hpp"
@@ -95,8 +95,9 @@ TEST(Daemon, NotifyReadyWatchdogStallRecoveryAndSigterm) {
   EXPECT_LE(last_before_gap - t_stall, 700'000'000 + 300'000'000) << "pings stopped later than the limit";
   EXPECT_GE(first_after_gap - t_stall, 2'500'000'000) << "pings resumed before the camera could recover";
   bool status_named_stall = false;
-  for (auto& [t, m] : notify.messages()) status_named_stall |= m.starts_with("STATUS=") && m.find("colour") != std::string::npos &&
-                                                               m.find("stalled") != std::string::npos;
+  for (auto& [t, m] : notify.messages())
+    status_named_stall |=
+        m.starts_with("STATUS=") && m.find("colour") != std::string::npos && m.find("stalled") != std::string::npos;
   EXPECT_TRUE(status_named_stall) << "STATUS= should name the stalled stage";
   const std::string err = read_file(run.dir + "/err");
   EXPECT_NE(err.find("recovery step 'reopen' done"), std::string::npos) << err;
@@ -113,6 +114,9 @@ TEST(Daemon, NotifyReadyWatchdogStallRecoveryAndSigterm) {
 
 TEST(Daemon, SighupReloadsRuntimeParamsAndRejectsABadFile) {
   DaemonRun run("sighup", 1);
+  // Pinning to CPUs this machine does not have is refused: one warning, and the daemon runs without it.
+  run.env["RANGESIFT__THREADS__SIFT__CPU"] = "[1000, 1001]";
+  run.env["RANGESIFT__THREADS__SEGMENT__CPU"] = "1002";
   const std::string file = run.dir + "/rangesift.toml";
   write_file(file, demo_text());
   Subprocess d({kDaemon, "--config", file}, run.env, run.dir + "/out", run.dir + "/err");
@@ -142,6 +146,12 @@ TEST(Daemon, SighupReloadsRuntimeParamsAndRejectsABadFile) {
   const std::string err = read_file(run.dir + "/err");
   EXPECT_NE(err.find("SIGHUP: new configuration rejected"), std::string::npos) << err;
   EXPECT_NE(err.find("segment.bins: 0: out of range (allowed 1..256)"), std::string::npos) << err;
+  std::size_t warnings = 0;
+  for (auto pos = err.find("real-time set-up refused"); pos != std::string::npos;
+       pos = err.find("real-time set-up refused", pos + 1)) {
+    ++warnings;
+  }
+  EXPECT_EQ(warnings, 1u) << err;
   d.signal(SIGTERM);
   EXPECT_EQ(d.wait(2000), 0);
 }
@@ -223,7 +233,8 @@ TEST(Daemon, IndependentPythonClientDecodesWhatListenPrints) {
       auto real = [&](const std::string& k) {
         const auto p = line.find("\"" + k + "\":");
         char buf[32];
-        std::snprintf(buf, sizeof buf, "%.1f", p == std::string::npos ? -1.0 : std::atof(line.c_str() + p + k.size() + 3));
+        std::snprintf(buf, sizeof buf, "%.1f",
+                      p == std::string::npos ? -1.0 : std::atof(line.c_str() + p + k.size() + 3));
         return std::string(buf);
       };
       const long seq = std::atol(num("seq").c_str());
@@ -268,7 +279,8 @@ void expect_accuracy(const char* name, int port_offset, const std::map<std::stri
   EXPECT_EQ(d.wait(2000), 0);
   const double segments = json_number(j, "gt_segments"), right = json_number(j, "gt_right");
   ASSERT_GE(segments, 40) << j;
-  EXPECT_GE(right / segments, 0.95) << name << ": " << right << "/" << segments << "\n" << status(run.socket, "status") << j;
+  EXPECT_GE(right / segments, 0.95) << name << ": " << right << "/" << segments << "\n"
+                                    << status(run.socket, "status") << j;
   std::printf("[ accuracy ] %s: %.0f/%.0f segments right (%.1f %%)\n", name, right, segments, 100 * right / segments);
 }
 

@@ -1,12 +1,9 @@
 #pragma once
 // Test helpers: a child process with its own environment and captured stderr/stdout files, a systemd-style
 // NOTIFY_SOCKET the test owns, and small file utilities. Functional tests only.
-#include <signal.h>
 #include <fcntl.h>
+#include <signal.h>
 #include <spawn.h>
-#include <sys/socket.h>
-#include <sys/un.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -20,6 +17,10 @@
 #include <string>
 #include <thread>
 #include <vector>
+
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <sys/wait.h>
 
 #include "base/clock.hpp"
 
@@ -93,9 +94,7 @@ class Subprocess {
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
   }
-  [[nodiscard]] bool running() {
-    return wait(0) == -1;
-  }
+  [[nodiscard]] bool running() { return wait(0) == -1; }
 
  private:
   pid_t pid_ = -1;

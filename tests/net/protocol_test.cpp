@@ -1,8 +1,8 @@
 #include "net/protocol.hpp"
 
-#include <gtest/gtest.h>
-
 #include <array>
+
+#include <gtest/gtest.h>
 
 #include "net/udp.hpp"
 
@@ -36,12 +36,12 @@ TEST(Protocol, RoundTripAndFixedLittleEndianLayout) {
   encode(sample(), b);
   EXPECT_EQ(b[0], 'R');
   EXPECT_EQ(b[3], 'T');
-  EXPECT_EQ(b[4], 1);  // version, LE
-  EXPECT_EQ(b[6], 96);  // length, LE
+  EXPECT_EQ(b[4], 1);     // version, LE
+  EXPECT_EQ(b[6], 96);    // length, LE
   EXPECT_EQ(b[8], 0x08);  // sequence low byte first
   EXPECT_EQ(b[15], 0x01);
-  EXPECT_EQ(b[16], 42);  // sid
-  EXPECT_EQ(b[32], 3);   // object id
+  EXPECT_EQ(b[16], 42);    // sid
+  EXPECT_EQ(b[32], 3);     // object id
   EXPECT_EQ(b[36], 0xff);  // runner-up -1
   EXPECT_EQ(b[52], 0xfc);  // box_x -4
   EXPECT_EQ(b[92], 3);     // flags
