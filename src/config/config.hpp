@@ -78,7 +78,7 @@ struct SegmentSection {
   int min_area_px = 20;  // in range-image pixels
   int morph_open = 1;
   int morph_close = 1;
-  double merge_gap_mm = 0;
+  double merge_gap_mm = 150;  // the segment library's default
 };
 
 struct RescaleSection {

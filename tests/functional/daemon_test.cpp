@@ -213,11 +213,15 @@ TEST(Daemon, IndependentPythonClientDecodesWhatListenPrints) {
   Subprocess d({kDaemon, "--config", kDemoConfig}, run.env, run.dir + "/d.out", run.dir + "/d.err");
   ASSERT_TRUE(wait_running(run.socket, 15000)) << read_file(run.dir + "/d.err");
   const std::string port = run.env["RANGESIFT__OUTPUT__PORT"];
-  Subprocess py({"/usr/bin/python3", kDecoder, port, "60"}, {}, run.dir + "/py.out", run.dir + "/py.err");
-  Subprocess listen({kCli, "listen", "--config", kDemoConfig, "--json", "--count", "60"}, run.env, run.dir + "/l.out",
+  // listen first (it loads the database), the independent client once listen prints: both then see the same datagrams.
+  Subprocess listen({kCli, "listen", "--config", kDemoConfig, "--json", "--count", "300"}, run.env, run.dir + "/l.out",
                     run.dir + "/l.err");
+  for (int i = 0; i < 200 && read_file(run.dir + "/l.out").empty(); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  Subprocess py({"/usr/bin/python3", kDecoder, port, "60"}, {}, run.dir + "/py.out", run.dir + "/py.err");
   EXPECT_EQ(py.wait(20000), 0) << read_file(run.dir + "/py.err");
-  EXPECT_EQ(listen.wait(20000), 0) << read_file(run.dir + "/l.err");
+  EXPECT_EQ(listen.wait(30000), 0) << read_file(run.dir + "/l.err");
   d.signal(SIGTERM);
   EXPECT_EQ(d.wait(2000), 0);
 
