@@ -11,6 +11,8 @@ void register_demo(CLI::App& app, int& exit_code);
 void register_play(CLI::App& app, int& exit_code);
 void register_export(CLI::App& app, int& exit_code);
 void register_import(CLI::App& app, int& exit_code);
+void register_record(CLI::App& app, int& exit_code);
+void register_monitor(CLI::App& app, int& exit_code);
 
 void register_all(CLI::App& app, int& exit_code) {
   register_version_info(app, exit_code);
@@ -22,6 +24,12 @@ void register_all(CLI::App& app, int& exit_code) {
 #if RANGESIFT_WITH_IMGCODECS
   register_export(app, exit_code);
   register_import(app, exit_code);
+#endif
+#if RANGESIFT_WITH_ICEORYX
+  register_record(app, exit_code);
+#if RANGESIFT_WITH_IMGCODECS
+  register_monitor(app, exit_code);
+#endif
 #endif
 }
 
