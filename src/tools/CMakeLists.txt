@@ -22,3 +22,7 @@ if(RANGESIFT_WITH_ICEORYX)
     target_link_libraries(rangesift PRIVATE rangesift::opencv_imgproc rangesift::opencv_imgcodecs)
   endif()
 endif()
+if(RANGESIFT_WITH_ICEORYX AND RANGESIFT_WITH_IMGCODECS AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  # g++ 12 -O3 reports a false -Wrestrict inside std::string (GCC bug 105329) in this file.
+  set_source_files_properties(monitor_command.cpp PROPERTIES COMPILE_OPTIONS "-Wno-restrict")
+endif()

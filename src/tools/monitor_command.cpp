@@ -47,7 +47,7 @@ void label(cv::Mat& img, const std::string& text, cv::Point at, const cv::Scalar
 
 cv::Mat annotate(const tap::ImageView& colour, const std::vector<SegmentMark>& marks, std::uint64_t fused_id) {
   cv::Mat img;
-  const auto* p = const_cast<std::byte*>(colour.pixels.data());
+  auto* p = const_cast<std::byte*>(colour.pixels.data());
   if (colour.meta.format == PixelFormat::grey8) {
     cv::cvtColor(cv::Mat(colour.meta.height, colour.meta.width, CV_8U, p), img, cv::COLOR_GRAY2BGR);
   } else if (colour.meta.format == PixelFormat::rgb8) {
