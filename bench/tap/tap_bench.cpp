@@ -113,7 +113,8 @@ int main(int argc, char** argv) {
   std::printf("%-10s %-22s %10s %10s %10s\n", "size", "per-frame cost on caller", "p50 us", "p99 us", "max us");
   int status = 0;
   for (const Case c : {Case{320, 240}, Case{1296, 964}}) {
-    std::vector<std::byte> colour(static_cast<std::size_t>(c.w) * c.h * 3), range(static_cast<std::size_t>(c.w) * c.h * 2);
+    std::vector<std::byte> colour(static_cast<std::size_t>(c.w) * c.h * 3),
+        range(static_cast<std::size_t>(c.w) * c.h * 2);
     std::vector<std::byte> sink_copy(colour.size() + range.size());
     for (std::size_t i = 0; i < colour.size(); ++i) colour[i] = static_cast<std::byte>(i * 7);
     FrameMeta cm, rm;

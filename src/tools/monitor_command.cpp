@@ -30,7 +30,7 @@ struct SegmentMark {
 
 // A distinct, readable colour per SID.
 cv::Scalar colour_for(std::uint32_t sid) {
-  static const cv::Scalar palette[] = {{60, 180, 75}, {48, 130, 245}, {0, 225, 255}, {200, 130, 0}, {180, 30, 145},
+  static const cv::Scalar palette[] = {{60, 180, 75},  {48, 130, 245}, {0, 225, 255},  {200, 130, 0}, {180, 30, 145},
                                        {240, 240, 70}, {230, 50, 240}, {60, 245, 210}, {75, 25, 230}, {128, 128, 0}};
   return palette[sid % (sizeof palette / sizeof palette[0])];
 }
@@ -74,7 +74,8 @@ cv::Mat annotate(const tap::ImageView& colour, const std::vector<SegmentMark>& m
     label(img, text, {r.x, r.y - 2}, c);
   }
   char head[96];
-  std::snprintf(head, sizeof head, "frame %llu   %zu segments", static_cast<unsigned long long>(fused_id), marks.size());
+  std::snprintf(head, sizeof head, "frame %llu   %zu segments", static_cast<unsigned long long>(fused_id),
+                marks.size());
   label(img, head, {4, 4}, {255, 255, 255});
   return img;
 }

@@ -127,9 +127,9 @@ int run_record(const Args& a) {
                          stream_from(f->range, 1, "range", record::StreamRole::range)};
           hdr.config_text = config_text;
           hdr.source = "rangesift record (fused) from instance " + a.instance;
-          hdr.created_unix_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
-                                    std::chrono::system_clock::now().time_since_epoch())
-                                    .count();
+          hdr.created_unix_ns =
+              std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+                  .count();
           auto w = record::Writer::create(a.out, hdr, wo);
           if (!w) {
             std::fprintf(stderr, "rangesift record: %s\n", w.error().message().c_str());
@@ -155,7 +155,8 @@ int run_record(const Args& a) {
           if (monotonic_ns() - t0 < 1'000'000'000) continue;
           record::RecordingHeader hdr;
           for (const auto& [id, first] : raw_streams_seen) {
-            const bool range = first.meta.format == PixelFormat::range_u16 || first.meta.format == PixelFormat::range_f32;
+            const bool range =
+                first.meta.format == PixelFormat::range_u16 || first.meta.format == PixelFormat::range_f32;
             hdr.streams.push_back(stream_from(first, id, "camera" + std::to_string(id),
                                               range ? record::StreamRole::range : record::StreamRole::colour));
           }
