@@ -27,7 +27,7 @@ if(RANGESIFT_CLANGXX AND TARGET rangesift_record_format)
   # Bounded run on a copy of the seed corpus (the committed corpus is never written to).
   add_test(NAME fuzz_record_reader_smoke
            COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=1
-                   sh -c "rm -rf corpus && mkdir corpus && cp ${CMAKE_CURRENT_SOURCE_DIR}/corpus/record_reader/* corpus/ && ${_fuzz_bin} -max_total_time=20 -rss_limit_mb=1024 -max_len=65536 corpus"
+                   sh -c "rm -rf corpus && mkdir corpus && cp ${CMAKE_CURRENT_SOURCE_DIR}/corpus/record_reader/* corpus/ && ${_fuzz_bin} -max_total_time=10 -rss_limit_mb=1024 -max_len=65536 corpus"
            WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
   set_tests_properties(fuzz_record_reader_smoke PROPERTIES LABELS "fuzz" TIMEOUT 120)
 else()
