@@ -18,7 +18,8 @@ add_executable(rangesift
 target_include_directories(rangesift PRIVATE ${PROJECT_SOURCE_DIR}/src ${CLI11_INCLUDE_DIR} ${TOMLPP_INCLUDE_DIR})
 target_compile_definitions(rangesift PRIVATE RANGESIFT_VERSION="${PROJECT_VERSION}"
                            RANGESIFT_DEMO_CONFIG="${CMAKE_BINARY_DIR}/config/demo.toml"
-                           RANGESIFT_WITH_IMGCODECS=$<BOOL:${RANGESIFT_WITH_IMGCODECS}>)
+                           RANGESIFT_WITH_IMGCODECS=$<BOOL:${RANGESIFT_WITH_IMGCODECS}>
+                           RANGESIFT_WITH_ICEORYX=$<BOOL:${RANGESIFT_WITH_ICEORYX}>)
 target_link_libraries(rangesift PRIVATE
   rangesift_daemon rangesift_db rangesift_search rangesift_sift rangesift_segment rangesift_record rangesift_v4l2
   rangesift::opencv_imgproc rangesift_base rangesift_flags)
@@ -31,3 +32,15 @@ if(RANGESIFT_WITH_IMGCODECS)
   target_link_libraries(rangesift PRIVATE rangesift_record_images rangesift::opencv_imgcodecs)
 endif()
 install(TARGETS rangesift RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+if(RANGESIFT_WITH_ICEORYX)
+  target_sources(rangesift PRIVATE record_command.cpp)  # record (from the daemon's taps)
+  target_link_libraries(rangesift PRIVATE rangesift_tap)
+  if(RANGESIFT_WITH_IMGCODECS)
+    target_sources(rangesift PRIVATE monitor_command.cpp)  # monitor (annotated snapshots)
+    target_link_libraries(rangesift PRIVATE rangesift::opencv_imgcodecs)
+    if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+      # g++ 12 -O3 reports a false -Wrestrict inside std::string (GCC bug 105329) in this file.
+      set_source_files_properties(monitor_command.cpp PROPERTIES COMPILE_OPTIONS "-Wno-restrict")
+    endif()
+  endif()
+endif()

@@ -18,6 +18,12 @@ void register_status(CLI::App& app, int& exit_code);
 void register_export(CLI::App& app, int& exit_code);
 void register_import(CLI::App& app, int& exit_code);
 #endif
+#if RANGESIFT_WITH_ICEORYX
+void register_record(CLI::App& app, int& exit_code);
+#if RANGESIFT_WITH_IMGCODECS
+void register_monitor(CLI::App& app, int& exit_code);
+#endif
+#endif
 
 namespace {
 using Register = void (*)(CLI::App&, int&);
@@ -27,13 +33,19 @@ constexpr Register kVerbs[] = {
     register_config,
     register_db,
     register_demo,
-#if RANGESIFT_WITH_IMGCODECS  // export_command.cpp is built only with image-file support
+#if RANGESIFT_WITH_IMGCODECS  // image files: export/import PNG
     register_export,
     register_import,
 #endif
     register_listen,
     register_match,
+#if RANGESIFT_WITH_ICEORYX && RANGESIFT_WITH_IMGCODECS  // monitor reads the taps and writes PNG snapshots
+    register_monitor,
+#endif
     register_play,
+#if RANGESIFT_WITH_ICEORYX  // record attaches to the daemon's taps
+    register_record,
+#endif
     register_segment,
     register_sift,
     register_status,
