@@ -160,9 +160,12 @@ int main(int argc, char** argv) {
     auto split_line = [&](const char* what, const rangesift::sift::Sifter::Timing& t) {
       const double n = repeat;
       char buf[256];
-      std::snprintf(buf, sizeof buf, "| %dx%d | %s | %.2f | %.2f | %.2f | %.2f |", size.width, size.height, what,
-                    ns_to_ms(t.scale_space) / n, ns_to_ms(t.detection) / n, ns_to_ms(t.orientation) / n,
-                    ns_to_ms(t.descriptors) / n);
+      const double total = ns_to_ms(t.scale_space + t.detection + t.orientation + t.descriptors) / 100.0;
+      std::snprintf(buf, sizeof buf,
+                    "| %dx%d | %s | %.2f (%.0f %%) | %.2f (%.0f %%) | %.2f (%.0f %%) | %.2f (%.0f %%) |", size.width,
+                    size.height, what, ns_to_ms(t.scale_space) / n, ns_to_ms(t.scale_space) / total,
+                    ns_to_ms(t.detection) / n, ns_to_ms(t.detection) / total, ns_to_ms(t.orientation) / n,
+                    ns_to_ms(t.orientation) / total, ns_to_ms(t.descriptors) / n, ns_to_ms(t.descriptors) / total);
       splits.emplace_back(buf);
     };
     split_line("ours full", full_split);
@@ -176,7 +179,8 @@ int main(int argc, char** argv) {
     }
   }
   std::printf(
-      "\nTime split, mean ms per call:\n\n| size | method | scale space | detection | orientation | descriptors |\n");
+      "\nTime split of our calls, mean wall ms per call (share of the total):\n\n| size | method | scale space | "
+      "detection | orientation | descriptors |\n");
   std::printf("| --- | --- | ---: | ---: | ---: | ---: |\n");
   for (const auto& line : splits) std::printf("%s\n", line.c_str());
   return 0;

@@ -9,7 +9,8 @@
 namespace rangesift::sift {
 namespace {
 
-// Gaussian support in standard deviations, as OpenCV (tails below 3e-4 of the centre weight).
+// Gaussian support in standard deviations, as OpenCV. Tried 3: a quarter less blur work, but single-octave
+// precision on graf 1->2 fell by 0.024 (below VLFeat - 0.02), so 4 stays.
 constexpr double kRadiusPerSigma = 4.0;
 
 int reflect101(int i, int n) {

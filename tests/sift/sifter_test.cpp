@@ -5,12 +5,33 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
+#include <cstdlib>
+#include <new>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
 
 #include "sift/kernels.hpp"
+
+// Counts operator new while armed: a warm Sifter call for the same image size must not allocate.
+namespace {
+std::atomic<bool> g_count_allocations{false};
+std::atomic<long> g_allocations{0};
+}  // namespace
+
+void* operator new(std::size_t size) {
+  if (g_count_allocations.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+// Our operator new is malloc, so free is the matching release (GCC cannot see that through the replacement).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#pragma GCC diagnostic pop
 
 namespace rangesift::sift {
 namespace {
@@ -255,6 +276,31 @@ TEST(Sifter, DeterministicAndReusesBuffers) {
   const Sifter::Timing& t = sifter.last_timing();
   EXPECT_GT(t.scale_space, 0);
   EXPECT_GT(t.descriptors, 0);
+}
+
+TEST(Sifter, WarmCallsDoNotAllocate) {
+  // The counter itself works (a test that cannot fail is a defect).
+  g_allocations = 0;
+  g_count_allocations = true;
+  auto probe = std::make_unique<std::vector<int>>(100);
+  g_count_allocations = false;
+  ASSERT_GE(g_allocations.load(), 2);
+  for (int threads : {1, 2}) {
+    SiftOptions o;
+    o.threads = threads;
+    Sifter sifter(o);
+    Features f;
+    cv::Mat img = textured(320, 240, 21);
+    ASSERT_TRUE(sifter.process(img, f));
+    ASSERT_TRUE(sifter.process(img, f));
+    g_allocations = 0;
+    g_count_allocations = true;
+    const bool ok = sifter.process(img, f).has_value();
+    g_count_allocations = false;
+    ASSERT_TRUE(ok);
+    EXPECT_GT(f.size(), 50u);
+    EXPECT_EQ(g_allocations.load(), 0) << "threads " << threads;
+  }
 }
 
 TEST(Sifter, BitIdenticalAcrossThreadCounts) {
