@@ -3,6 +3,7 @@
 // Images are read through OpenCV imgcodecs when built with RANGESIFT_WITH_IMGCODECS; otherwise the verb reads
 // binary PGM (P5) and PPM (P6) 8-bit files itself.
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -66,6 +67,11 @@ struct SiftArgs {
 }
 
 Result<cv::Mat> read_image(const std::string& path) {
+  if (std::FILE* probe = std::fopen(path.c_str(), "rb")) {
+    std::fclose(probe);
+  } else {
+    return fail(Errc::io, path + ": cannot open", errno);
+  }
 #if RANGESIFT_WITH_IMGCODECS
   cv::Mat img = cv::imread(path, cv::IMREAD_UNCHANGED);
   if (img.empty()) return fail(Errc::bad_input, path + ": cannot read the image");
