@@ -29,6 +29,18 @@ struct SiftOptions {
 // Checks ranges; the message names the field and the value.
 Status validate(const SiftOptions& options);
 
+// Output conventions (Keypoint in features.hpp):
+// - x, y: input-image pixels, pixel centres at integers. The x2 up-sampling uses aligned pixel centres (up-sampled
+//   pixel X is input X / 2 - 0.25), and the coordinates are corrected for it (OpenCV leaves a 0.25 px bias).
+// - sigma: Lowe's/OpenCV's scale (OpenCV KeyPoint::size / 2): the lower sigma of the DoG pair, so a Gaussian blob of
+//   sigma b is reported near b / 2^(1 / (2 S)).
+// - angle: dominant gradient direction in radians [0, 2pi), counter-clockwise as displayed (y axis up), i.e.
+//   OpenCV's KeyPoint::angle is 360 - degrees(angle).
+// - Order: detection order (octave, layer, row, column, then orientation); strongest first when max_keypoints > 0.
+// - Descriptors: 128 bytes, min(255, 512 v) of the normalised, 0.2-clamped, renormalised 4x4x8 histogram.
+// threads > 1 runs gradients, orientations and descriptors on a fixed pool created here (the scale space and the
+// extremum search stay on the calling thread); results are bit-identical for every thread count.
+// Memory: about 19 float images of the first octave's size (first_octave -1 doubles each side).
 class Sifter {
  public:
   explicit Sifter(SiftOptions options = {});
