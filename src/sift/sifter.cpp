@@ -247,13 +247,18 @@ class Sifter::Impl {
     }
 
     t = monotonic_ns();
-    if (opt_.max_keypoints > 0 && oriented_.size() > static_cast<std::size_t>(opt_.max_keypoints)) {
-      // Strongest first; stable so ties keep detection order (deterministic).
-      std::stable_sort(oriented_.begin(), oriented_.end(), [this](const Oriented& a, const Oriented& b) {
-        return candidates_[static_cast<std::size_t>(a.candidate)].response >
-               candidates_[static_cast<std::size_t>(b.candidate)].response;
+    if (opt_.max_keypoints > 0) {
+      // Strongest first, ties in detection order: a total order, so std::sort (in place, no allocation, unlike
+      // stable_sort) is deterministic.
+      for (std::size_t i = 0; i < oriented_.size(); ++i) oriented_[i].seq = static_cast<int>(i);
+      std::sort(oriented_.begin(), oriented_.end(), [this](const Oriented& a, const Oriented& b) {
+        const float ra = candidates_[static_cast<std::size_t>(a.candidate)].response;
+        const float rb = candidates_[static_cast<std::size_t>(b.candidate)].response;
+        return ra != rb ? ra > rb : a.seq < b.seq;
       });
-      oriented_.resize(static_cast<std::size_t>(opt_.max_keypoints));
+      if (oriented_.size() > static_cast<std::size_t>(opt_.max_keypoints)) {
+        oriented_.resize(static_cast<std::size_t>(opt_.max_keypoints));
+      }
     }
     out.keypoints.resize(oriented_.size());
     out.descriptors.resize(oriented_.size() * kDescriptorBytes);
@@ -291,6 +296,7 @@ class Sifter::Impl {
   struct Oriented {
     int candidate;
     float angle;
+    int seq = 0;  // position before the strongest-first sort
   };
 
   const Kernels* kernels_ = nullptr;

@@ -285,9 +285,10 @@ TEST(Sifter, WarmCallsDoNotAllocate) {
   auto probe = std::make_unique<std::vector<int>>(100);
   g_count_allocations = false;
   ASSERT_GE(g_allocations.load(), 2);
-  for (int threads : {1, 2}) {
+  for (int threads : {1, 2, 0}) {
     SiftOptions o;
-    o.threads = threads;
+    o.threads = std::max(threads, 1);
+    if (threads == 0) o.max_keypoints = 40;  // the strongest-first selection path too
     Sifter sifter(o);
     Features f;
     cv::Mat img = textured(320, 240, 21);
@@ -298,7 +299,7 @@ TEST(Sifter, WarmCallsDoNotAllocate) {
     const bool ok = sifter.process(img, f).has_value();
     g_count_allocations = false;
     ASSERT_TRUE(ok);
-    EXPECT_GT(f.size(), 50u);
+    EXPECT_GE(f.size(), 40u);
     EXPECT_EQ(g_allocations.load(), 0) << "threads " << threads;
   }
 }
