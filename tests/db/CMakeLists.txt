@@ -1,1 +1,6 @@
 rangesift_test(test_db SOURCES database_test.cpp LIBS rangesift_db)
+if(TARGET rangesift AND RANGESIFT_WITH_IMGCODECS)
+  rangesift_test(test_db_cli SOURCES cli_test.cpp LABELS functional)
+  target_compile_definitions(test_db_cli PRIVATE RANGESIFT_CLI="$<TARGET_FILE:rangesift>")
+  add_dependencies(test_db_cli rangesift)
+endif()

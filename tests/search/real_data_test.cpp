@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <memory>
 
 #include "db/builder.hpp"
 #include "reference_features.hpp"
@@ -59,21 +60,21 @@ class Recognition : public ::testing::Test {
     add("ace", "recognition_pairs/stanford_mvs_ace/Ace_0.png");
     for (const char* seq : {"bark", "bikes", "boat", "graf", "leuven", "trees", "ubc", "wall"})
       add(seq, std::string("oxford_affine/") + seq + "/img1.png");
-    path_ = new std::string((std::filesystem::temp_directory_path() / ("recognition_" + std::to_string(::getpid()) + ".rsdb")).string());
+    path_ = std::make_unique<std::string>((std::filesystem::temp_directory_path() / ("recognition_" + std::to_string(::getpid()) + ".rsdb")).string());
     ASSERT_TRUE(b.write(*path_));
     auto db = db::Database::open(*path_);
     ASSERT_TRUE(db) << db.error().message();
-    db_ = new db::Database(std::move(*db));
+    db_ = std::make_unique<db::Database>(std::move(*db));
   }
   static void TearDownTestSuite() {
     std::filesystem::remove(*path_);
-    delete db_;
-    delete path_;
+    db_.reset();
+    path_.reset();
   }
   static std::string name_of(const search::Recognition& r) { return std::string(db_->object_name(r.object_id)); }
 
-  static inline db::Database* db_ = nullptr;
-  static inline std::string* path_ = nullptr;
+  static inline std::unique_ptr<db::Database> db_;
+  static inline std::unique_ptr<std::string> path_;
 };
 
 TEST_F(Recognition, AceCoverInClutterIsRecognised) {
