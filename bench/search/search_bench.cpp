@@ -308,16 +308,22 @@ struct Row {
 }  // namespace
 
 int main(int argc, char** argv) {
-  bool smoke = false, full = false;
+  bool smoke = false, full = false, hnsw_1m = false, only_1m = false;
+  std::size_t hnsw_m = 16, hnsw_efc = 100;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--smoke") smoke = true;
     else if (a == "--full") full = true;
+    else if (a == "--hnsw-1m") hnsw_1m = true;  // build the 10^6 graph if not cached (hours on a loaded machine)
+    else if (a == "--only-1m") only_1m = full = true;  // 10^6 only, ours only (exact + hnsw)
+    else if (a == "--hnsw-m" && i + 1 < argc) hnsw_m = std::stoul(argv[++i]);
+    else if (a == "--hnsw-efc" && i + 1 < argc) hnsw_efc = std::stoul(argv[++i]);
     else {
-      std::fprintf(stderr, "usage: bench_search [--smoke | --full]\n");
+      std::fprintf(stderr, "usage: bench_search [--smoke | --full [--hnsw-1m] | --only-1m] [--hnsw-m M] [--hnsw-efc EF]\n");
       return 2;
     }
   }
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);  // progress visible while redirected
   single_thread_references();
   const auto best = search::kernel::best_kernel();
   std::printf("# bench_search (%s)\n\nkernel: %s; BLAS: %s\n\n", smoke ? "smoke" : (full ? "full" : "default"),
@@ -332,6 +338,7 @@ int main(int argc, char** argv) {
 
   std::vector<std::size_t> sizes = smoke ? std::vector<std::size_t>{2000} : std::vector<std::size_t>{10000, 100000};
   if (full) sizes.push_back(1000000);
+  if (only_1m) sizes = {1000000};
   const std::size_t nq = smoke ? 100 : 500;
   const int reps_base = smoke ? 2 : 15;
   const Pool pool = make_pool(sizes.back());
@@ -406,7 +413,7 @@ int main(int argc, char** argv) {
     exact.search(queries.data(), nq, ours.data());  // reference answer (and warm-up)
     std::unique_ptr<search::ExactIndex> hwy;
     std::vector<search::Neighbour> hwy_out(nq);
-    if (best.isa != search::kernel::Isa::highway && n <= 100000) {
+    if (best.isa != search::kernel::Isa::highway && n <= 100000 && !only_1m) {
       t0 = Clock::now();
       hwy = std::make_unique<search::ExactIndex>(rows, n, search::kernel::kernel_for(search::kernel::Isa::highway));
       methods.push_back({{"ours exact (highway fallback)", {}, ms_since(t0), hwy->memory_bytes(), ""},
@@ -420,14 +427,15 @@ int main(int argc, char** argv) {
                          std::max(2, reps / 3), {}});
     }
 #if RANGESIFT_WITH_FAISS
-    std::vector<float> rows_f(rows, rows + n * 128);
+    std::vector<float> rows_f(only_1m ? std::size_t{0} : n * 128);
+    std::copy(rows, rows + rows_f.size(), rows_f.begin());
     t0 = Clock::now();
     faiss::IndexFlatL2 flat(128);
-    flat.add(faiss::Index::idx_t(n), rows_f.data());
+    if (!only_1m) flat.add(faiss::Index::idx_t(n), rows_f.data());
     const double faiss_build = ms_since(t0);
     std::vector<float> fdist(nq * 2);
     std::vector<faiss::Index::idx_t> fidx(nq * 2);
-    methods.push_back({{"FAISS IndexFlatL2", {}, faiss_build, n * 128 * sizeof(float), ""},
+    if (!only_1m) methods.push_back({{"FAISS IndexFlatL2", {}, faiss_build, n * 128 * sizeof(float), ""},
                        [&] { flat.search(faiss::Index::idx_t(nq), queries_f.data(), 2, fdist.data(), fidx.data()); },
                        [&] {
                          // Same row, or a row at exactly our distance (a tie FAISS orders differently; its float
@@ -469,9 +477,10 @@ int main(int argc, char** argv) {
     std::unique_ptr<search::HnswIndex> hnsw;
     double hnsw_build_ms = 0;
     {
-      const search::HnswParams hp{.m = 16, .ef_construction = 100, .ef_search = 64, .seed = 100,
+      const search::HnswParams hp{.m = hnsw_m, .ef_construction = hnsw_efc, .ef_search = 64, .seed = 100,
                                   .threads = n >= 1000000 ? 2u : 1u};
-      const std::string graph = kCache + "/hnsw_" + std::to_string(n) + ".bin";
+      const std::string graph = kCache + "/hnsw_" + std::to_string(n) + "_m" + std::to_string(hnsw_m) + "_efc" +
+                                std::to_string(hnsw_efc) + ".bin";
       const std::string meta = graph + ".build_ms";
       if (n >= 100000) {
         if (auto l = search::HnswIndex::load(graph, n, hp)) {
@@ -479,7 +488,9 @@ int main(int argc, char** argv) {
           std::ifstream(meta) >> hnsw_build_ms;
         }
       }
-      if (!hnsw) {
+      if (!hnsw && n >= 1000000 && !hnsw_1m) {
+        std::printf("hnsw at %zu: no cached graph (%s) and --hnsw-1m not given: not measured\n\n", n, graph.c_str());
+      } else if (!hnsw) {
         t0 = Clock::now();
         auto b = search::HnswIndex::build(rows, n, hp);
         hnsw_build_ms = ms_since(t0);
@@ -494,10 +505,12 @@ int main(int argc, char** argv) {
         }
       }
     }
-    std::vector<std::size_t> efs = smoke ? std::vector<std::size_t>{32} : std::vector<std::size_t>{16, 32, 64};
+    std::vector<std::size_t> efs = !hnsw   ? std::vector<std::size_t>{}
+                                   : smoke ? std::vector<std::size_t>{32}
+                                           : std::vector<std::size_t>{16, 32, 64};
     std::vector<std::vector<search::Neighbour>> hnsw_out(efs.size(), std::vector<search::Neighbour>(nq));
     for (std::size_t e = 0; e < efs.size(); ++e)
-      methods.push_back({{"ours hnsw M=16 ef=" + std::to_string(efs[e]), {}, hnsw_build_ms, hnsw->memory_bytes(), ""},
+      methods.push_back({{"ours hnsw M=" + std::to_string(hnsw_m) + " efc=" + std::to_string(hnsw_efc) + " ef=" + std::to_string(efs[e]), {}, hnsw_build_ms, hnsw->memory_bytes(), ""},
                          [&, e] {
                            hnsw->set_ef(efs[e]);
                            hnsw->search(queries.data(), nq, hnsw_out[e].data());
