@@ -10,8 +10,8 @@
 // object. Query segments are real photos not in the database (Oxford img2..img6, Ace_1), 500 descriptors each.
 // Everything is cached in the build tree (bench/search/cache) so only the first run extracts features.
 #include <dlfcn.h>
-#include <time.h>
 #include <sys/resource.h>
+#include <time.h>
 
 #include <algorithm>
 #include <chrono>
@@ -70,7 +70,9 @@ struct Stats {
 };
 Stats stats(std::vector<double> v) {
   std::sort(v.begin(), v.end());
-  auto at = [&](double p) { return v[std::min(v.size() - 1, static_cast<std::size_t>(p * double(v.size() - 1) + 0.5))]; };
+  auto at = [&](double p) {
+    return v[std::min(v.size() - 1, static_cast<std::size_t>(p * double(v.size() - 1) + 0.5))];
+  };
   return {at(0.5), at(0.99), v.back(), v.front()};
 }
 
@@ -129,7 +131,8 @@ Pool make_pool(std::size_t target) {
   std::normal_distribution<float> noise(0.f, 6.f);
   for (std::size_t i = 0; p.size() < target; i = (i + 1) % kReal) {
     for (std::size_t k = 0; k < 128; ++k)
-      p.desc.push_back(static_cast<std::uint8_t>(std::clamp(std::lround(float(p.desc[i * 128 + k]) + noise(rng)), 0L, 255L)));
+      p.desc.push_back(
+          static_cast<std::uint8_t>(std::clamp(std::lround(float(p.desc[i * 128 + k]) + noise(rng)), 0L, 255L)));
     p.object.push_back(p.object[i]);
     p.kps.push_back(p.kps[i]);
   }
@@ -139,7 +142,8 @@ Pool make_pool(std::size_t target) {
 Pool make_real_pool(std::size_t target) {
   const std::string file = kCache + "/pool_" + std::to_string(target) + ".bin";
   Pool p;
-  if (std::ifstream in(file, std::ios::binary); in && read_vec(in, p.desc) && read_vec(in, p.object) && read_vec(in, p.kps))
+  if (std::ifstream in(file, std::ios::binary);
+      in && read_vec(in, p.desc) && read_vec(in, p.object) && read_vec(in, p.kps))
     return p;
   const auto refs = reference_images();
   std::vector<cv::Mat> images;
@@ -172,7 +176,8 @@ struct Segment {
 };
 
 std::vector<Segment> make_segments(std::size_t per_image, std::size_t images_per_seq) {
-  const std::string file = kCache + "/segments_" + std::to_string(per_image) + "_" + std::to_string(images_per_seq) + ".bin";
+  const std::string file =
+      kCache + "/segments_" + std::to_string(per_image) + "_" + std::to_string(images_per_seq) + ".bin";
   std::vector<Segment> out;
   if (std::ifstream in(file, std::ios::binary); in) {
     std::uint64_t n = 0;
@@ -225,30 +230,31 @@ __attribute__((target("avx512f,avx512bw,avx512vnni"), noinline)) double vnni_pea
     std::uint64_t iters = 100'000;
     const auto t0 = Clock::now();
     __asm__ volatile(
-      "vpternlogd $0xff, %%zmm16, %%zmm16, %%zmm16\n"
-      "vpternlogd $0xff, %%zmm17, %%zmm17, %%zmm17\n"
-      "1:\n"
-      "vpdpbusd %%zmm17, %%zmm16, %%zmm0\n"
-      "vpdpbusd %%zmm17, %%zmm16, %%zmm1\n"
-      "vpdpbusd %%zmm17, %%zmm16, %%zmm2\n"
-      "vpdpbusd %%zmm17, %%zmm16, %%zmm3\n"
-      "vpdpbusd %%zmm17, %%zmm16, %%zmm4\n"
-      "vpdpbusd %%zmm17, %%zmm16, %%zmm5\n"
-      "vpdpbusd %%zmm17, %%zmm16, %%zmm6\n"
-      "vpdpbusd %%zmm17, %%zmm16, %%zmm7\n"
-      "vpdpbusd %%zmm17, %%zmm16, %%zmm8\n"
-      "vpdpbusd %%zmm17, %%zmm16, %%zmm9\n"
-      "vpdpbusd %%zmm17, %%zmm16, %%zmm10\n"
-      "vpdpbusd %%zmm17, %%zmm16, %%zmm11\n"
-      "vpdpbusd %%zmm17, %%zmm16, %%zmm12\n"
-      "vpdpbusd %%zmm17, %%zmm16, %%zmm13\n"
-      "vpdpbusd %%zmm17, %%zmm16, %%zmm14\n"
-      "vpdpbusd %%zmm17, %%zmm16, %%zmm15\n"
-      "dec %0\n"
-      "jnz 1b\n"
-      : "+r"(iters)
-      :
-      : "zmm0", "zmm1", "zmm2", "zmm3", "zmm4", "zmm5", "zmm6", "zmm7", "zmm8", "zmm9", "zmm10", "zmm11", "zmm12", "zmm13", "zmm14", "zmm15", "zmm16", "zmm17", "cc");
+        "vpternlogd $0xff, %%zmm16, %%zmm16, %%zmm16\n"
+        "vpternlogd $0xff, %%zmm17, %%zmm17, %%zmm17\n"
+        "1:\n"
+        "vpdpbusd %%zmm17, %%zmm16, %%zmm0\n"
+        "vpdpbusd %%zmm17, %%zmm16, %%zmm1\n"
+        "vpdpbusd %%zmm17, %%zmm16, %%zmm2\n"
+        "vpdpbusd %%zmm17, %%zmm16, %%zmm3\n"
+        "vpdpbusd %%zmm17, %%zmm16, %%zmm4\n"
+        "vpdpbusd %%zmm17, %%zmm16, %%zmm5\n"
+        "vpdpbusd %%zmm17, %%zmm16, %%zmm6\n"
+        "vpdpbusd %%zmm17, %%zmm16, %%zmm7\n"
+        "vpdpbusd %%zmm17, %%zmm16, %%zmm8\n"
+        "vpdpbusd %%zmm17, %%zmm16, %%zmm9\n"
+        "vpdpbusd %%zmm17, %%zmm16, %%zmm10\n"
+        "vpdpbusd %%zmm17, %%zmm16, %%zmm11\n"
+        "vpdpbusd %%zmm17, %%zmm16, %%zmm12\n"
+        "vpdpbusd %%zmm17, %%zmm16, %%zmm13\n"
+        "vpdpbusd %%zmm17, %%zmm16, %%zmm14\n"
+        "vpdpbusd %%zmm17, %%zmm16, %%zmm15\n"
+        "dec %0\n"
+        "jnz 1b\n"
+        : "+r"(iters)
+        :
+        : "zmm0", "zmm1", "zmm2", "zmm3", "zmm4", "zmm5", "zmm6", "zmm7", "zmm8", "zmm9", "zmm10", "zmm11", "zmm12",
+          "zmm13", "zmm14", "zmm15", "zmm16", "zmm17", "cc");
     const double s = ms_since(t0) / 1000.0;  // wall: a preempted trial only lowers the figure, and the best is kept
     best = std::max(best, 100'000.0 * 16 * 64 / s / 1e9);
   }
@@ -312,14 +318,21 @@ int main(int argc, char** argv) {
   std::size_t hnsw_m = 16, hnsw_efc = 100;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--smoke") smoke = true;
-    else if (a == "--full") full = true;
-    else if (a == "--hnsw-1m") hnsw_1m = true;  // build the 10^6 graph if not cached (hours on a loaded machine)
-    else if (a == "--only-1m") only_1m = full = true;  // 10^6 only, ours only (exact + hnsw)
-    else if (a == "--hnsw-m" && i + 1 < argc) hnsw_m = std::stoul(argv[++i]);
-    else if (a == "--hnsw-efc" && i + 1 < argc) hnsw_efc = std::stoul(argv[++i]);
+    if (a == "--smoke")
+      smoke = true;
+    else if (a == "--full")
+      full = true;
+    else if (a == "--hnsw-1m")
+      hnsw_1m = true;  // build the 10^6 graph if not cached (hours on a loaded machine)
+    else if (a == "--only-1m")
+      only_1m = full = true;  // 10^6 only, ours only (exact + hnsw)
+    else if (a == "--hnsw-m" && i + 1 < argc)
+      hnsw_m = std::stoul(argv[++i]);
+    else if (a == "--hnsw-efc" && i + 1 < argc)
+      hnsw_efc = std::stoul(argv[++i]);
     else {
-      std::fprintf(stderr, "usage: bench_search [--smoke | --full [--hnsw-1m] | --only-1m] [--hnsw-m M] [--hnsw-efc EF]\n");
+      std::fprintf(stderr,
+                   "usage: bench_search [--smoke | --full [--hnsw-1m] | --only-1m] [--hnsw-m M] [--hnsw-efc EF]\n");
       return 2;
     }
   }
@@ -384,9 +397,10 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "bench_search: cannot open %s\n", db_path.c_str());
       return 1;
     }
-    std::printf("database file: %.1f MB, write (temp+fsync+rename) %.0f ms, open+validate %.1f ms (%.1f ms without "
-                "checksum)\n\n",
-                double(db->file_bytes()) / 1e6, write_ms, open_ms, open_nock_ms);
+    std::printf(
+        "database file: %.1f MB, write (temp+fsync+rename) %.0f ms, open+validate %.1f ms (%.1f ms without "
+        "checksum)\n\n",
+        double(db->file_bytes()) / 1e6, write_ms, open_ms, open_nock_ms);
     const std::uint8_t* rows = db->descriptors();
     std::vector<std::uint32_t> object_of_row(n);
     for (std::size_t i = 0; i < db->object_count(); ++i)
@@ -406,10 +420,15 @@ int main(int argc, char** argv) {
     std::vector<search::Neighbour> ours(nq);
     t0 = Clock::now();
     search::ExactIndex exact(rows, n, best);
-    methods.push_back({{std::string("ours exact (") + std::string(search::kernel::to_string(best.isa)) + ")", {},
-                        ms_since(t0), exact.memory_bytes(), ""},
+    methods.push_back({{std::string("ours exact (") + std::string(search::kernel::to_string(best.isa)) + ")",
+                        {},
+                        ms_since(t0),
+                        exact.memory_bytes(),
+                        ""},
                        [&] { exact.search(queries.data(), nq, ours.data()); },
-                       [] { return std::string("reference"); }, reps, {}});
+                       [] { return std::string("reference"); },
+                       reps,
+                       {}});
     exact.search(queries.data(), nq, ours.data());  // reference answer (and warm-up)
     std::unique_ptr<search::ExactIndex> hwy;
     std::vector<search::Neighbour> hwy_out(nq);
@@ -424,7 +443,8 @@ int main(int argc, char** argv) {
                              same += hwy_out[i].index == ours[i].index && hwy_out[i].dist2 == ours[i].dist2;
                            return std::to_string(same) + "/" + std::to_string(nq);
                          },
-                         std::max(2, reps / 3), {}});
+                         std::max(2, reps / 3),
+                         {}});
     }
 #if RANGESIFT_WITH_FAISS
     std::vector<float> rows_f(only_1m ? std::size_t{0} : n * 128);
@@ -435,26 +455,28 @@ int main(int argc, char** argv) {
     const double faiss_build = ms_since(t0);
     std::vector<float> fdist(nq * 2);
     std::vector<faiss::Index::idx_t> fidx(nq * 2);
-    if (!only_1m) methods.push_back({{"FAISS IndexFlatL2", {}, faiss_build, n * 128 * sizeof(float), ""},
-                       [&] { flat.search(faiss::Index::idx_t(nq), queries_f.data(), 2, fdist.data(), fidx.data()); },
-                       [&] {
-                         // Same row, or a row at exactly our distance (a tie FAISS orders differently; its float
-                         // distances carry rounding, so a tie is judged on the exact integer distance of its row).
-                         std::size_t same = 0, ties = 0;
-                         for (std::size_t i = 0; i < nq; ++i) {
-                           if (fidx[2 * i] == ours[i].index) {
-                             ++same;
-                           } else if (fidx[2 * i] >= 0 &&
-                                      search::kernel::l2sqr_u8_scalar(queries.data() + i * 128,
-                                                                      rows + std::size_t(fidx[2 * i]) * 128) ==
-                                          ours[i].dist2) {
-                             ++ties;
+    if (!only_1m)
+      methods.push_back({{"FAISS IndexFlatL2", {}, faiss_build, n * 128 * sizeof(float), ""},
+                         [&] { flat.search(faiss::Index::idx_t(nq), queries_f.data(), 2, fdist.data(), fidx.data()); },
+                         [&] {
+                           // Same row, or a row at exactly our distance (a tie FAISS orders differently; its float
+                           // distances carry rounding, so a tie is judged on the exact integer distance of its row).
+                           std::size_t same = 0, ties = 0;
+                           for (std::size_t i = 0; i < nq; ++i) {
+                             if (fidx[2 * i] == ours[i].index) {
+                               ++same;
+                             } else if (fidx[2 * i] >= 0 &&
+                                        search::kernel::l2sqr_u8_scalar(queries.data() + i * 128,
+                                                                        rows + std::size_t(fidx[2 * i]) * 128) ==
+                                            ours[i].dist2) {
+                               ++ties;
+                             }
                            }
-                         }
-                         return std::to_string(same) + "/" + std::to_string(nq) +
-                                (ties ? " (+" + std::to_string(ties) + " ties)" : "");
-                       },
-                       reps, {}});
+                           return std::to_string(same) + "/" + std::to_string(nq) +
+                                  (ties ? " (+" + std::to_string(ties) + " ties)" : "");
+                         },
+                         reps,
+                         {}});
 #endif
     cv::Mat bf_rows, bf_q;
     cv::BFMatcher bf(cv::NORM_L2);
@@ -468,17 +490,19 @@ int main(int argc, char** argv) {
                          [&] { bf.knnMatch(bf_q, bf_rows, bf_m, 2); },
                          [&] {
                            std::size_t same = 0;
-                           for (std::size_t i = 0; i < nq; ++i) same += !bf_m[i].empty() && bf_m[i][0].trainIdx == ours[i].index;
+                           for (std::size_t i = 0; i < nq; ++i)
+                             same += !bf_m[i].empty() && bf_m[i][0].trainIdx == ours[i].index;
                            return std::to_string(same) + "/" + std::to_string(nq);
                          },
-                         n > 50000 ? std::max(2, reps / 5) : reps, {}});
+                         n > 50000 ? std::max(2, reps / 5) : reps,
+                         {}});
     }
     // hnsw (cached graph for 10^6: its build takes minutes).
     std::unique_ptr<search::HnswIndex> hnsw;
     double hnsw_build_ms = 0;
     {
-      const search::HnswParams hp{.m = hnsw_m, .ef_construction = hnsw_efc, .ef_search = 64, .seed = 100,
-                                  .threads = n >= 1000000 ? 2u : 1u};
+      const search::HnswParams hp{
+          .m = hnsw_m, .ef_construction = hnsw_efc, .ef_search = 64, .seed = 100, .threads = n >= 1000000 ? 2u : 1u};
       const std::string graph = kCache + "/hnsw_" + std::to_string(n) + "_m" + std::to_string(hnsw_m) + "_efc" +
                                 std::to_string(hnsw_efc) + ".bin";
       const std::string meta = graph + ".build_ms";
@@ -510,7 +534,12 @@ int main(int argc, char** argv) {
                                            : std::vector<std::size_t>{16, 32, 64};
     std::vector<std::vector<search::Neighbour>> hnsw_out(efs.size(), std::vector<search::Neighbour>(nq));
     for (std::size_t e = 0; e < efs.size(); ++e)
-      methods.push_back({{"ours hnsw M=" + std::to_string(hnsw_m) + " efc=" + std::to_string(hnsw_efc) + " ef=" + std::to_string(efs[e]), {}, hnsw_build_ms, hnsw->memory_bytes(), ""},
+      methods.push_back({{"ours hnsw M=" + std::to_string(hnsw_m) + " efc=" + std::to_string(hnsw_efc) +
+                              " ef=" + std::to_string(efs[e]),
+                          {},
+                          hnsw_build_ms,
+                          hnsw->memory_bytes(),
+                          ""},
                          [&, e] {
                            hnsw->set_ef(efs[e]);
                            hnsw->search(queries.data(), nq, hnsw_out[e].data());
@@ -520,7 +549,8 @@ int main(int argc, char** argv) {
                            for (std::size_t i = 0; i < nq; ++i) same += hnsw_out[e][i].index == ours[i].index;
                            return "recall@1 " + std::to_string(same) + "/" + std::to_string(nq);
                          },
-                         reps, {}});
+                         reps,
+                         {}});
     for (auto& m : methods) m.run();  // warm-up
     for (int rep = 0; rep < reps; ++rep)
       for (auto& m : methods)
@@ -543,7 +573,9 @@ int main(int argc, char** argv) {
     double faiss_min = 0;
     for (const auto& r : table)
       if (r.name.starts_with("FAISS")) faiss_min = r.t.min;
-    std::printf("| method (thread CPU time per query batch) | p50 ms | p99 ms | max ms | min ms | FAISS/this (p50) | FAISS/this (min) | build ms | memory MB | same nearest row as ours |\n");
+    std::printf(
+        "| method (thread CPU time per query batch) | p50 ms | p99 ms | max ms | min ms | FAISS/this (p50) | "
+        "FAISS/this (min) | build ms | memory MB | same nearest row as ours |\n");
     std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---|\n");
     for (const auto& r : table) {
       char a50[32] = "-", amin[32] = "-";
@@ -572,7 +604,8 @@ int main(int argc, char** argv) {
       exact.search(seg.desc.data(), 500, ex.data());
       t_exact.push_back(thread_cpu_ms() - cpu0);
       for (std::size_t c = 0; c < std::size(cutoffs); ++c)
-        correct[c] += winner(ex, object_of_row, cutoffs[c], std::uint32_t(db->object_count())) == std::int32_t(seg.truth);
+        correct[c] +=
+            winner(ex, object_of_row, cutoffs[c], std::uint32_t(db->object_count())) == std::int32_t(seg.truth);
       const std::int32_t w_exact = winner(ex, object_of_row, 150.f, std::uint32_t(db->object_count()));
       for (std::size_t e = 0; e < efs.size(); ++e) {
         hnsw->set_ef(efs[e]);
@@ -582,20 +615,24 @@ int main(int argc, char** argv) {
         agree[e] += winner(ap, object_of_row, 150.f, std::uint32_t(db->object_count())) == w_exact;
       }
     }
-    std::printf("segments: %zu real query segments of 500 descriptors (%s)\n\n", segments.size(),
-                smoke ? "smoke" : "Oxford img2..img6 x 8 sequences, 3 random 500-subsets each where available, + Ace_1");
+    std::printf(
+        "segments: %zu real query segments of 500 descriptors (%s)\n\n", segments.size(),
+        smoke ? "smoke" : "Oxford img2..img6 x 8 sequences, 3 random 500-subsets each where available, + Ace_1");
     std::printf("| cutoff (exact) | correct object voted |\n|---:|---:|\n");
     for (std::size_t c = 0; c < std::size(cutoffs); ++c)
       std::printf("| %.0f | %zu/%zu (%.1f %%) |\n", double(cutoffs[c]), correct[c], segments.size(),
                   100.0 * double(correct[c]) / double(segments.size()));
     const Stats se = stats(t_exact);
-    std::printf("\n| index (cutoff 150) | winner = exact | p50 ms per segment | min ms | exact/this (p50) | exact/this (min) |\n"
-                "|---|---:|---:|---:|---:|---:|\n");
+    std::printf(
+        "\n| index (cutoff 150) | winner = exact | p50 ms per segment | min ms | exact/this (p50) | exact/this (min) "
+        "|\n"
+        "|---|---:|---:|---:|---:|---:|\n");
     std::printf("| exact | - | %.2f | %.2f | 1 | 1 |\n", se.p50, se.min);
     for (std::size_t e = 0; e < efs.size(); ++e) {
       const Stats sh = stats(t_ef[e]);
-      std::printf("| hnsw ef=%zu | %zu/%zu (%.1f %%) | %.2f | %.2f | %.1fx | %.1fx |\n", efs[e], agree[e], segments.size(),
-                  100.0 * double(agree[e]) / double(segments.size()), sh.p50, sh.min, se.p50 / sh.p50, se.min / sh.min);
+      std::printf("| hnsw ef=%zu | %zu/%zu (%.1f %%) | %.2f | %.2f | %.1fx | %.1fx |\n", efs[e], agree[e],
+                  segments.size(), 100.0 * double(agree[e]) / double(segments.size()), sh.p50, sh.min, se.p50 / sh.p50,
+                  se.min / sh.min);
     }
     std::printf("\n");
   }

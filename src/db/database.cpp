@@ -90,10 +90,10 @@ Result<Database> Database::parse(const std::uint8_t* bytes, std::size_t size, st
   std::memcpy(&h, bytes, sizeof h);
   if (std::memcmp(h.magic, format::kMagic, sizeof h.magic) != 0) return bad("wrong magic: not a rangesift database");
   if (h.version > format::kVersion)
-    return bad(fmt("format version %u is newer than this build supports (%u): update rangesift", h.version,
-                   format::kVersion));
+    return bad(
+        fmt("format version %u is newer than this build supports (%u): update rangesift", h.version, format::kVersion));
   if (h.version == 0) return bad("format version 0 is invalid");
-  if (h.header_bytes != sizeof(format::FileHeader) )
+  if (h.header_bytes != sizeof(format::FileHeader))
     return bad(fmt("header size %u, expected %zu", h.header_bytes, sizeof(format::FileHeader)));
   if (h.file_bytes != size)
     return bad(fmt(h.file_bytes > size ? "file is truncated: header says %" PRIu64 " bytes, file has %zu"
@@ -107,11 +107,12 @@ Result<Database> Database::parse(const std::uint8_t* bytes, std::size_t size, st
   if (!std::isfinite(h.reference_distance_mm) || h.reference_distance_mm < 0)
     return bad(fmt("invalid reference distance %g mm", static_cast<double>(h.reference_distance_mm)));
   // Descriptor ids are uint32 in the object table; anything larger cannot be described consistently.
-  if (h.descriptor_count > UINT32_MAX) return bad(fmt("descriptor count %" PRIu64 " exceeds 2^32-1", h.descriptor_count));
+  if (h.descriptor_count > UINT32_MAX)
+    return bad(fmt("descriptor count %" PRIu64 " exceeds 2^32-1", h.descriptor_count));
   const std::uint64_t n = h.descriptor_count;
   const std::uint64_t fb = h.file_bytes;
-  if (auto s = check_section(h.objects, "object table", std::uint64_t{h.object_count} * sizeof(format::ObjectRecord),
-                             8, h.header_bytes, fb);
+  if (auto s = check_section(h.objects, "object table", std::uint64_t{h.object_count} * sizeof(format::ObjectRecord), 8,
+                             h.header_bytes, fb);
       !s)
     return std::unexpected(s.error().context(name));
   if (auto s = check_section(h.strings, "string table", h.strings.bytes, 1, h.header_bytes, fb); !s)
@@ -135,8 +136,8 @@ Result<Database> Database::parse(const std::uint8_t* bytes, std::size_t size, st
   if (options.verify_checksum) {
     const std::uint64_t sum = file_checksum(bytes, size);
     if (sum != h.checksum)
-      return bad(fmt("checksum mismatch: stored %016" PRIx64 ", computed %016" PRIx64 " (file is corrupt)", h.checksum,
-                     sum));
+      return bad(
+          fmt("checksum mismatch: stored %016" PRIx64 ", computed %016" PRIx64 " (file is corrupt)", h.checksum, sum));
   }
 
   Database db;

@@ -40,8 +40,7 @@ class Database {
   static Result<Database> open(const std::string& path, OpenOptions options = {});
   // Validates a file image already in memory (the fuzzer and tests); `name` is used in messages.
   // The bytes must be 64-byte aligned and outlive the Database.
-  static Result<Database> view(const std::uint8_t* bytes, std::size_t size, std::string name,
-                               OpenOptions options = {});
+  static Result<Database> view(const std::uint8_t* bytes, std::size_t size, std::string name, OpenOptions options = {});
 
   Database() = default;  // empty: no objects, no descriptors
   Database(Database&& other) noexcept;

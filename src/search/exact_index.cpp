@@ -76,8 +76,8 @@ void ExactIndex::search(const std::uint8_t* queries, std::size_t nq, Neighbour* 
     const std::size_t c1 = std::min(padded_, c0 + kChunkRows);
     if (kernel_.scan != nullptr) {
       for (std::size_t t = 0; t < nqp; t += kTileQueries) {
-        const kernel::ScanInput si{qs_.data() + t * kDims, qn_.data() + t,     packed_.data() + c0 * kDims,
-                                   norms_.data() + c0,     bias_.data() + c0,  static_cast<std::int32_t>(c0),
+        const kernel::ScanInput si{qs_.data() + t * kDims,       qn_.data() + t,    packed_.data() + c0 * kDims,
+                                   norms_.data() + c0,           bias_.data() + c0, static_cast<std::int32_t>(c0),
                                    static_cast<std::int32_t>(c1)};
         kernel_.scan(si, best_d_.data() + t * kernel::kBlockRows, best_i_.data() + t * kernel::kBlockRows,
                      second_d_.data() + t * kernel::kBlockRows);
@@ -106,7 +106,8 @@ void ExactIndex::search(const std::uint8_t* queries, std::size_t nq, Neighbour* 
     const std::int32_t* sd = second_d_.data() + q * kernel::kBlockRows;
     std::size_t winner = 0;
     for (std::size_t l = 1; l < kernel::kBlockRows; ++l)
-      if (bd[l] < bd[winner] || (bd[l] == bd[winner] && static_cast<std::uint32_t>(bi[l]) < static_cast<std::uint32_t>(bi[winner])))
+      if (bd[l] < bd[winner] ||
+          (bd[l] == bd[winner] && static_cast<std::uint32_t>(bi[l]) < static_cast<std::uint32_t>(bi[winner])))
         winner = l;
     std::int32_t second = kNone;
     for (std::size_t l = 0; l < kernel::kBlockRows; ++l) {
@@ -117,8 +118,8 @@ void ExactIndex::search(const std::uint8_t* queries, std::size_t nq, Neighbour* 
     nb.index = bi[winner];
     nb.dist2 = static_cast<std::uint32_t>(bd[winner]);
     // Padding rows are never nearer than a real row; a second beyond them means "no second row".
-    nb.second_dist2 = (n_ < 2 || second >= kPadNorm) ? std::numeric_limits<std::uint32_t>::max()
-                                                     : static_cast<std::uint32_t>(second);
+    nb.second_dist2 =
+        (n_ < 2 || second >= kPadNorm) ? std::numeric_limits<std::uint32_t>::max() : static_cast<std::uint32_t>(second);
   }
 }
 

@@ -41,7 +41,6 @@ class ExactIndex final : public NeighbourIndex {
 };
 
 // The plain reference: one query at a time, every row, scalar arithmetic (tests compare against it).
-void naive_search(const std::uint8_t* rows, std::size_t n, const std::uint8_t* queries, std::size_t nq,
-                  Neighbour* out);
+void naive_search(const std::uint8_t* rows, std::size_t n, const std::uint8_t* queries, std::size_t nq, Neighbour* out);
 
 }  // namespace rangesift::search

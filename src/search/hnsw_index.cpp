@@ -57,7 +57,7 @@ Result<std::unique_ptr<HnswIndex>> HnswIndex::build(const std::uint8_t* rows, st
   impl->params = params;
   try {  // hnswlib reports failure (out of memory) by exception; this is set-up, not the per-frame path
     impl->graph = std::make_unique<hnswlib::HierarchicalNSW<int>>(&impl->space, std::max<std::size_t>(n, 1), params.m,
-                                                                 params.ef_construction, params.seed);
+                                                                  params.ef_construction, params.seed);
     const unsigned threads = std::max(1u, params.threads);
     if (threads == 1 || n < 1000) {
       for (std::size_t i = 0; i < n; ++i) impl->graph->addPoint(rows + i * kernel::kDims, i);

@@ -15,10 +15,14 @@ namespace rangesift::search::kernel {
 
 std::string_view to_string(Isa isa) noexcept {
   switch (isa) {
-    case Isa::scalar: return "scalar";
-    case Isa::highway: return "highway";
-    case Isa::avx512_vnni: return "avx512_vnni";
-    case Isa::neon_dotprod: return "neon_dotprod";
+    case Isa::scalar:
+      return "scalar";
+    case Isa::highway:
+      return "highway";
+    case Isa::avx512_vnni:
+      return "avx512_vnni";
+    case Isa::neon_dotprod:
+      return "neon_dotprod";
   }
   return "?";
 }
@@ -28,7 +32,8 @@ namespace {
 bool cpu_has(Isa isa) noexcept {
   switch (isa) {
     case Isa::scalar:
-    case Isa::highway: return true;
+    case Isa::highway:
+      return true;
     case Isa::avx512_vnni:
 #if defined(__x86_64__)
       __builtin_cpu_init();
@@ -52,15 +57,20 @@ bool cpu_has(Isa isa) noexcept {
 DotKernel kernel_for(Isa isa) {
   if (!cpu_has(isa)) return {isa, nullptr, nullptr, 0};
   switch (isa) {
-    case Isa::scalar: return {isa, &dot_tile_scalar, nullptr, 1};
-    case Isa::highway: return {isa, &dot_tile_highway, nullptr, 0};
+    case Isa::scalar:
+      return {isa, &dot_tile_scalar, nullptr, 1};
+    case Isa::highway:
+      return {isa, &dot_tile_highway, nullptr, 0};
 #if defined(__x86_64__)
-    case Isa::avx512_vnni: return {isa, &dot_tile_avx512_vnni, &scan_avx512_vnni, 64};
+    case Isa::avx512_vnni:
+      return {isa, &dot_tile_avx512_vnni, &scan_avx512_vnni, 64};
 #endif
 #if defined(__aarch64__)
-    case Isa::neon_dotprod: return {isa, &dot_tile_neon_dotprod, nullptr, 16};
+    case Isa::neon_dotprod:
+      return {isa, &dot_tile_neon_dotprod, nullptr, 16};
 #endif
-    default: return {isa, nullptr, nullptr, 0};
+    default:
+      return {isa, nullptr, nullptr, 0};
   }
 }
 

@@ -53,7 +53,7 @@ using ScanFn = void (*)(const ScanInput& in, std::int32_t* best_d, std::int32_t*
 struct DotKernel {
   Isa isa = Isa::scalar;
   DotTileFn fn = nullptr;
-  ScanFn scan = nullptr;  // optional fused scan
+  ScanFn scan = nullptr;                   // optional fused scan
   std::uint32_t macs_per_instruction = 0;  // for the peak measurement in the benchmark
 };
 

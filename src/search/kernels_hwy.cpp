@@ -37,8 +37,8 @@ void DotTileHwy(const TileInput& in, std::int32_t* dots) {
     for (std::size_t q0 = 0; q0 < kTileQueries; q0 += 4) {
       auto a0 = hn::Zero(d32), a1 = hn::Zero(d32), a2 = hn::Zero(d32), a3 = hn::Zero(d32);
       for (std::size_t k4 = 0; k4 < kDims / 4; ++k4) {
-        const auto v = hn::BitCast(
-            d16, hn::LoadU(d32, reinterpret_cast<const std::uint32_t*>(block + k4 * kBlockRows * 4)));
+        const auto v =
+            hn::BitCast(d16, hn::LoadU(d32, reinterpret_cast<const std::uint32_t*>(block + k4 * kBlockRows * 4)));
         const auto ve = hn::And(v, low8);
         const auto vo = hn::ShiftRight<8>(v);
         auto step = [&](std::size_t q, auto acc) {
@@ -94,8 +94,8 @@ void Top2Hwy(const std::int32_t* dots, const std::int32_t* query_norms, const st
       auto second = hn::LoadU(d, sd);
       for (std::size_t h = 0; h < kTileRows; h += kBlockRows) {
         const std::size_t off = h + c;
-        const auto dist =
-            hn::Sub(hn::Add(qn, hn::LoadU(d, row_norms + off)), hn::ShiftLeft<1>(hn::LoadU(d, dots + q * kTileRows + off)));
+        const auto dist = hn::Sub(hn::Add(qn, hn::LoadU(d, row_norms + off)),
+                                  hn::ShiftLeft<1>(hn::LoadU(d, dots + q * kTileRows + off)));
         const auto rows = hn::Add(iota, hn::Set(d, first_row + static_cast<std::int32_t>(off)));
         const auto better = hn::Lt(dist, best);
         second = hn::Min(second, hn::Max(best, dist));

@@ -29,7 +29,12 @@ inline std::int32_t load_word(const std::uint8_t* p) noexcept {
 // 8 queries x 32 rows: 16 accumulators as named variables (an array of them is kept in memory once asm touches it).
 __attribute__((target("avx512f,avx512bw,avx512vnni"))) void dot_tile_avx512_vnni(const TileInput& in,
                                                                                  std::int32_t* dots) {
-  __m512i a00 = _mm512_setzero_si512(), a01 = _mm512_setzero_si512(), a10 = _mm512_setzero_si512(), a11 = _mm512_setzero_si512(), a20 = _mm512_setzero_si512(), a21 = _mm512_setzero_si512(), a30 = _mm512_setzero_si512(), a31 = _mm512_setzero_si512(), a40 = _mm512_setzero_si512(), a41 = _mm512_setzero_si512(), a50 = _mm512_setzero_si512(), a51 = _mm512_setzero_si512(), a60 = _mm512_setzero_si512(), a61 = _mm512_setzero_si512(), a70 = _mm512_setzero_si512(), a71 = _mm512_setzero_si512();
+  __m512i a00 = _mm512_setzero_si512(), a01 = _mm512_setzero_si512(), a10 = _mm512_setzero_si512(),
+          a11 = _mm512_setzero_si512(), a20 = _mm512_setzero_si512(), a21 = _mm512_setzero_si512(),
+          a30 = _mm512_setzero_si512(), a31 = _mm512_setzero_si512(), a40 = _mm512_setzero_si512(),
+          a41 = _mm512_setzero_si512(), a50 = _mm512_setzero_si512(), a51 = _mm512_setzero_si512(),
+          a60 = _mm512_setzero_si512(), a61 = _mm512_setzero_si512(), a70 = _mm512_setzero_si512(),
+          a71 = _mm512_setzero_si512();
   const std::uint8_t* b0 = in.packed;
   const std::uint8_t* b1 = in.packed + kBlockBytes;
   const std::uint8_t* qs = in.queries_signed;
@@ -99,8 +104,7 @@ __attribute__((target("avx512f,avx512bw,avx512vnni"))) void dot_tile_avx512_vnni
 
 // Fused scan: the tile above plus the top-2 update while the dot products are still in registers.
 // dist = |q|^2 + (|d|^2 - 2 * 128 * sum(d)) - 2 * (q' . d), with q' = q - 128.
-__attribute__((target("avx512f,avx512bw,avx512vnni"))) void scan_avx512_vnni(const ScanInput& in,
-                                                                             std::int32_t* best_d,
+__attribute__((target("avx512f,avx512bw,avx512vnni"))) void scan_avx512_vnni(const ScanInput& in, std::int32_t* best_d,
                                                                              std::int32_t* best_i,
                                                                              std::int32_t* second_d) {
   const std::uint8_t* qs = in.queries_signed;
@@ -109,7 +113,12 @@ __attribute__((target("avx512f,avx512bw,avx512vnni"))) void scan_avx512_vnni(con
     const std::size_t off = static_cast<std::size_t>(r - in.first_row);
     const std::uint8_t* b0 = in.packed + off * kDims;
     const std::uint8_t* b1 = b0 + kBlockBytes;
-    __m512i a00 = _mm512_setzero_si512(), a01 = _mm512_setzero_si512(), a10 = _mm512_setzero_si512(), a11 = _mm512_setzero_si512(), a20 = _mm512_setzero_si512(), a21 = _mm512_setzero_si512(), a30 = _mm512_setzero_si512(), a31 = _mm512_setzero_si512(), a40 = _mm512_setzero_si512(), a41 = _mm512_setzero_si512(), a50 = _mm512_setzero_si512(), a51 = _mm512_setzero_si512(), a60 = _mm512_setzero_si512(), a61 = _mm512_setzero_si512(), a70 = _mm512_setzero_si512(), a71 = _mm512_setzero_si512();
+    __m512i a00 = _mm512_setzero_si512(), a01 = _mm512_setzero_si512(), a10 = _mm512_setzero_si512(),
+            a11 = _mm512_setzero_si512(), a20 = _mm512_setzero_si512(), a21 = _mm512_setzero_si512(),
+            a30 = _mm512_setzero_si512(), a31 = _mm512_setzero_si512(), a40 = _mm512_setzero_si512(),
+            a41 = _mm512_setzero_si512(), a50 = _mm512_setzero_si512(), a51 = _mm512_setzero_si512(),
+            a60 = _mm512_setzero_si512(), a61 = _mm512_setzero_si512(), a70 = _mm512_setzero_si512(),
+            a71 = _mm512_setzero_si512();
     for (std::size_t k4 = 0; k4 < kDims / 4; ++k4) {
       const __m512i d0 = _mm512_load_si512(b0 + k4 * 64);
       const __m512i d1 = _mm512_load_si512(b1 + k4 * 64);

@@ -9,7 +9,7 @@
 namespace rangesift::search {
 
 struct Neighbour {
-  std::int32_t index = -1;  // database row, -1 if the database is empty
+  std::int32_t index = -1;                                                 // database row, -1 if the database is empty
   std::uint32_t dist2 = std::numeric_limits<std::uint32_t>::max();         // squared L2, 0..255 scale
   std::uint32_t second_dist2 = std::numeric_limits<std::uint32_t>::max();  // second-nearest row
 };

@@ -7,10 +7,10 @@
 namespace rangesift::search {
 
 struct SearchOptions {
-  float cutoff = 100.f;      // L2 on the 0..255-per-dimension scale; farther neighbours do not vote
+  float cutoff = 100.f;  // L2 on the 0..255-per-dimension scale; farther neighbours do not vote
   std::uint32_t min_votes = 3;
-  float min_margin = 1.2f;   // best votes / runner-up votes needed to name an object
-  float ratio = 0.f;         // Lowe's ratio test nearest/second-nearest; 0 = off
+  float min_margin = 1.2f;  // best votes / runner-up votes needed to name an object
+  float ratio = 0.f;        // Lowe's ratio test nearest/second-nearest; 0 = off
   bool verify_geometry = false;
   std::uint32_t min_inliers = 6;
 };
@@ -23,9 +23,9 @@ struct Recognition {
   std::int32_t runner_up_id = -1;
   std::uint32_t votes = 0;  // of the best-voted candidate (also when it was not accepted)
   std::uint32_t runner_up_votes = 0;
-  std::uint32_t descriptors = 0;  // query descriptors searched
-  std::uint32_t inliers = 0;      // geometric inliers of the candidate (verify_geometry only)
-  float confidence = 0.f;         // 0..1: vote margin (1 - runner_up/votes), times inliers/votes when verified
+  std::uint32_t descriptors = 0;   // query descriptors searched
+  std::uint32_t inliers = 0;       // geometric inliers of the candidate (verify_geometry only)
+  float confidence = 0.f;          // 0..1: vote margin (1 - runner_up/votes), times inliers/votes when verified
   std::int32_t candidate_id = -1;  // best-voted object even when it was rejected (diagnostics)
 };
 

@@ -59,7 +59,6 @@ Status add_objects(db::DatabaseBuilder& builder, const std::vector<ObjectSpec>& 
 }
 #endif
 
-
 }  // namespace
 
 void register_db(CLI::App& app, int& exit_code) {
@@ -94,7 +93,8 @@ void register_db(CLI::App& app, int& exit_code) {
       if (!mode) return void(exit_code = report(mode.error().context("--octaves")));
       float ref = opts->ref_distance >= 0 ? opts->ref_distance : m->reference_distance_mm.value_or(0.f);
       db::DatabaseBuilder builder(*mode, ref, build_params_for(*mode, opts->first_octave));
-      if (auto s = add_objects(builder, m->objects, opts->allow_upscale); !s) return void(exit_code = report(s.error()));
+      if (auto s = add_objects(builder, m->objects, opts->allow_upscale); !s)
+        return void(exit_code = report(s.error()));
       if (auto s = builder.write(opts->out); !s) return void(exit_code = report(s.error()));
       std::printf("%s: %zu objects, %zu descriptors, octaves %s, reference distance %.0f mm\n", opts->out.c_str(),
                   builder.object_count(), builder.descriptor_count(), oct.c_str(), static_cast<double>(ref));
@@ -140,11 +140,13 @@ void register_db(CLI::App& app, int& exit_code) {
         s.image = s.image_as_written = opts->image;
         s.distance_mm = opts->distance;
         s.where = opts->image;
-        if (opts->crop.size() == 4) s.crop = std::array<int, 4>{opts->crop[0], opts->crop[1], opts->crop[2], opts->crop[3]};
+        if (opts->crop.size() == 4)
+          s.crop = std::array<int, 4>{opts->crop[0], opts->crop[1], opts->crop[2], opts->crop[3]};
         specs.push_back(std::move(s));
       }
       if (specs.empty())
-        return void(exit_code = report(Error(Errc::invalid_argument, "nothing to add: give --manifest or --name/--image")));
+        return void(exit_code =
+                        report(Error(Errc::invalid_argument, "nothing to add: give --manifest or --name/--image")));
       auto builder = db::DatabaseBuilder::from(*db);
       if (auto s = add_objects(builder, specs, opts->allow_upscale); !s) return void(exit_code = report(s.error()));
       db = db::Database{};  // unmap before replacing the file
@@ -182,12 +184,14 @@ void register_db(CLI::App& app, int& exit_code) {
             ids.push_back(db->object(i).id);
             found = true;
           }
-        if (!found) return void(exit_code = report(Error(Errc::not_found, opts->db + ": no object named '" + name + "'")));
+        if (!found)
+          return void(exit_code = report(Error(Errc::not_found, opts->db + ": no object named '" + name + "'")));
       }
       if (ids.empty()) return void(exit_code = report(Error(Errc::invalid_argument, "give --name or --id")));
       for (std::uint32_t id : ids)
         if (!builder.remove(id))
-          return void(exit_code = report(Error(Errc::not_found, opts->db + ": no object with id " + std::to_string(id))));
+          return void(exit_code =
+                          report(Error(Errc::not_found, opts->db + ": no object with id " + std::to_string(id))));
       db = db::Database{};
       if (auto s = builder.write(opts->db); !s) return void(exit_code = report(s.error()));
       std::printf("%s: removed %zu, %zu objects left\n", opts->db.c_str(), ids.size(), builder.object_count());
@@ -225,16 +229,19 @@ void register_db(CLI::App& app, int& exit_code) {
       const auto& p = db->build_params();
       const std::time_t created = static_cast<std::time_t>(db->created_unix_s());
       char when[32] = "?";
-      if (std::tm tm{}; ::gmtime_r(&created, &tm) != nullptr) std::strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", &tm);
+      if (std::tm tm{}; ::gmtime_r(&created, &tm) != nullptr)
+        std::strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", &tm);
       std::printf("file:               %s (%" PRIu64 " bytes)\n", db->path().c_str(), db->file_bytes());
       std::printf("format version:     %u, descriptors SIFT-128 uint8\n", db->format_version());
       std::printf("created:            %s\n", when);
       std::printf("checksum (XXH64):   %016" PRIx64 " (verified)\n", db->checksum());
-      std::printf("octave mode:        %s\n", db->octave_mode() == db::OctaveMode::single ? "single (1)" : "multi (all)");
+      std::printf("octave mode:        %s\n",
+                  db->octave_mode() == db::OctaveMode::single ? "single (1)" : "multi (all)");
       std::printf("reference distance: %.0f mm\n", static_cast<double>(db->reference_distance_mm()));
-      std::printf("SIFT parameters:    first_octave %d, octaves %d, intervals %d, sigma %.2f, contrast %.3f, edge %.1f\n",
-                  p.first_octave, p.octaves, p.intervals, static_cast<double>(p.sigma),
-                  static_cast<double>(p.contrast_threshold), static_cast<double>(p.edge_threshold));
+      std::printf(
+          "SIFT parameters:    first_octave %d, octaves %d, intervals %d, sigma %.2f, contrast %.3f, edge %.1f\n",
+          p.first_octave, p.octaves, p.intervals, static_cast<double>(p.sigma),
+          static_cast<double>(p.contrast_threshold), static_cast<double>(p.edge_threshold));
       std::printf("objects:            %zu\ndescriptors:        %zu\n\n", db->object_count(), db->descriptor_count());
       std::printf("%6s  %-24s %11s %9s %9s %9s\n", "id", "name", "descriptors", "sigma_med", "sigma_max", "mean_norm");
       for (std::size_t i = 0; i < db->object_count(); ++i) {

@@ -114,8 +114,8 @@ void register_match(CLI::App& app, int& exit_code) {
       else
         std::printf("%s: no object (best candidate %s with %u votes)", o->image.c_str(),
                     r->candidate_id >= 0 ? std::string(db->object_name(r->candidate_id)).c_str() : "-", r->votes);
-      std::printf(", runner-up %s %u votes, %u descriptors", runner.empty() ? "-" : runner.c_str(),
-                  r->runner_up_votes, r->descriptors);
+      std::printf(", runner-up %s %u votes, %u descriptors", runner.empty() ? "-" : runner.c_str(), r->runner_up_votes,
+                  r->descriptors);
       if (so.verify_geometry) std::printf(", %u inliers", r->inliers);
       std::printf(", confidence %.2f (SIFT %.1f ms, search %.1f ms)\n", static_cast<double>(r->confidence), sift_ms,
                   search_ms);

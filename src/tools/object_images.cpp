@@ -1,7 +1,8 @@
 #include "tools/object_images.hpp"
 
-#include <filesystem>
 #include <toml++/toml.h>
+
+#include <filesystem>
 
 #if RANGESIFT_WITH_IMGCODECS
 #include <opencv2/imgcodecs.hpp>
@@ -53,8 +54,8 @@ Result<Manifest> read_manifest(const std::string& path) {
   try {
     root = toml::parse_file(path);
   } catch (const toml::parse_error& e) {
-    return fail(Errc::bad_input, path + ":" + std::to_string(e.source().begin.line) + ": " +
-                                     std::string(e.description()));
+    return fail(Errc::bad_input,
+                path + ":" + std::to_string(e.source().begin.line) + ": " + std::string(e.description()));
   }
   const fs::path base = fs::path(path).parent_path();
   auto where = [&](const toml::node& n) { return path + ":" + std::to_string(n.source().begin.line); };
@@ -111,8 +112,8 @@ Result<Manifest> read_manifest(const std::string& path) {
     }
     for (const auto& [key, value] : *t)
       if (key != "name" && key != "image" && key != "distance_mm" && key != "crop")
-        return fail(Errc::bad_input, where(value) + ": object '" + spec.name + "': unknown field '" +
-                                         std::string(key.str()) + "'");
+        return fail(Errc::bad_input,
+                    where(value) + ": object '" + spec.name + "': unknown field '" + std::string(key.str()) + "'");
     m.objects.push_back(std::move(spec));
   }
   return m;

@@ -19,9 +19,9 @@ struct ObjectSpec {
   std::string name;
   std::string image;  // as resolved (manifest-relative paths made absolute or cwd-relative)
   std::string image_as_written;
-  float distance_mm = 0;  // 0 = unknown: the image is used at its own scale
+  float distance_mm = 0;                   // 0 = unknown: the image is used at its own scale
   std::optional<std::array<int, 4>> crop;  // x, y, w, h
-  std::string where;  // "objects.toml:12" for messages
+  std::string where;                       // "objects.toml:12" for messages
 };
 
 struct Manifest {

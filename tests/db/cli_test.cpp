@@ -39,9 +39,11 @@ class Cli : public ::testing::Test {
     m << "[[object]]\nname = \"ace\"\nimage = \"" << kData << "/recognition_pairs/stanford_mvs_ace/Ace_0.png\"\n"
       << "[[object]]\nname = \"boat\"\nimage = \"" << kData << "/oxford_affine/boat/img1.png\"\n"
       << "[[object]]\nname = \"graf\"\nimage = \"" << kData << "/oxford_affine/graf/img1.png\"\n"
-      << "[[object]]\nname = \"wall\"\nimage = \"" << kData << "/oxford_affine/wall/img1.png\"\ncrop = [0, 0, 500, 400]\n";
+      << "[[object]]\nname = \"wall\"\nimage = \"" << kData
+      << "/oxford_affine/wall/img1.png\"\ncrop = [0, 0, 500, 400]\n";
     m.close();
-    build_ = std::make_unique<CliRun>(run("db build --manifest " + (*dir_ / "objects.toml").string() + " --out " + db()));
+    build_ =
+        std::make_unique<CliRun>(run("db build --manifest " + (*dir_ / "objects.toml").string() + " --out " + db()));
   }
   static void TearDownTestSuite() {
     fs::remove_all(*dir_);
@@ -59,7 +61,8 @@ TEST_F(Cli, BuildListInspectVerify) {
   EXPECT_NE(build_->out.find("db: 4/4 wall"), std::string::npos) << "plain progress lines when not a TTY";
   auto list = run("db list " + db());
   EXPECT_EQ(list.status, 0);
-  for (const char* name : {"ace", "boat", "graf", "wall"}) EXPECT_NE(list.out.find(name), std::string::npos) << list.out;
+  for (const char* name : {"ace", "boat", "graf", "wall"})
+    EXPECT_NE(list.out.find(name), std::string::npos) << list.out;
   EXPECT_NE(list.out.find("500x400"), std::string::npos) << "crop applied: " << list.out;
   auto inspect = run("db inspect " + db());
   EXPECT_EQ(inspect.status, 0);

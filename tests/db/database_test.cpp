@@ -1,4 +1,6 @@
 // Object database: round-trip, atomic replacement under a crash, and refusal of every kind of bad file.
+#include "db/database.hpp"
+
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -11,7 +13,6 @@
 
 #include "db/builder.hpp"
 #include "db/checksum.hpp"
-#include "db/database.hpp"
 #include "db/format.hpp"
 
 namespace rangesift::db {
@@ -151,7 +152,7 @@ TEST_F(DbTest, AddAndRemoveThroughBuilderKeepIdsStable) {
   EXPECT_FALSE(b.remove(1));
   auto id = b.add(random_object("wall", 5, 9));
   ASSERT_TRUE(id);
-  EXPECT_EQ(*id, 3u);  // never reuses an id
+  EXPECT_EQ(*id, 3u);                               // never reuses an id
   EXPECT_FALSE(b.add(random_object("ace", 5, 9)));  // duplicate name
   ASSERT_TRUE(b.write(file("objects.rsdb")));
   auto again = Database::open(file("objects.rsdb"));

@@ -47,7 +47,9 @@ TEST(FuzzCorpusReplay, SeededMutationsNeverCrash) {
     const int edits = 1 + int(rng() % 4);
     for (int e = 0; e < edits && !bytes.empty(); ++e) {
       switch (rng() % 5) {
-        case 0: bytes[rng() % bytes.size()] ^= std::uint8_t(1u << (rng() % 8)); break;
+        case 0:
+          bytes[rng() % bytes.size()] ^= std::uint8_t(1u << (rng() % 8));
+          break;
         case 1: {  // a random 32-bit value at a 4-aligned offset (counts, offsets, ids)
           const std::size_t at = (rng() % bytes.size()) & ~std::size_t{3};
           const std::uint32_t v = std::uint32_t(rng());
@@ -60,8 +62,12 @@ TEST(FuzzCorpusReplay, SeededMutationsNeverCrash) {
           if (at + 8 <= bytes.size()) std::memcpy(bytes.data() + at, &v, 8);
           break;
         }
-        case 3: bytes.resize(rng() % (bytes.size() + 1)); break;
-        case 4: bytes.resize(bytes.size() + rng() % 300, std::uint8_t(rng())); break;
+        case 3:
+          bytes.resize(rng() % (bytes.size() + 1));
+          break;
+        case 4:
+          bytes.resize(bytes.size() + rng() % 300, std::uint8_t(rng()));
+          break;
       }
     }
     accepted += rangesift::fuzz::load_database(bytes.data(), bytes.size());

@@ -1,10 +1,11 @@
 // The tiled exact scan returns exactly what a naive one-query-at-a-time scan returns, for every kernel and for
 // sizes that are not multiples of the tile; hnsw agrees with it on almost all queries.
+#include "search/exact_index.hpp"
+
 #include <gtest/gtest.h>
 
 #include <random>
 
-#include "search/exact_index.hpp"
 #include "search/hnsw_index.hpp"
 
 namespace rangesift::search {
@@ -54,9 +55,8 @@ TEST_P(ExactSizes, EqualsNaiveForEveryKernel) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Sizes, ExactSizes,
-                         ::testing::Values(std::pair<std::size_t, std::size_t>{1, 3}, std::pair{2, 9},
-                                           std::pair{31, 8}, std::pair{33, 17}, std::pair{2100, 45},
-                                           std::pair{5000, 501}));
+                         ::testing::Values(std::pair<std::size_t, std::size_t>{1, 3}, std::pair{2, 9}, std::pair{31, 8},
+                                           std::pair{33, 17}, std::pair{2100, 45}, std::pair{5000, 501}));
 
 TEST(ExactIndex, TiesGoToTheLowestRowLikeASequentialScan) {
   std::vector<std::uint8_t> rows(70 * 128, 10);  // 70 identical rows

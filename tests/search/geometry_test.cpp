@@ -1,8 +1,8 @@
+#include "search/geometry.hpp"
+
 #include <gtest/gtest.h>
 
 #include <random>
-
-#include "search/geometry.hpp"
 
 namespace rangesift::search {
 namespace {

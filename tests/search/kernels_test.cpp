@@ -1,10 +1,11 @@
 // Every kernel this CPU runs computes exactly the scalar reference's dot products and distances.
+#include "search/kernels.hpp"
+
 #include <gtest/gtest.h>
 
 #include <random>
 
 #include "search/aligned_buffer.hpp"
-#include "search/kernels.hpp"
 
 namespace rangesift::search::kernel {
 namespace {
@@ -28,7 +29,8 @@ TEST(Kernels, EveryAvailableTileMatchesScalar) {
   for (int extreme = 0; extreme < 2; ++extreme) {
     // extreme: all-255 bytes, the overflow corner of every widening trick
     auto rows = extreme ? std::vector<std::uint8_t>(kTileRows * kDims, 255) : random_bytes(kTileRows * kDims, 1);
-    auto queries = extreme ? std::vector<std::uint8_t>(kTileQueries * kDims, 255) : random_bytes(kTileQueries * kDims, 2);
+    auto queries =
+        extreme ? std::vector<std::uint8_t>(kTileQueries * kDims, 255) : random_bytes(kTileQueries * kDims, 2);
     AlignedBuffer<std::uint8_t> packed(packed_bytes(kTileRows));
     pack_rows(rows.data(), kTileRows, packed.data());
     std::vector<std::uint8_t> qs(queries.size());
@@ -59,7 +61,8 @@ TEST(Kernels, PairDistanceMatchesScalar) {
   const auto a = random_bytes(kDims * 50, 3), b = random_bytes(kDims * 50, 4);
   const L2Fn fn = l2sqr_u8();
   for (std::size_t i = 0; i < 50; ++i)
-    EXPECT_EQ(fn(a.data() + i * kDims, b.data() + i * kDims), l2sqr_u8_scalar(a.data() + i * kDims, b.data() + i * kDims));
+    EXPECT_EQ(fn(a.data() + i * kDims, b.data() + i * kDims),
+              l2sqr_u8_scalar(a.data() + i * kDims, b.data() + i * kDims));
   const std::vector<std::uint8_t> zero(kDims, 0), full(kDims, 255);
   EXPECT_EQ(fn(zero.data(), full.data()), 128u * 255u * 255u);
   EXPECT_EQ(fn(full.data(), full.data()), 0u);

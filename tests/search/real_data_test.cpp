@@ -60,7 +60,8 @@ class Recognition : public ::testing::Test {
     add("ace", "recognition_pairs/stanford_mvs_ace/Ace_0.png");
     for (const char* seq : {"bark", "bikes", "boat", "graf", "leuven", "trees", "ubc", "wall"})
       add(seq, std::string("oxford_affine/") + seq + "/img1.png");
-    path_ = std::make_unique<std::string>((std::filesystem::temp_directory_path() / ("recognition_" + std::to_string(::getpid()) + ".rsdb")).string());
+    path_ = std::make_unique<std::string>(
+        (std::filesystem::temp_directory_path() / ("recognition_" + std::to_string(::getpid()) + ".rsdb")).string());
     ASSERT_TRUE(b.write(*path_));
     auto db = db::Database::open(*path_);
     ASSERT_TRUE(db) << db.error().message();

@@ -1,11 +1,12 @@
 // Voting, cutoff, ratio test, margin and option validation on a synthetic database.
+#include "search/searcher.hpp"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <random>
 
 #include "db/builder.hpp"
-#include "search/searcher.hpp"
 
 namespace rangesift::search {
 namespace {
@@ -35,7 +36,8 @@ Fixture make_db() {
     EXPECT_TRUE(b.add(std::move(o)));
   }
   Fixture f;
-  f.path = (std::filesystem::temp_directory_path() / ("searcher_test_" + std::to_string(::getpid()) + ".rsdb")).string();
+  f.path =
+      (std::filesystem::temp_directory_path() / ("searcher_test_" + std::to_string(::getpid()) + ".rsdb")).string();
   EXPECT_TRUE(b.write(f.path));
   auto db = db::Database::open(f.path);
   EXPECT_TRUE(db) << db.error().message();
@@ -52,7 +54,8 @@ sift::Features query_of(const db::Database& db, std::size_t obj, std::size_t cou
   for (std::size_t i = 0; i < count; ++i) {
     const std::uint8_t* d = db.descriptors() + (o.first_descriptor + i) * 128;
     for (std::size_t k = 0; k < 128; ++k)
-      f.descriptors.push_back(static_cast<std::uint8_t>(std::clamp(int{d[k]} + int(rng() % (2 * noise + 1)) - noise, 0, 255)));
+      f.descriptors.push_back(
+          static_cast<std::uint8_t>(std::clamp(int{d[k]} + int(rng() % (2 * noise + 1)) - noise, 0, 255)));
     const auto& kp = db.keypoints()[o.first_descriptor + i];
     f.keypoints.push_back({kp.x, kp.y, kp.sigma, kp.angle, 1.f, 0, 0});
   }
