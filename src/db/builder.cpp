@@ -68,6 +68,10 @@ bool DatabaseBuilder::remove(std::uint32_t id) {
 }
 
 namespace {
+// memcpy with a null source is undefined even for 0 bytes (an empty vector's data() may be null).
+void copy_bytes(void* dst, const void* src, std::size_t n) noexcept {
+  if (n != 0) std::memcpy(dst, src, n);
+}
 std::uint64_t align_up(std::uint64_t v, std::uint64_t a) { return (v + a - 1) / a * a; }
 }  // namespace
 
@@ -119,16 +123,16 @@ Result<std::vector<std::uint8_t>> DatabaseBuilder::serialize() const {
   h.file_bytes = h.keypoints.offset + h.keypoints.bytes;
 
   std::vector<std::uint8_t> out(h.file_bytes, 0);
-  std::memcpy(out.data() + h.objects.offset, records.data(), h.objects.bytes);
-  std::memcpy(out.data() + h.strings.offset, strings.data(), strings.size());
+  copy_bytes(out.data() + h.objects.offset, records.data(), h.objects.bytes);
+  copy_bytes(out.data() + h.strings.offset, strings.data(), strings.size());
   std::uint8_t* desc = out.data() + h.descriptors.offset;
   std::uint8_t* ids = out.data() + h.descriptor_objects.offset;
   std::uint8_t* kps = out.data() + h.keypoints.offset;
   for (const auto& [id, o] : objects_) {
-    std::memcpy(desc, o.descriptors.data(), o.descriptors.size());
+    copy_bytes(desc, o.descriptors.data(), o.descriptors.size());
     desc += o.descriptors.size();
     for (std::size_t k = 0; k < o.keypoints.size(); ++k, ids += 4) std::memcpy(ids, &id, 4);
-    std::memcpy(kps, o.keypoints.data(), o.keypoints.size() * sizeof(format::KeypointRecord));
+    copy_bytes(kps, o.keypoints.data(), o.keypoints.size() * sizeof(format::KeypointRecord));
     kps += o.keypoints.size() * sizeof(format::KeypointRecord);
   }
   std::memcpy(out.data(), &h, sizeof h);

@@ -131,7 +131,9 @@ TEST_F(DbTest, RoundTripKeepsEveryField) {
     EXPECT_EQ(o.width, 640);
     EXPECT_EQ(o.first_descriptor, at);
     EXPECT_EQ(o.descriptor_count, src.keypoints.size());
-    EXPECT_EQ(std::memcmp(db->descriptors() + at * 128, src.descriptors.data(), src.descriptors.size()), 0);
+    if (!src.descriptors.empty()) {
+      EXPECT_EQ(std::memcmp(db->descriptors() + at * 128, src.descriptors.data(), src.descriptors.size()), 0);
+    }
     for (std::size_t k = 0; k < src.keypoints.size(); ++k) {
       EXPECT_EQ(db->descriptor_objects()[at + k], id);
       EXPECT_EQ(db->keypoints()[at + k].sigma, src.keypoints[k].sigma);
