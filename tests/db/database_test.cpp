@@ -1,4 +1,6 @@
 // Object database: round-trip, atomic replacement under a crash, and refusal of every kind of bad file.
+#include "db/database.hpp"
+
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -11,7 +13,6 @@
 
 #include "db/builder.hpp"
 #include "db/checksum.hpp"
-#include "db/database.hpp"
 #include "db/format.hpp"
 
 namespace rangesift::db {
@@ -130,7 +131,9 @@ TEST_F(DbTest, RoundTripKeepsEveryField) {
     EXPECT_EQ(o.width, 640);
     EXPECT_EQ(o.first_descriptor, at);
     EXPECT_EQ(o.descriptor_count, src.keypoints.size());
-    EXPECT_EQ(std::memcmp(db->descriptors() + at * 128, src.descriptors.data(), src.descriptors.size()), 0);
+    if (!src.descriptors.empty()) {
+      EXPECT_EQ(std::memcmp(db->descriptors() + at * 128, src.descriptors.data(), src.descriptors.size()), 0);
+    }
     for (std::size_t k = 0; k < src.keypoints.size(); ++k) {
       EXPECT_EQ(db->descriptor_objects()[at + k], id);
       EXPECT_EQ(db->keypoints()[at + k].sigma, src.keypoints[k].sigma);
@@ -151,7 +154,7 @@ TEST_F(DbTest, AddAndRemoveThroughBuilderKeepIdsStable) {
   EXPECT_FALSE(b.remove(1));
   auto id = b.add(random_object("wall", 5, 9));
   ASSERT_TRUE(id);
-  EXPECT_EQ(*id, 3u);  // never reuses an id
+  EXPECT_EQ(*id, 3u);                               // never reuses an id
   EXPECT_FALSE(b.add(random_object("ace", 5, 9)));  // duplicate name
   ASSERT_TRUE(b.write(file("objects.rsdb")));
   auto again = Database::open(file("objects.rsdb"));
