@@ -15,6 +15,9 @@ namespace {
 
 constexpr std::uint8_t kNoBin = 255;
 constexpr std::size_t kMaxCandidates = 4096;  // per frame; beyond this contours are counted as overflow
+// Merging is quadratic per pass; a frame with more candidate blobs than this is speckle, not a scene, and is not merged
+// (bounds the worst case at 640x480 to tens of milliseconds instead of seconds).
+constexpr std::size_t kMaxMergeCandidates = 512;
 
 std::string fmtf(const char* f, double a, double b = 0) {
   char buf[200];
@@ -240,6 +243,10 @@ void Segmenter::find_candidates() {
 }
 
 void Segmenter::merge_candidates() {
+  if (candidates_.size() > kMaxMergeCandidates) {
+    ++stats_.merge_skipped;
+    return;
+  }
   bool changed = true;
   while (changed) {
     changed = false;

@@ -56,6 +56,7 @@ struct SegmenterStats {
   std::uint64_t rejected_outside = 0;     // box fell outside the colour image after projection
   std::uint64_t rejected_overflow = 0;    // beyond max_segments
   std::uint64_t ground_pixels = 0;        // pixels removed by ground suppression
+  std::uint64_t merge_skipped = 0;        // frames with too many candidate blobs to merge (speckle)
 };
 
 class Segmenter {

@@ -444,6 +444,20 @@ TEST(Segmenter, RandomInputKeepsInvariants) {
   }
 }
 
+// Pure speckle (thousands of blobs): bounded work, capped output, counted.
+TEST(Segmenter, SpeckleFrameIsBoundedAndCounted) {
+  cv::Mat coarse(120, 160, CV_16UC1), range;
+  cv::RNG rng(5);
+  rng.fill(coarse, cv::RNG::UNIFORM, 500, 7500);
+  cv::resize(coarse, range, {640, 480}, 0, 0, cv::INTER_NEAREST);
+  Segmenter seg(SegmenterOptions{}, Calibration{});
+  auto r = seg.process({640, 480}, RangeInput{range}, 1, 0, 0);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->size(), 64u);  // max_segments
+  EXPECT_EQ(seg.stats().merge_skipped, 1u);
+  EXPECT_GT(seg.stats().rejected_overflow, 0u);
+}
+
 TEST(Segmenter, OptionValidation) {
   SegmenterOptions o;
   EXPECT_TRUE(validate(o));
