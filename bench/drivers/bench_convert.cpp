@@ -23,8 +23,8 @@
 
 namespace {
 
-using rangesift::Nanos;
 using rangesift::monotonic_ns;
+using rangesift::Nanos;
 
 struct Summary {
   double p50_ms, p99_ms, max_ms;
@@ -40,7 +40,9 @@ Summary measure(int iterations, const std::function<void()>& fn) {
     t.push_back(monotonic_ns() - a);
   }
   std::sort(t.begin(), t.end());
-  auto at = [&](double q) { return rangesift::ns_to_ms(t[static_cast<std::size_t>(q * static_cast<double>(t.size() - 1))]); };
+  auto at = [&](double q) {
+    return rangesift::ns_to_ms(t[static_cast<std::size_t>(q * static_cast<double>(t.size() - 1))]);
+  };
   return {at(0.5), at(0.99), rangesift::ns_to_ms(t.back())};
 }
 
@@ -81,8 +83,8 @@ int null_ioctl(void*, int, unsigned long request, void* arg) {
 }
 void* null_init(int) { return nullptr; }
 void null_close(void*) {}
-const libv4l_dev_ops kNullOps = {null_init, null_close, null_ioctl, nullptr, nullptr, nullptr, nullptr,
-                                 nullptr,   nullptr,    nullptr,    nullptr, nullptr};
+const libv4l_dev_ops kNullOps = {null_init, null_close, null_ioctl, nullptr, nullptr, nullptr,
+                                 nullptr,   nullptr,    nullptr,    nullptr, nullptr, nullptr};
 
 }  // namespace
 
@@ -116,8 +118,8 @@ int main(int argc, char** argv) {
 
     // YUYV -> BGR
     auto yuyv = to_yuyv(scene);
-    rangesift::camera::WireFrame f{rangesift::camera::WireFormat::yuyv, reinterpret_cast<const std::byte*>(yuyv.data()),
-                                   yuyv.size(), w, h, 0};
+    rangesift::camera::WireFrame f{
+        rangesift::camera::WireFormat::yuyv, reinterpret_cast<const std::byte*>(yuyv.data()), yuyv.size(), w, h, 0};
     from.fmt.pix.pixelformat = V4L2_PIX_FMT_YUYV;
     from.fmt.pix.bytesperline = static_cast<std::uint32_t>(w * 2);
     from.fmt.pix.sizeimage = static_cast<std::uint32_t>(yuyv.size());
@@ -125,7 +127,8 @@ int main(int argc, char** argv) {
       v4lconvert_convert(conv, &from, &to, yuyv.data(), static_cast<int>(yuyv.size()), ref_out.data(),
                          static_cast<int>(ref_out.size()));
     });
-    const auto ours_yuyv = measure(iterations, [&] { (void)rangesift::camera::convert_frame(f, rangesift::PixelFormat::bgr8, {}, out); });
+    const auto ours_yuyv =
+        measure(iterations, [&] { (void)rangesift::camera::convert_frame(f, rangesift::PixelFormat::bgr8, {}, out); });
     report("YUYV->BGR libv4lconvert", w, h, ref_yuyv, nullptr);
     report("YUYV->BGR ours (OpenCV)", w, h, ours_yuyv, &ref_yuyv);
 
@@ -137,7 +140,11 @@ int main(int argc, char** argv) {
         bayer.at<std::uint8_t>(y, x) = (y % 2 == 0) ? (x % 2 == 0 ? p[2] : p[1]) : (x % 2 == 0 ? p[1] : p[0]);
       }
     rangesift::camera::WireFrame fb{rangesift::camera::WireFormat::bayer_rg8,
-                                    reinterpret_cast<const std::byte*>(bayer.data), bayer.total(), w, h, 0};
+                                    reinterpret_cast<const std::byte*>(bayer.data),
+                                    bayer.total(),
+                                    w,
+                                    h,
+                                    0};
     from.fmt.pix.pixelformat = V4L2_PIX_FMT_SRGGB8;
     from.fmt.pix.bytesperline = static_cast<std::uint32_t>(w);
     from.fmt.pix.sizeimage = static_cast<std::uint32_t>(bayer.total());
@@ -145,7 +152,8 @@ int main(int argc, char** argv) {
       v4lconvert_convert(conv, &from, &to, bayer.data, static_cast<int>(bayer.total()), ref_out.data(),
                          static_cast<int>(ref_out.size()));
     });
-    const auto ours_bayer = measure(iterations, [&] { (void)rangesift::camera::convert_frame(fb, rangesift::PixelFormat::bgr8, {}, out); });
+    const auto ours_bayer =
+        measure(iterations, [&] { (void)rangesift::camera::convert_frame(fb, rangesift::PixelFormat::bgr8, {}, out); });
     report("BayerRG8->BGR libv4lconvert", w, h, ref_bayer, nullptr);
     report("BayerRG8->BGR ours (OpenCV)", w, h, ours_bayer, &ref_bayer);
 
@@ -167,7 +175,8 @@ int main(int argc, char** argv) {
     char what[64];
     std::snprintf(what, sizeof what, "MJPEG->BGR libv4lconvert (%zu kB)", jpeg.size() / 1024);
     report(what, w, h, mjpeg, nullptr);
-    std::printf("  MJPEG decode p99 = %.0f %% of an 18 fps frame period (55.6 ms) on one core\n", mjpeg.p99_ms / 55.6 * 100);
+    std::printf("  MJPEG decode p99 = %.0f %% of an 18 fps frame period (55.6 ms) on one core\n",
+                mjpeg.p99_ms / 55.6 * 100);
   }
   v4lconvert_destroy(conv);
   return 0;

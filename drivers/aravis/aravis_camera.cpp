@@ -40,18 +40,29 @@ void unref(T*& object) {
 
 std::optional<WireFormat> wire_format_of(ArvPixelFormat f) {
   switch (f) {
-    case ARV_PIXEL_FORMAT_MONO_8: return WireFormat::grey8;
-    case ARV_PIXEL_FORMAT_RGB_8_PACKED: return WireFormat::rgb8;
-    case ARV_PIXEL_FORMAT_BGR_8_PACKED: return WireFormat::bgr8;
-    case ARV_PIXEL_FORMAT_BAYER_RG_8: return WireFormat::bayer_rg8;
-    case ARV_PIXEL_FORMAT_BAYER_BG_8: return WireFormat::bayer_bg8;
-    case ARV_PIXEL_FORMAT_BAYER_GB_8: return WireFormat::bayer_gb8;
-    case ARV_PIXEL_FORMAT_BAYER_GR_8: return WireFormat::bayer_gr8;
-    case ARV_PIXEL_FORMAT_YUV_422_YUYV_PACKED: return WireFormat::yuyv;
-    case ARV_PIXEL_FORMAT_YUV_422_PACKED: return WireFormat::uyvy;
+    case ARV_PIXEL_FORMAT_MONO_8:
+      return WireFormat::grey8;
+    case ARV_PIXEL_FORMAT_RGB_8_PACKED:
+      return WireFormat::rgb8;
+    case ARV_PIXEL_FORMAT_BGR_8_PACKED:
+      return WireFormat::bgr8;
+    case ARV_PIXEL_FORMAT_BAYER_RG_8:
+      return WireFormat::bayer_rg8;
+    case ARV_PIXEL_FORMAT_BAYER_BG_8:
+      return WireFormat::bayer_bg8;
+    case ARV_PIXEL_FORMAT_BAYER_GB_8:
+      return WireFormat::bayer_gb8;
+    case ARV_PIXEL_FORMAT_BAYER_GR_8:
+      return WireFormat::bayer_gr8;
+    case ARV_PIXEL_FORMAT_YUV_422_YUYV_PACKED:
+      return WireFormat::yuyv;
+    case ARV_PIXEL_FORMAT_YUV_422_PACKED:
+      return WireFormat::uyvy;
     case ARV_PIXEL_FORMAT_MONO_16:
-    case ARV_PIXEL_FORMAT_COORD3D_C_16: return WireFormat::u16;
-    default: return std::nullopt;
+    case ARV_PIXEL_FORMAT_COORD3D_C_16:
+      return WireFormat::u16;
+    default:
+      return std::nullopt;
   }
 }
 
@@ -60,11 +71,13 @@ std::vector<std::string_view> preferred_formats(PixelFormat f) {
   switch (f) {
     case PixelFormat::bgr8:
     case PixelFormat::rgb8:
-      return {"BGR8", "RGB8", "BayerRG8", "BayerBG8", "BayerGB8", "BayerGR8", "YUV422_YUYV_Packed", "YUV422Packed",
-              "Mono8"};
-    case PixelFormat::grey8: return {"Mono8", "BayerRG8", "BayerBG8", "BayerGB8", "BayerGR8", "RGB8", "BGR8"};
+      return {"BGR8",         "RGB8", "BayerRG8", "BayerBG8", "BayerGB8", "BayerGR8", "YUV422_YUYV_Packed",
+              "YUV422Packed", "Mono8"};
+    case PixelFormat::grey8:
+      return {"Mono8", "BayerRG8", "BayerBG8", "BayerGB8", "BayerGR8", "RGB8", "BGR8"};
     case PixelFormat::range_u16:
-    case PixelFormat::range_f32: return {"Coord3D_C16", "Mono16"};
+    case PixelFormat::range_f32:
+      return {"Coord3D_C16", "Mono16"};
   }
   return {};
 }
@@ -96,12 +109,14 @@ Status set_feature(ArvDevice* device, const std::string& feature, double value, 
   ArvGcNode* node = arv_device_get_feature(device, feature.c_str());
   if (!node) return fail(Errc::not_found, where + ": no such parameter or GenICam feature '" + feature + "'");
   GErrorHolder err;
-  if (ARV_IS_GC_FLOAT(node)) arv_device_set_float_feature_value(device, feature.c_str(), value, err.out());
+  if (ARV_IS_GC_FLOAT(node))
+    arv_device_set_float_feature_value(device, feature.c_str(), value, err.out());
   else if (ARV_IS_GC_INTEGER(node))
     arv_device_set_integer_feature_value(device, feature.c_str(), std::llround(value), err.out());
   else if (ARV_IS_GC_BOOLEAN(node))
     arv_device_set_boolean_feature_value(device, feature.c_str(), value != 0, err.out());
-  else return fail(Errc::unsupported, where + ": GenICam feature '" + feature + "' is not numeric");
+  else
+    return fail(Errc::unsupported, where + ": GenICam feature '" + feature + "' is not numeric");
   if (err) return fail(Errc::invalid_argument, where + ": " + err.message());
   return {};
 }
@@ -141,7 +156,8 @@ AravisCamera::AravisCamera(CameraConfig config) : config_(std::move(config)), im
 AravisCamera::~AravisCamera() {
   (void)stop();
   if (impl_->camera) {
-    if (impl_->control_lost_handler) g_signal_handler_disconnect(arv_camera_get_device(impl_->camera), impl_->control_lost_handler);
+    if (impl_->control_lost_handler)
+      g_signal_handler_disconnect(arv_camera_get_device(impl_->camera), impl_->control_lost_handler);
     unref(impl_->camera);
   }
 }
@@ -155,8 +171,10 @@ Status AravisCamera::open() {
   std::string interfaces = option_or(config_, "interfaces", dev.starts_with("Fake_") ? "Fake" : "");
   if (!interfaces.empty()) {
     for (const char* known : {"GigEVision", "USB3Vision", "Fake"}) {
-      if (interfaces.find(known) != std::string::npos) arv_enable_interface(known);
-      else arv_disable_interface(known);
+      if (interfaces.find(known) != std::string::npos)
+        arv_enable_interface(known);
+      else
+        arv_disable_interface(known);
     }
   }
   GErrorHolder err;
@@ -207,15 +225,15 @@ Status AravisCamera::configure(const Settings& settings) {
     }
     g_free(static_cast<void*>(available));
     if (format.empty())
-      return fail(Errc::unsupported, where + "offers no pixel format that converts to " +
-                                         std::string(to_string(settings.format)));
+      return fail(Errc::unsupported,
+                  where + "offers no pixel format that converts to " + std::string(to_string(settings.format)));
   }
   arv_camera_set_pixel_format_from_string(cam, format.c_str(), err.out());
   if (err) return fail(Errc::invalid_argument, where + "pixel_format = \"" + format + "\": " + err.message());
   const auto wire = wire_format_of(arv_camera_get_pixel_format(cam, nullptr));
   if (!wire || !convertible(*wire, settings.format))
-    return fail(Errc::unsupported, where + "pixel_format = \"" + format + "\" cannot become " +
-                                       std::string(to_string(settings.format)));
+    return fail(Errc::unsupported,
+                where + "pixel_format = \"" + format + "\" cannot become " + std::string(to_string(settings.format)));
   impl_->wire = wire;
 
   // Region of interest: width/height from the settings, offsets from params.offset_x / offset_y.
@@ -242,7 +260,8 @@ Status AravisCamera::configure(const Settings& settings) {
   }
   if (settings.fps > 0) {
     arv_camera_set_frame_rate(cam, settings.fps, err.out());
-    if (err) return fail(Errc::invalid_argument, where + "fps = " + std::to_string(settings.fps) + ": " + err.message());
+    if (err)
+      return fail(Errc::invalid_argument, where + "fps = " + std::to_string(settings.fps) + ": " + err.message());
   }
   if (settings.exposure_us > 0) {
     arv_camera_set_exposure_time(cam, settings.exposure_us, err.out());
@@ -252,7 +271,9 @@ Status AravisCamera::configure(const Settings& settings) {
   }
   if (settings.gain_db >= 0) {
     arv_camera_set_gain(cam, settings.gain_db, err.out());
-    if (err) return fail(Errc::invalid_argument, where + "gain_db = " + std::to_string(settings.gain_db) + ": " + err.message());
+    if (err)
+      return fail(Errc::invalid_argument,
+                  where + "gain_db = " + std::to_string(settings.gain_db) + ": " + err.message());
   }
 
   // GigE Vision transport: packet size from params.packet_size, else negotiated (largest that gets through).
@@ -261,11 +282,13 @@ Status AravisCamera::configure(const Settings& settings) {
     if (packet > 0 || !arv_camera_is_feature_available(cam, "GevSCPSPacketSize", nullptr)) {
       // No GevSCPSPacketSize node (simple cameras, the simulator): Aravis writes the bootstrap register.
       if (packet > 0) arv_camera_gv_set_packet_size(cam, static_cast<gint>(packet), err.out());
-      if (err) return fail(Errc::invalid_argument, where + "packet_size = " + std::to_string(packet) + ": " + err.message());
+      if (err)
+        return fail(Errc::invalid_argument, where + "packet_size = " + std::to_string(packet) + ": " + err.message());
     } else {
       arv_camera_gv_auto_packet_size(cam, err.out());
-      if (err) RS_LOG(warning, "camera", "%s: packet size negotiation failed (%s), keeping the camera's",
-                      config_.name.c_str(), err.message().c_str());
+      if (err)
+        RS_LOG(warning, "camera", "%s: packet size negotiation failed (%s), keeping the camera's", config_.name.c_str(),
+               err.message().c_str());
     }
   }
 
@@ -285,7 +308,8 @@ Status AravisCamera::configure(const Settings& settings) {
   // params."feature.<Name>" = value.
   for (const auto& [key, value] : config_.params) {
     if (!key.starts_with("feature.")) continue;
-    if (auto st = set_feature(arv_camera_get_device(cam), key.substr(8), value, where + "params." + key); !st) return st;
+    if (auto st = set_feature(arv_camera_get_device(cam), key.substr(8), value, where + "params." + key); !st)
+      return st;
   }
   impl_->settings = settings;
   impl_->configured = true;
@@ -351,11 +375,13 @@ Result<PooledBuffer> AravisCamera::dequeue(FramePool& pool, Nanos timeout_ns) {
     return fail(Errc::io, "camera '" + config_.name + "': control lost (heartbeat)");
   }
   if (timeout_ns <= 0) timeout_ns = s.timeout_ns;
-  ArvBuffer* buffer = arv_stream_timeout_pop_buffer(s.stream, static_cast<guint64>(std::max<Nanos>(timeout_ns / 1000, 1)));
+  ArvBuffer* buffer =
+      arv_stream_timeout_pop_buffer(s.stream, static_cast<guint64>(std::max<Nanos>(timeout_ns / 1000, 1)));
   const Nanos t_dequeue = monotonic_ns();
   if (!buffer) {
     ++s.stats.timeouts;
-    return fail(Errc::timeout, "camera '" + config_.name + "': no frame within " + std::to_string(ns_to_ms(timeout_ns)) + " ms");
+    return fail(Errc::timeout,
+                "camera '" + config_.name + "': no frame within " + std::to_string(ns_to_ms(timeout_ns)) + " ms");
   }
   // Every path below gives the buffer back to Aravis.
   struct Requeue {
@@ -367,7 +393,8 @@ Result<PooledBuffer> AravisCamera::dequeue(FramePool& pool, Nanos timeout_ns) {
   const ArvBufferStatus status = arv_buffer_get_status(buffer);
   if (status != ARV_BUFFER_STATUS_SUCCESS || arv_buffer_get_payload_type(buffer) != ARV_BUFFER_PAYLOAD_TYPE_IMAGE) {
     ++s.stats.failures;
-    return fail(Errc::bad_input, "camera '" + config_.name + "': frame status " + std::to_string(static_cast<int>(status)) +
+    return fail(Errc::bad_input, "camera '" + config_.name + "': frame status " +
+                                     std::to_string(static_cast<int>(status)) +
                                      (status == ARV_BUFFER_STATUS_MISSING_PACKETS ? " (missing packets)"
                                       : status == ARV_BUFFER_STATUS_TIMEOUT       ? " (frame timeout)"
                                                                                   : ""));
@@ -444,7 +471,8 @@ Status AravisCamera::recover(RecoveryStep step) {
       if (auto st = configure(impl_->settings); !st) return st;
       return start();
     }
-    case RecoveryStep::usb_reset: break;
+    case RecoveryStep::usb_reset:
+      break;
   }
   return fail(Errc::unsupported, "camera '" + config_.name + "': " + std::string(to_string(step)) +
                                      " is done by the USB manager (usb_id), not the Aravis driver");
@@ -503,7 +531,8 @@ Status AravisCamera::set_parameter(std::string_view name, double value) {
   } else {
     // Anything else is a GenICam feature name (amplitude_threshold maps to the configured feature).
     std::string feature(name);
-    if (name == "amplitude_threshold") feature = option_or(config_, "amplitude_threshold_feature", "AmplitudeThreshold");
+    if (name == "amplitude_threshold")
+      feature = option_or(config_, "amplitude_threshold_feature", "AmplitudeThreshold");
     if (name.starts_with("feature.")) feature = std::string(name.substr(8));
     if (auto st = set_feature(arv_camera_get_device(cam), feature, value, where); !st) return st;
   }
@@ -532,12 +561,18 @@ Result<std::unique_ptr<Camera>> make_aravis_camera(const CameraConfig& config) {
 }
 
 std::vector<DeviceInfo> list_devices(bool gige, bool usb3, bool fake) {
-  if (gige) arv_enable_interface("GigEVision");
-  else arv_disable_interface("GigEVision");
-  if (usb3) arv_enable_interface("USB3Vision");
-  else arv_disable_interface("USB3Vision");
-  if (fake) arv_enable_interface("Fake");
-  else arv_disable_interface("Fake");
+  if (gige)
+    arv_enable_interface("GigEVision");
+  else
+    arv_disable_interface("GigEVision");
+  if (usb3)
+    arv_enable_interface("USB3Vision");
+  else
+    arv_disable_interface("USB3Vision");
+  if (fake)
+    arv_enable_interface("Fake");
+  else
+    arv_disable_interface("Fake");
   arv_update_device_list();
   std::vector<DeviceInfo> out;
   auto str = [](const char* s) { return s ? std::string(s) : std::string(); };

@@ -66,7 +66,7 @@ struct DeviceInfo {
   std::string vendor;
   std::string model;
   std::string serial;
-  std::string protocol;     // "GigEVision", "USB3Vision", "Fake"
+  std::string protocol;  // "GigEVision", "USB3Vision", "Fake"
 };
 
 // Discovery. GigE Vision discovery broadcasts on every interface, so it runs only when `gige` is true;

@@ -26,10 +26,12 @@ bool is_token(std::string_view s) {
 }  // namespace
 
 Result<std::string> format_set_request(std::string_view camera, std::string_view parameter, double value) {
-  if (!is_token(camera)) return fail(Errc::invalid_argument, "camera name \"" + std::string(camera) + "\" is empty or has spaces");
+  if (!is_token(camera))
+    return fail(Errc::invalid_argument, "camera name \"" + std::string(camera) + "\" is empty or has spaces");
   if (!is_token(parameter))
     return fail(Errc::invalid_argument, "parameter \"" + std::string(parameter) + "\" is empty or has spaces");
-  if (!std::isfinite(value)) return fail(Errc::invalid_argument, "value for " + std::string(parameter) + " is not finite");
+  if (!std::isfinite(value))
+    return fail(Errc::invalid_argument, "value for " + std::string(parameter) + " is not finite");
   char buf[64];
   auto [end, ec] = std::to_chars(buf, buf + sizeof buf, value);  // shortest round-trip form
   if (ec != std::errc()) return fail(Errc::internal, "cannot format value");
@@ -77,9 +79,8 @@ Result<std::string> control_request(const std::string& socket_path, std::string_
     return std::unexpected(c.error());
   std::size_t sent = 0;
   while (sent < request.size()) {
-    auto n = posix_call("write(" + socket_path + ")", [&] {
-      return ::send(*fd, request.data() + sent, request.size() - sent, MSG_NOSIGNAL);
-    });
+    auto n = posix_call("write(" + socket_path + ")",
+                        [&] { return ::send(*fd, request.data() + sent, request.size() - sent, MSG_NOSIGNAL); });
     if (!n) return std::unexpected(n.error());
     sent += static_cast<std::size_t>(*n);
   }
@@ -88,9 +89,11 @@ Result<std::string> control_request(const std::string& socket_path, std::string_
   char buf[512];
   for (;;) {
     const Nanos left = deadline - monotonic_ns();
-    if (left <= 0) return fail(Errc::timeout, "no reply from " + socket_path + " within " + std::to_string(timeout_ms) + " ms");
+    if (left <= 0)
+      return fail(Errc::timeout, "no reply from " + socket_path + " within " + std::to_string(timeout_ms) + " ms");
     pollfd p{*fd, POLLIN, 0};
-    auto r = posix_call("poll(" + socket_path + ")", [&] { return ::poll(&p, 1, static_cast<int>(left / 1'000'000) + 1); });
+    auto r =
+        posix_call("poll(" + socket_path + ")", [&] { return ::poll(&p, 1, static_cast<int>(left / 1'000'000) + 1); });
     if (!r) return std::unexpected(r.error());
     if (*r == 0) continue;
     auto n = posix_call("read(" + socket_path + ")", [&] { return ::recv(*fd, buf, sizeof buf, 0); });

@@ -2,10 +2,9 @@
 
 #include <cmath>
 #include <cstring>
-#include <string>
-
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
+#include <string>
 
 namespace rangesift::camera {
 namespace {
@@ -18,13 +17,18 @@ int opencv_type(WireFormat f) {
     case WireFormat::bayer_rg8:
     case WireFormat::bayer_bg8:
     case WireFormat::bayer_gb8:
-    case WireFormat::bayer_gr8: return CV_8UC1;
+    case WireFormat::bayer_gr8:
+      return CV_8UC1;
     case WireFormat::rgb8:
-    case WireFormat::bgr8: return CV_8UC3;
+    case WireFormat::bgr8:
+      return CV_8UC3;
     case WireFormat::yuyv:
-    case WireFormat::uyvy: return CV_8UC2;
-    case WireFormat::u16: return CV_16UC1;
-    case WireFormat::mjpeg: break;
+    case WireFormat::uyvy:
+      return CV_8UC2;
+    case WireFormat::u16:
+      return CV_16UC1;
+    case WireFormat::mjpeg:
+      break;
   }
   return -1;
 }
@@ -33,43 +37,70 @@ int opencv_type(WireFormat f) {
 // R G) is OpenCV's "BG". The unit test checks this against a known colour.
 int to_bgr_code(WireFormat f) {
   switch (f) {
-    case WireFormat::grey8: return cv::COLOR_GRAY2BGR;
-    case WireFormat::rgb8: return cv::COLOR_RGB2BGR;
-    case WireFormat::yuyv: return cv::COLOR_YUV2BGR_YUYV;
-    case WireFormat::uyvy: return cv::COLOR_YUV2BGR_UYVY;
-    case WireFormat::bayer_rg8: return cv::COLOR_BayerBG2BGR;
-    case WireFormat::bayer_bg8: return cv::COLOR_BayerRG2BGR;
-    case WireFormat::bayer_gb8: return cv::COLOR_BayerGR2BGR;
-    case WireFormat::bayer_gr8: return cv::COLOR_BayerGB2BGR;
-    default: return -1;
+    case WireFormat::grey8:
+      return cv::COLOR_GRAY2BGR;
+    case WireFormat::rgb8:
+      return cv::COLOR_RGB2BGR;
+    case WireFormat::yuyv:
+      return cv::COLOR_YUV2BGR_YUYV;
+    case WireFormat::uyvy:
+      return cv::COLOR_YUV2BGR_UYVY;
+    case WireFormat::bayer_rg8:
+      return cv::COLOR_BayerBG2BGR;
+    case WireFormat::bayer_bg8:
+      return cv::COLOR_BayerRG2BGR;
+    case WireFormat::bayer_gb8:
+      return cv::COLOR_BayerGR2BGR;
+    case WireFormat::bayer_gr8:
+      return cv::COLOR_BayerGB2BGR;
+    default:
+      return -1;
   }
 }
 
 int to_grey_code(WireFormat f) {
   switch (f) {
-    case WireFormat::rgb8: return cv::COLOR_RGB2GRAY;
-    case WireFormat::bgr8: return cv::COLOR_BGR2GRAY;
-    case WireFormat::yuyv: return cv::COLOR_YUV2GRAY_YUYV;
-    case WireFormat::uyvy: return cv::COLOR_YUV2GRAY_UYVY;
-    case WireFormat::bayer_rg8: return cv::COLOR_BayerBG2GRAY;
-    case WireFormat::bayer_bg8: return cv::COLOR_BayerRG2GRAY;
-    case WireFormat::bayer_gb8: return cv::COLOR_BayerGR2GRAY;
-    case WireFormat::bayer_gr8: return cv::COLOR_BayerGB2GRAY;
-    default: return -1;
+    case WireFormat::rgb8:
+      return cv::COLOR_RGB2GRAY;
+    case WireFormat::bgr8:
+      return cv::COLOR_BGR2GRAY;
+    case WireFormat::yuyv:
+      return cv::COLOR_YUV2GRAY_YUYV;
+    case WireFormat::uyvy:
+      return cv::COLOR_YUV2GRAY_UYVY;
+    case WireFormat::bayer_rg8:
+      return cv::COLOR_BayerBG2GRAY;
+    case WireFormat::bayer_bg8:
+      return cv::COLOR_BayerRG2GRAY;
+    case WireFormat::bayer_gb8:
+      return cv::COLOR_BayerGR2GRAY;
+    case WireFormat::bayer_gr8:
+      return cv::COLOR_BayerGB2GRAY;
+    default:
+      return -1;
   }
 }
 
 int to_rgb_code(WireFormat f) {
   switch (f) {
-    case WireFormat::grey8: return cv::COLOR_GRAY2RGB;
-    case WireFormat::bgr8: return cv::COLOR_BGR2RGB;
-    case WireFormat::yuyv: return cv::COLOR_YUV2RGB_YUYV;
-    case WireFormat::uyvy: return cv::COLOR_YUV2RGB_UYVY;
-    case WireFormat::bayer_rg8: return cv::COLOR_BayerBG2RGB;
-    case WireFormat::bayer_bg8: return cv::COLOR_BayerRG2RGB;
-    case WireFormat::bayer_gb8: return cv::COLOR_BayerGR2RGB;
-    case WireFormat::bayer_gr8: return cv::COLOR_BayerGB2RGB;
-    default: return -1;
+    case WireFormat::grey8:
+      return cv::COLOR_GRAY2RGB;
+    case WireFormat::bgr8:
+      return cv::COLOR_BGR2RGB;
+    case WireFormat::yuyv:
+      return cv::COLOR_YUV2RGB_YUYV;
+    case WireFormat::uyvy:
+      return cv::COLOR_YUV2RGB_UYVY;
+    case WireFormat::bayer_rg8:
+      return cv::COLOR_BayerBG2RGB;
+    case WireFormat::bayer_bg8:
+      return cv::COLOR_BayerRG2RGB;
+    case WireFormat::bayer_gb8:
+      return cv::COLOR_BayerGR2RGB;
+    case WireFormat::bayer_gr8:
+      return cv::COLOR_BayerGB2RGB;
+    default:
+      return -1;
   }
 }
 
@@ -111,17 +142,28 @@ void convert_range(const cv::Mat& src, PixelFormat to, const RangeScale& scale, 
 
 std::string_view to_string(WireFormat f) noexcept {
   switch (f) {
-    case WireFormat::grey8: return "grey8";
-    case WireFormat::rgb8: return "rgb8";
-    case WireFormat::bgr8: return "bgr8";
-    case WireFormat::yuyv: return "yuyv";
-    case WireFormat::uyvy: return "uyvy";
-    case WireFormat::bayer_rg8: return "bayer_rg8";
-    case WireFormat::bayer_bg8: return "bayer_bg8";
-    case WireFormat::bayer_gb8: return "bayer_gb8";
-    case WireFormat::bayer_gr8: return "bayer_gr8";
-    case WireFormat::u16: return "u16";
-    case WireFormat::mjpeg: return "mjpeg";
+    case WireFormat::grey8:
+      return "grey8";
+    case WireFormat::rgb8:
+      return "rgb8";
+    case WireFormat::bgr8:
+      return "bgr8";
+    case WireFormat::yuyv:
+      return "yuyv";
+    case WireFormat::uyvy:
+      return "uyvy";
+    case WireFormat::bayer_rg8:
+      return "bayer_rg8";
+    case WireFormat::bayer_bg8:
+      return "bayer_bg8";
+    case WireFormat::bayer_gb8:
+      return "bayer_gb8";
+    case WireFormat::bayer_gr8:
+      return "bayer_gr8";
+    case WireFormat::u16:
+      return "u16";
+    case WireFormat::mjpeg:
+      return "mjpeg";
   }
   return "unknown";
 }
@@ -154,7 +196,8 @@ Status convert_frame(const WireFrame& in, PixelFormat to, const RangeScale& scal
                                      " bytes, " + std::to_string(in.width) + "x" + std::to_string(in.height) +
                                      " needs " + std::to_string(needed_in));
   if (to == PixelFormat::range_u16 || to == PixelFormat::range_f32) {
-    if (!(scale.unit_mm > 0)) return fail(Errc::invalid_argument, "range unit " + std::to_string(scale.unit_mm) + " mm <= 0");
+    if (!(scale.unit_mm > 0))
+      return fail(Errc::invalid_argument, "range unit " + std::to_string(scale.unit_mm) + " mm <= 0");
   }
   if ((in.format == WireFormat::yuyv || in.format == WireFormat::uyvy) && in.width % 2 != 0)
     return fail(Errc::bad_input, "YUV 4:2:2 frame width " + std::to_string(in.width) + " is odd");
@@ -171,28 +214,36 @@ Status convert_frame(const WireFrame& in, PixelFormat to, const RangeScale& scal
   // cv::Mat headers over borrowed memory: no copies, no allocations (OpenCV writes into dst in place because
   // size and type already match).
   const cv::Mat src(in.height, in.width, type, const_cast<std::byte*>(in.data), stride);
-  const int dst_type = to == PixelFormat::grey8 ? CV_8UC1
+  const int dst_type = to == PixelFormat::grey8                               ? CV_8UC1
                        : (to == PixelFormat::bgr8 || to == PixelFormat::rgb8) ? CV_8UC3
-                       : to == PixelFormat::range_u16 ? CV_16UC1
-                                                      : CV_32FC1;
+                       : to == PixelFormat::range_u16                         ? CV_16UC1
+                                                                              : CV_32FC1;
   cv::Mat dst(in.height, in.width, dst_type, data.data(), out_stride);
   FrameMeta& meta = out.meta();
 
   switch (to) {
     case PixelFormat::bgr8:
-      if (in.format == WireFormat::bgr8) src.copyTo(dst);
-      else cv::cvtColor(src, dst, to_bgr_code(in.format));
+      if (in.format == WireFormat::bgr8)
+        src.copyTo(dst);
+      else
+        cv::cvtColor(src, dst, to_bgr_code(in.format));
       break;
     case PixelFormat::rgb8:
-      if (in.format == WireFormat::rgb8) src.copyTo(dst);
-      else cv::cvtColor(src, dst, to_rgb_code(in.format));
+      if (in.format == WireFormat::rgb8)
+        src.copyTo(dst);
+      else
+        cv::cvtColor(src, dst, to_rgb_code(in.format));
       break;
     case PixelFormat::grey8:
-      if (in.format == WireFormat::grey8) src.copyTo(dst);
-      else cv::cvtColor(src, dst, to_grey_code(in.format));
+      if (in.format == WireFormat::grey8)
+        src.copyTo(dst);
+      else
+        cv::cvtColor(src, dst, to_grey_code(in.format));
       break;
     case PixelFormat::range_u16:
-    case PixelFormat::range_f32: convert_range(src, to, scale, dst, meta); break;
+    case PixelFormat::range_f32:
+      convert_range(src, to, scale, dst, meta);
+      break;
   }
   if (dst.data != static_cast<void*>(data.data()))
     return fail(Errc::internal, "conversion reallocated its output");  // would mean a size/type mismatch above

@@ -23,8 +23,8 @@ enum class WireFormat : std::uint8_t {
   bayer_bg8,
   bayer_gb8,
   bayer_gr8,
-  u16,        // little-endian 16-bit: V4L2 Z16/Y16, GenICam Mono16 / Coord3D_C16
-  mjpeg,      // V4L2 MJPEG: not decoded (see drivers/v4l2/README.md)
+  u16,    // little-endian 16-bit: V4L2 Z16/Y16, GenICam Mono16 / Coord3D_C16
+  mjpeg,  // V4L2 MJPEG: not decoded (see drivers/v4l2/README.md)
 };
 
 std::string_view to_string(WireFormat f) noexcept;

@@ -15,7 +15,7 @@
 namespace rangesift::camera {
 
 struct LadderPolicy {
-  std::uint32_t faults_per_step = 3;    // consecutive faults on one rung before climbing to the next
+  std::uint32_t faults_per_step = 3;      // consecutive faults on one rung before climbing to the next
   std::uint32_t stalled_retry_every = 3;  // once stalled: retry a reopen every this many faults
 };
 
@@ -52,11 +52,11 @@ class RecoveryLadder {
 
   std::string name_;
   LadderPolicy policy_;
-  std::size_t rung_ = 0;               // index into the ladder; kSteps = stalled
+  std::size_t rung_ = 0;  // index into the ladder; kSteps = stalled
   std::uint32_t faults_on_rung_ = 0;
   std::uint64_t consecutive_faults_ = 0;
   bool stalled_ = false;
-  std::array<bool, kSteps> logged_{};      // each step logged once per episode
+  std::array<bool, kSteps> logged_{};       // each step logged once per episode
   std::array<bool, kSteps> unsupported_{};  // learnt once per camera: never retried
   std::array<std::uint64_t, kSteps> taken_{};
   std::uint64_t episodes_ = 0;

@@ -8,10 +8,10 @@
 namespace rangesift::camera {
 
 struct TimeoutPolicy {
-  double periods = 3.0;            // free run / hardware trigger: wait this many frame periods
-  Nanos transfer_ns = 0;           // readout + transfer time of one frame (driver's estimate; 0 = unknown)
-  double software_margin = 2.0;    // software trigger: (exposure + transfer) times this
-  Nanos floor_ns = 0;              // never below this (scheduler jitter on a loaded board; from config)
+  double periods = 3.0;          // free run / hardware trigger: wait this many frame periods
+  Nanos transfer_ns = 0;         // readout + transfer time of one frame (driver's estimate; 0 = unknown)
+  double software_margin = 2.0;  // software trigger: (exposure + transfer) times this
+  Nanos floor_ns = 0;            // never below this (scheduler jitter on a loaded board; from config)
 };
 
 // The timeout for one dequeue: Settings::frame_timeout_ns if set; otherwise

@@ -160,8 +160,8 @@ Result<UsbDeviceInfo> UsbManager::find(const UsbMatch& m) const {
   for (const auto& d : *all) {
     if (!d.matches(m)) continue;
     if (found)
-      return fail(Errc::invalid_argument, "usb_id " + m.to_string() + " matches several devices (" + found->port_path() +
-                                              ", " + d.port_path() + "): use the port path");
+      return fail(Errc::invalid_argument, "usb_id " + m.to_string() + " matches several devices (" +
+                                              found->port_path() + ", " + d.port_path() + "): use the port path");
     found = d;
   }
   if (!found) return fail(Errc::not_found, "no USB device " + m.to_string() + " connected");
@@ -201,7 +201,8 @@ void UsbManager::unwatch(int handle) {
 }
 
 Status UsbManager::handle_events(Nanos timeout_ns) {
-  timeval tv{static_cast<time_t>(timeout_ns / 1'000'000'000), static_cast<suseconds_t>((timeout_ns % 1'000'000'000) / 1000)};
+  timeval tv{static_cast<time_t>(timeout_ns / 1'000'000'000),
+             static_cast<suseconds_t>((timeout_ns % 1'000'000'000) / 1000)};
   const int r = libusb_handle_events_timeout_completed(ctx_, &tv, nullptr);
   if (r != 0 && r != LIBUSB_ERROR_INTERRUPTED) return fail(Errc::io, "libusb_handle_events: " + usb_error(r));
   return {};

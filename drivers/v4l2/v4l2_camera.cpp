@@ -32,12 +32,13 @@ std::vector<std::uint32_t> preferred_formats(PixelFormat f) {
   switch (f) {
     case PixelFormat::bgr8:
     case PixelFormat::rgb8:
-      return {V4L2_PIX_FMT_BGR24, V4L2_PIX_FMT_RGB24, V4L2_PIX_FMT_YUYV, V4L2_PIX_FMT_UYVY, V4L2_PIX_FMT_SRGGB8,
+      return {V4L2_PIX_FMT_BGR24,  V4L2_PIX_FMT_RGB24,  V4L2_PIX_FMT_YUYV,   V4L2_PIX_FMT_UYVY, V4L2_PIX_FMT_SRGGB8,
               V4L2_PIX_FMT_SBGGR8, V4L2_PIX_FMT_SGBRG8, V4L2_PIX_FMT_SGRBG8, V4L2_PIX_FMT_GREY};
     case PixelFormat::grey8:
       return {V4L2_PIX_FMT_GREY, V4L2_PIX_FMT_YUYV, V4L2_PIX_FMT_UYVY, V4L2_PIX_FMT_BGR24, V4L2_PIX_FMT_RGB24};
     case PixelFormat::range_u16:
-    case PixelFormat::range_f32: return {V4L2_PIX_FMT_Z16, V4L2_PIX_FMT_Y16};
+    case PixelFormat::range_f32:
+      return {V4L2_PIX_FMT_Z16, V4L2_PIX_FMT_Y16};
   }
   return {};
 }
@@ -89,20 +90,32 @@ std::string fourcc_to_string(std::uint32_t f) {
 
 std::optional<WireFormat> wire_format_of(std::uint32_t fourcc) noexcept {
   switch (fourcc) {
-    case V4L2_PIX_FMT_YUYV: return WireFormat::yuyv;
-    case V4L2_PIX_FMT_UYVY: return WireFormat::uyvy;
-    case V4L2_PIX_FMT_RGB24: return WireFormat::rgb8;
-    case V4L2_PIX_FMT_BGR24: return WireFormat::bgr8;
-    case V4L2_PIX_FMT_GREY: return WireFormat::grey8;
-    case V4L2_PIX_FMT_SRGGB8: return WireFormat::bayer_rg8;
-    case V4L2_PIX_FMT_SBGGR8: return WireFormat::bayer_bg8;
-    case V4L2_PIX_FMT_SGBRG8: return WireFormat::bayer_gb8;
-    case V4L2_PIX_FMT_SGRBG8: return WireFormat::bayer_gr8;
+    case V4L2_PIX_FMT_YUYV:
+      return WireFormat::yuyv;
+    case V4L2_PIX_FMT_UYVY:
+      return WireFormat::uyvy;
+    case V4L2_PIX_FMT_RGB24:
+      return WireFormat::rgb8;
+    case V4L2_PIX_FMT_BGR24:
+      return WireFormat::bgr8;
+    case V4L2_PIX_FMT_GREY:
+      return WireFormat::grey8;
+    case V4L2_PIX_FMT_SRGGB8:
+      return WireFormat::bayer_rg8;
+    case V4L2_PIX_FMT_SBGGR8:
+      return WireFormat::bayer_bg8;
+    case V4L2_PIX_FMT_SGBRG8:
+      return WireFormat::bayer_gb8;
+    case V4L2_PIX_FMT_SGRBG8:
+      return WireFormat::bayer_gr8;
     case V4L2_PIX_FMT_Z16:
-    case V4L2_PIX_FMT_Y16: return WireFormat::u16;
+    case V4L2_PIX_FMT_Y16:
+      return WireFormat::u16;
     case V4L2_PIX_FMT_MJPEG:
-    case V4L2_PIX_FMT_JPEG: return WireFormat::mjpeg;
-    default: return std::nullopt;
+    case V4L2_PIX_FMT_JPEG:
+      return WireFormat::mjpeg;
+    default:
+      return std::nullopt;
   }
 }
 
@@ -147,7 +160,8 @@ Status V4l2Camera::xioctl(unsigned long request, void* arg, const char* what) {
   for (;;) {
     if (ops_.ioctl(fd_, request, arg) == 0) return {};
     if (errno == EINTR) continue;
-    return fail(errno == ENODEV ? Errc::not_found : Errc::io, "camera '" + config_.name + "' (" + config_.device + "): " + what, errno);
+    return fail(errno == ENODEV ? Errc::not_found : Errc::io,
+                "camera '" + config_.name + "' (" + config_.device + "): " + what, errno);
   }
 }
 
@@ -196,7 +210,8 @@ Status V4l2Camera::choose_format(const Settings& settings) {
   const std::string where = "camera '" + config_.name + "' (" + config_.device + "): ";
   const auto mj = config_.options.find("mjpeg");
   if (mj != config_.options.end() && mj->second != "decode" && mj->second != "off")
-    return fail(Errc::invalid_argument, where + "options.mjpeg = \"" + mj->second + "\": expected \"decode\" or \"off\"");
+    return fail(Errc::invalid_argument,
+                where + "options.mjpeg = \"" + mj->second + "\": expected \"decode\" or \"off\"");
   const bool mjpeg_allowed = mj != config_.options.end() && mj->second == "decode";
   std::uint32_t want = 0;
   if (auto it = config_.options.find("pixel_format"); it != config_.options.end()) {
@@ -223,14 +238,14 @@ Status V4l2Camera::choose_format(const Settings& settings) {
                                        " (offers: " + list + ")");
   }
   const auto wire = wire_format_of(want);
-  const bool decode_mjpeg = wire == WireFormat::mjpeg && mjpeg_allowed && convertible(WireFormat::bgr8, settings.format);
+  const bool decode_mjpeg =
+      wire == WireFormat::mjpeg && mjpeg_allowed && convertible(WireFormat::bgr8, settings.format);
   if (!wire || (!convertible(*wire, settings.format) && !decode_mjpeg))
-    return fail(Errc::unsupported, where + fourcc_to_string(want) + " cannot be converted to " +
-                                       std::string(to_string(settings.format)) +
-                                       (want == V4L2_PIX_FMT_MJPEG
-                                            ? " (MJPEG costs ~14 ms per 1296x964 frame to decode: enable it with "
-                                              "options.mjpeg = \"decode\", see bench/results/drivers.md)"
-                                            : ""));
+    return fail(Errc::unsupported,
+                where + fourcc_to_string(want) + " cannot be converted to " + std::string(to_string(settings.format)) +
+                    (want == V4L2_PIX_FMT_MJPEG ? " (MJPEG costs ~14 ms per 1296x964 frame to decode: enable it with "
+                                                  "options.mjpeg = \"decode\", see bench/results/drivers.md)"
+                                                : ""));
 
   v4l2_format fmt{};
   fmt.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
@@ -293,14 +308,16 @@ Status V4l2Camera::configure(const Settings& settings) {
   if (settings.exposure_us > 0) {
     // UVC: manual exposure first, then the absolute exposure in units of 100 us.
     (void)set_control(V4L2_CID_EXPOSURE_AUTO, V4L2_EXPOSURE_MANUAL, "V4L2_CID_EXPOSURE_AUTO");
-    if (auto st = set_control(V4L2_CID_EXPOSURE_ABSOLUTE, static_cast<std::int32_t>(std::lround(settings.exposure_us / 100.0)),
+    if (auto st = set_control(V4L2_CID_EXPOSURE_ABSOLUTE,
+                              static_cast<std::int32_t>(std::lround(settings.exposure_us / 100.0)),
                               "V4L2_CID_EXPOSURE_ABSOLUTE");
         !st)
       return st;
   }
   if (settings.gain_db >= 0) {
     // UVC gain has no unit: the configured value is passed as the control's raw value.
-    if (auto st = set_control(V4L2_CID_GAIN, static_cast<std::int32_t>(std::lround(settings.gain_db)), "V4L2_CID_GAIN"); !st)
+    if (auto st = set_control(V4L2_CID_GAIN, static_cast<std::int32_t>(std::lround(settings.gain_db)), "V4L2_CID_GAIN");
+        !st)
       return st;
   }
   TimeoutPolicy policy;
@@ -337,7 +354,8 @@ Status V4l2Camera::start() {
   req.memory = V4L2_MEMORY_MMAP;
   if (auto st = xioctl(VIDIOC_REQBUFS, &req, "VIDIOC_REQBUFS"); !st) return st;
   if (req.count < 2)
-    return fail(Errc::exhausted, "camera '" + config_.name + "': driver granted " + std::to_string(req.count) + " buffers");
+    return fail(Errc::exhausted,
+                "camera '" + config_.name + "': driver granted " + std::to_string(req.count) + " buffers");
   buffers_.assign(req.count, {});
   for (std::uint32_t i = 0; i < req.count; ++i) {
     v4l2_buffer b{};
@@ -384,11 +402,13 @@ Result<PooledBuffer> V4l2Camera::dequeue(FramePool& pool, Nanos timeout_ns) {
   }
   if (r == 0) {
     ++stats_.timeouts;
-    return fail(Errc::timeout, "camera '" + config_.name + "': no frame within " + std::to_string(ns_to_ms(timeout_ns)) + " ms");
+    return fail(Errc::timeout,
+                "camera '" + config_.name + "': no frame within " + std::to_string(ns_to_ms(timeout_ns)) + " ms");
   }
   if (p.revents & (POLLERR | POLLHUP | POLLNVAL)) {
     ++stats_.failures;
-    return fail(Errc::io, "camera '" + config_.name + "': device error (poll revents 0x" + std::to_string(p.revents) + ")");
+    return fail(Errc::io,
+                "camera '" + config_.name + "': device error (poll revents 0x" + std::to_string(p.revents) + ")");
   }
   v4l2_buffer b{};
   b.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
@@ -417,7 +437,8 @@ Result<PooledBuffer> V4l2Camera::dequeue(FramePool& pool, Nanos timeout_ns) {
 
   if (b.flags & V4L2_BUF_FLAG_ERROR) {
     ++stats_.failures;
-    return fail(Errc::bad_input, "camera '" + config_.name + "': frame " + std::to_string(b.sequence) + " flagged corrupt");
+    return fail(Errc::bad_input,
+                "camera '" + config_.name + "': frame " + std::to_string(b.sequence) + " flagged corrupt");
   }
   auto out = PooledBuffer::acquire(pool);
   if (!out) {
@@ -435,15 +456,17 @@ Result<PooledBuffer> V4l2Camera::dequeue(FramePool& pool, Nanos timeout_ns) {
     to.fmt.pix.pixelformat = V4L2_PIX_FMT_BGR24;
     to.fmt.pix.bytesperline = static_cast<std::uint32_t>(width_ * 3);
     to.fmt.pix.sizeimage = static_cast<std::uint32_t>(mjpeg_->bgr.size());
-    const int n = v4lconvert_convert(mjpeg_->data, &from, &to, static_cast<std::uint8_t*>(buffers_[b.index].data),
-                                     static_cast<int>(b.bytesused), mjpeg_->bgr.data(), static_cast<int>(mjpeg_->bgr.size()));
+    const int n =
+        v4lconvert_convert(mjpeg_->data, &from, &to, static_cast<std::uint8_t*>(buffers_[b.index].data),
+                           static_cast<int>(b.bytesused), mjpeg_->bgr.data(), static_cast<int>(mjpeg_->bgr.size()));
     if (n != static_cast<int>(mjpeg_->bgr.size())) {
       ++stats_.failures;
       return fail(Errc::bad_input, "camera '" + config_.name + "': MJPEG frame " + std::to_string(b.sequence) +
                                        " does not decode: " + v4lconvert_get_error_message(mjpeg_->data));
     }
-    frame = {WireFormat::bgr8, reinterpret_cast<const std::byte*>(mjpeg_->bgr.data()), mjpeg_->bgr.size(), width_,
-             height_, width_ * 3};
+    frame = {
+        WireFormat::bgr8, reinterpret_cast<const std::byte*>(mjpeg_->bgr.data()), mjpeg_->bgr.size(), width_, height_,
+        width_ * 3};
   }
   RangeScale scale{config_.range_unit_mm, 0.0, config_.range_invalid_high};
   if (auto st = convert_frame(frame, settings_.format, scale, *out); !st) {
@@ -511,7 +534,8 @@ Status V4l2Camera::recover(RecoveryStep step) {
       if (auto st = open(); !st) return st;
       if (auto st = configure(settings_); !st) return st;
       return start();
-    case RecoveryStep::usb_reset: break;
+    case RecoveryStep::usb_reset:
+      break;
   }
   --stats_.recoveries;
   return fail(Errc::unsupported, "camera '" + config_.name + "': USB reset is done by the USB manager (usb_id)");
@@ -540,8 +564,8 @@ Status V4l2Camera::set_parameter(std::string_view name, double value) {
       if (n == name && !(q.flags & V4L2_CTRL_FLAG_DISABLED)) {
         found = true;
         if (value < q.minimum || value > q.maximum)
-          return fail(Errc::invalid_argument, where + ": outside [" + std::to_string(q.minimum) + ", " +
-                                                  std::to_string(q.maximum) + "]");
+          return fail(Errc::invalid_argument,
+                      where + ": outside [" + std::to_string(q.minimum) + ", " + std::to_string(q.maximum) + "]");
         st = set_control(q.id, static_cast<std::int32_t>(std::lround(value)), "VIDIOC_S_CTRL");
         break;
       }
@@ -555,9 +579,11 @@ Status V4l2Camera::set_parameter(std::string_view name, double value) {
 }
 
 Result<std::unique_ptr<Camera>> make_v4l2_camera(const CameraConfig& config) {
-  if (config.driver != Driver::v4l2) return fail(Errc::invalid_argument, "camera '" + config.name + "': not a v4l2 camera");
+  if (config.driver != Driver::v4l2)
+    return fail(Errc::invalid_argument, "camera '" + config.name + "': not a v4l2 camera");
   if (config.device.empty())
-    return fail(Errc::invalid_argument, "camera '" + config.name + "': driver = \"v4l2\" needs device = \"/dev/videoN\"");
+    return fail(Errc::invalid_argument,
+                "camera '" + config.name + "': driver = \"v4l2\" needs device = \"/dev/videoN\"");
   return std::make_unique<V4l2Camera>(config);
 }
 

@@ -2,12 +2,13 @@
 // Vision cameras only with --gige, because GigE discovery broadcasts on every network interface).
 // `rangesift camera set NAME PARAM VALUE`: changes a sensor parameter of the running daemon's camera NAME
 // through its control socket (protocol in drivers/camera/control_protocol.hpp).
+#include <toml++/toml.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <string>
-#include <toml++/toml.h>
 #include <vector>
 
 #include "camera/control_protocol.hpp"
@@ -90,12 +91,14 @@ void register_camera(CLI::App& app, int& exit_code) {
     std::string socket;
   };
   auto sa = std::make_shared<SetArgs>();
-  auto* set = cmd->add_subcommand("set", "set a sensor parameter (exposure_us, gain_db, integration_time_us, "
-                                         "amplitude_threshold, ...) of a camera of the running daemon");
+  auto* set = cmd->add_subcommand("set",
+                                  "set a sensor parameter (exposure_us, gain_db, integration_time_us, "
+                                  "amplitude_threshold, ...) of a camera of the running daemon");
   set->add_option("NAME", sa->camera, "camera name ([[camera]] name in the config)")->required();
   set->add_option("PARAM", sa->parameter, "parameter name")->required();
   set->add_option("VALUE", sa->value, "new value")->required();
-  set->add_option("-c,--config", sa->config, "the daemon's configuration (for daemon.status_socket)")->capture_default_str();
+  set->add_option("-c,--config", sa->config, "the daemon's configuration (for daemon.status_socket)")
+      ->capture_default_str();
   set->add_option("--socket", sa->socket, "control socket path (overrides the config)");
   set->callback([sa, &exit_code] {
     auto request = camera::format_set_request(sa->camera, sa->parameter, sa->value);

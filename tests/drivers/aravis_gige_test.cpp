@@ -41,9 +41,9 @@ void fill_depth(ArvBuffer* buffer, void*, guint32, guint32, ArvPixelFormat) {
 class Simulator {
  public:
   Simulator(const char* serial, const std::string& xml, double loss = 0.0) {
-    sim_ = ARV_GV_FAKE_CAMERA(g_object_new(ARV_TYPE_GV_FAKE_CAMERA, "interface-name", "127.0.0.1", "serial-number", serial,
-                                           "genicam-filename", xml.empty() ? nullptr : xml.c_str(), "gvsp-lost-ratio",
-                                           loss, nullptr));
+    sim_ = ARV_GV_FAKE_CAMERA(g_object_new(ARV_TYPE_GV_FAKE_CAMERA, "interface-name", "127.0.0.1", "serial-number",
+                                           serial, "genicam-filename", xml.empty() ? nullptr : xml.c_str(),
+                                           "gvsp-lost-ratio", loss, nullptr));
     if (!xml.empty()) arv_fake_camera_set_fill_pattern(arv_gv_fake_camera_get_fake_camera(sim_), fill_depth, nullptr);
   }
   ~Simulator() { g_object_unref(sim_); }
@@ -86,7 +86,7 @@ class AravisGige : public ::testing::Test {
     arv_disable_interface("USB3Vision");
     arv_disable_interface("Fake");
   }
-  FramePool pool_{"range", 4, kW * kH * 4};
+  FramePool pool_{"range", 4, kW* kH * 4};
 };
 
 TEST_F(AravisGige, DiscoveryInsideTheNamespaceFindsTheSimulator) {
@@ -127,7 +127,8 @@ TEST_F(AravisGige, TofCoord3dC16IsPixelExactWithScan3dUnit) {
   EXPECT_EQ(exact, good);
   EXPECT_TRUE(cam.set_parameter("integration_time_us", 1500));
   EXPECT_TRUE(cam.set_parameter("amplitude_threshold", 40));
-  EXPECT_EQ(arv_device_get_integer_feature_value(arv_camera_get_device(cam.native()), "AmplitudeThreshold", nullptr), 40);
+  EXPECT_EQ(arv_device_get_integer_feature_value(arv_camera_get_device(cam.native()), "AmplitudeThreshold", nullptr),
+            40);
 }
 
 TEST_F(AravisGige, StockSimulatorColourAt640x480) {

@@ -120,7 +120,8 @@ TEST(Convert, YuyvAndRgbToBgr) {
                             PixelFormat::bgr8, {}, a));
   for (int i = 0; i < w * h * 3; ++i) EXPECT_NEAR(static_cast<int>(a.data()[i]), 130, 1);
 
-  std::vector<std::uint8_t> rgb = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24};
+  std::vector<std::uint8_t> rgb = {1,  2,  3,  4,  5,  6,  7,  8,  9,  10, 11, 12,
+                                   13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24};
   auto b = take(pool);
   ASSERT_TRUE(convert_frame({WireFormat::rgb8, reinterpret_cast<const std::byte*>(rgb.data()), rgb.size(), w, h, 0},
                             PixelFormat::bgr8, {}, b));
@@ -147,9 +148,9 @@ TEST(Convert, RangeKeepsCountsAndUnit) {
   ASSERT_TRUE(convert_frame({WireFormat::u16, reinterpret_cast<const std::byte*>(raw.data()), raw.size() * 2, w, h, 0},
                             PixelFormat::range_f32, s, f));
   const auto* m = reinterpret_cast<const float*>(f.data().data());
-  EXPECT_EQ(m[0], 0.0f);                    // no return
-  EXPECT_FLOAT_EQ(m[1], 0.35f);             // 1000 * 0.25 mm + 100 mm
-  EXPECT_EQ(m[2], 0.0f);                    // saturated
+  EXPECT_EQ(m[0], 0.0f);         // no return
+  EXPECT_FLOAT_EQ(m[1], 0.35f);  // 1000 * 0.25 mm + 100 mm
+  EXPECT_EQ(m[2], 0.0f);         // saturated
   EXPECT_FLOAT_EQ(m[3], 1.1f);
 }
 

@@ -33,16 +33,21 @@ std::uint32_t fake_bytes_per_pixel(std::uint32_t f) {
     case V4L2_PIX_FMT_YUYV:
     case V4L2_PIX_FMT_UYVY:
     case V4L2_PIX_FMT_Z16:
-    case V4L2_PIX_FMT_Y16: return 2;
+    case V4L2_PIX_FMT_Y16:
+      return 2;
     case V4L2_PIX_FMT_RGB24:
-    case V4L2_PIX_FMT_BGR24: return 3;
+    case V4L2_PIX_FMT_BGR24:
+      return 3;
     case V4L2_PIX_FMT_GREY:
-    case V4L2_PIX_FMT_SRGGB8: return 1;
-    default: return 0;
+    case V4L2_PIX_FMT_SRGGB8:
+      return 1;
+    default:
+      return 0;
   }
 }
 
-FakeUvcDevice::FakeUvcDevice(std::string path, FakeCameraModel model) : path_(std::move(path)), model_(std::move(model)) {
+FakeUvcDevice::FakeUvcDevice(std::string path, FakeCameraModel model)
+    : path_(std::move(path)), model_(std::move(model)) {
   controls_[V4L2_CID_EXPOSURE_AUTO] = {"Auto Exposure", 0, 3, 1, 3, 3, V4L2_CTRL_TYPE_MENU};
   controls_[V4L2_CID_EXPOSURE_ABSOLUTE] = {"Exposure Time, Absolute", 1, 10000, 1, 156, 156, V4L2_CTRL_TYPE_INTEGER};
   controls_[V4L2_CID_GAIN] = {"Gain", 0, 255, 1, 0, 0, V4L2_CTRL_TYPE_INTEGER};
@@ -227,7 +232,8 @@ int FakeUvcDevice::do_ioctl(unsigned long request, void* arg) {
       f->fmt.pix = fmt_;
       return 0;
     }
-    case VIDIOC_TRY_FMT: return negotiate(static_cast<v4l2_format*>(arg), false);
+    case VIDIOC_TRY_FMT:
+      return negotiate(static_cast<v4l2_format*>(arg), false);
     case VIDIOC_S_FMT:
       if (!buffers_.empty()) return fail_errno(EBUSY);  // buffers allocated: the format is locked
       return negotiate(static_cast<v4l2_format*>(arg), true);
@@ -236,8 +242,8 @@ int FakeUvcDevice::do_ioctl(unsigned long request, void* arg) {
       auto* p = static_cast<v4l2_streamparm*>(arg);
       if (p->type != V4L2_BUF_TYPE_VIDEO_CAPTURE) return fail_errno(EINVAL);
       if (request == VIDIOC_S_PARM && p->parm.capture.timeperframe.numerator > 0) {
-        const double want = static_cast<double>(p->parm.capture.timeperframe.denominator) /
-                            p->parm.capture.timeperframe.numerator;
+        const double want =
+            static_cast<double>(p->parm.capture.timeperframe.denominator) / p->parm.capture.timeperframe.numerator;
         std::uint32_t best = model_.fps.front();
         for (auto f : model_.fps)
           if (std::abs(f - want) < std::abs(best - want)) best = f;
@@ -349,7 +355,8 @@ int FakeUvcDevice::do_ioctl(unsigned long request, void* arg) {
       queued_.clear();
       done_.clear();
       return 0;
-    default: return fail_errno(ENOTTY);
+    default:
+      return fail_errno(ENOTTY);
   }
 }
 
@@ -368,8 +375,8 @@ ssize_t ops_write(void*, int, const void*, size_t) {
   errno = EINVAL;
   return -1;
 }
-const libv4l_dev_ops kOps = {ops_init, ops_close, ops_ioctl, ops_read, ops_write,
-                             nullptr, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr};
+const libv4l_dev_ops kOps = {ops_init, ops_close, ops_ioctl, ops_read, ops_write, nullptr,
+                             nullptr,  nullptr,   nullptr,   nullptr,  nullptr,   nullptr};
 }  // namespace
 
 const libv4l_dev_ops* FakeUvcDevice::v4lconvert_ops() { return &kOps; }

@@ -31,9 +31,8 @@ struct FakeCameraModel {
 class FakeUvcDevice final : public DeviceOps {
  public:
   // Writes one frame of the current format into `dst` (capacity `cap`); returns bytes used.
-  using Filler = std::function<std::size_t(std::uint32_t fourcc, std::uint32_t w, std::uint32_t h,
-                                           std::uint32_t stride, std::uint8_t* dst, std::size_t cap,
-                                           std::uint32_t sequence)>;
+  using Filler = std::function<std::size_t(std::uint32_t fourcc, std::uint32_t w, std::uint32_t h, std::uint32_t stride,
+                                           std::uint8_t* dst, std::size_t cap, std::uint32_t sequence)>;
 
   explicit FakeUvcDevice(std::string path, FakeCameraModel model = {});
 

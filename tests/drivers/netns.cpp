@@ -32,7 +32,8 @@ bool enter_private_netns() {
   // Refuse to go on if anything but lo is visible.
   struct if_nameindex* names = if_nameindex();
   bool only_lo = names != nullptr;
-  for (struct if_nameindex* n = names; n && n->if_index != 0; ++n) only_lo = only_lo && std::strcmp(n->if_name, "lo") == 0;
+  for (struct if_nameindex* n = names; n && n->if_index != 0; ++n)
+    only_lo = only_lo && std::strcmp(n->if_name, "lo") == 0;
   if (names) if_freenameindex(names);
   if (!only_lo) std::fprintf(stderr, "private network namespace shows more than lo\n");
   return only_lo;

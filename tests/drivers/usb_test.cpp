@@ -38,7 +38,7 @@ TEST(UsbId, MatchesByIdOrByPort) {
 TEST(ResetLimiter, SpacesAndCapsResets) {
   ResetLimiter lim(ms_to_ns(1000), ms_to_ns(10000), 2);
   EXPECT_TRUE(lim.allow(0));
-  EXPECT_FALSE(lim.allow(ms_to_ns(500)));   // too soon
+  EXPECT_FALSE(lim.allow(ms_to_ns(500)));  // too soon
   EXPECT_TRUE(lim.allow(ms_to_ns(1500)));
   EXPECT_FALSE(lim.allow(ms_to_ns(5000)));  // burst of 2 per 10 s used up
   EXPECT_TRUE(lim.allow(ms_to_ns(10000)));  // new window

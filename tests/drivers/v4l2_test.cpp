@@ -100,9 +100,9 @@ TEST(V4l2, NegotiatesFormatSizeAndRate) {
   c.settings.fps = 17;
   auto cam = started(dev, c);
   EXPECT_EQ(cam->pixel_format(), static_cast<std::uint32_t>(V4L2_PIX_FMT_YUYV));  // not MJPEG
-  EXPECT_EQ(cam->width(), 640);  // nearest offered size
+  EXPECT_EQ(cam->width(), 640);                                                   // nearest offered size
   EXPECT_EQ(cam->height(), 480);
-  EXPECT_EQ(dev.timeperframe().denominator, 18u);  // nearest offered rate
+  EXPECT_EQ(dev.timeperframe().denominator, 18u);                // nearest offered rate
   EXPECT_EQ(cam->frame_timeout_ns(), 3 * 1'000'000'000LL / 17);  // 3 periods of the asked-for rate
   EXPECT_EQ(cam->buffer_count(), 4u);
   EXPECT_EQ(dev.mapped(), 4);
@@ -239,7 +239,8 @@ TEST(V4l2, RealDepthFrameZ16IsPixelExact) {
   const int w = depth.cols, h = depth.rows;
   std::vector<std::uint8_t> z16(depth.total() * 2);
   std::memcpy(z16.data(), depth.data, z16.size());
-  FakeUvcDevice dev(kDev, FakeCameraModel{.card = "Fake depth", .formats = {V4L2_PIX_FMT_Z16},
+  FakeUvcDevice dev(kDev, FakeCameraModel{.card = "Fake depth",
+                                          .formats = {V4L2_PIX_FMT_Z16},
                                           .sizes = {{static_cast<std::uint32_t>(w), static_cast<std::uint32_t>(h)}}});
   dev.set_filler(copy_from(z16));
   auto c = config(PixelFormat::range_u16, w, h);

@@ -2,13 +2,14 @@
 // configured and streamed through our driver, and checked against that model's expectations. Exit codes:
 // 0 all matched cameras passed, 1 a camera failed, 77 no matching camera here (CTest SKIP_RETURN_CODE).
 // GigE Vision discovery broadcasts, so it runs only with RANGESIFT_HIL_GIGE=1 (on the bench's camera network).
+#include <toml++/toml.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <optional>
 #include <string>
-#include <toml++/toml.h>
 #include <vector>
 
 #include "camera/camera.hpp"
@@ -100,7 +101,8 @@ int main(int argc, char** argv) {
     const toml::table* model = nullptr;
     if (const auto* list = models["v4l2"].as_array())
       for (const auto& m : *list)
-        if (const auto* t = m.as_table(); t && d->card.find((*t)["match"].value_or(std::string("\x01"))) != std::string::npos)
+        if (const auto* t = m.as_table();
+            t && d->card.find((*t)["match"].value_or(std::string("\x01"))) != std::string::npos)
           model = t;
     if (!model) {
       std::printf("skip %s (%s): no model in %s\n", d->path.c_str(), d->card.c_str(), path.c_str());
@@ -129,7 +131,8 @@ int main(int argc, char** argv) {
     const toml::table* model = nullptr;
     if (const auto* list = models["aravis"].as_array())
       for (const auto& m : *list)
-        if (const auto* t = m.as_table(); t && name.find((*t)["match"].value_or(std::string("\x01"))) != std::string::npos)
+        if (const auto* t = m.as_table();
+            t && name.find((*t)["match"].value_or(std::string("\x01"))) != std::string::npos)
           model = t;
     if (!model) {
       std::printf("skip %s (%s): no model in %s\n", d.id.c_str(), name.c_str(), path.c_str());

@@ -1,0 +1,80 @@
+#!/bin/bash
+# rangesiftd with two Aravis GigE Vision cameras (simulated: colour RGB8 + ToF Coord3D_C16, both rendering the demo
+# scene) -> fusion, segmentation, SIFT, search -> UDP results; then the range camera is stopped (the watchdog must
+# report the stall while the driver climbs its recovery ladder) and started again (results must resume without a
+# daemon restart). Must run in a private network namespace: CTest starts it as `unshare -n bash <this script> ...`.
+# Usage: aravis_daemon_test.sh GV_SCENE_CAMERA RANGESIFTD RANGESIFT SOURCE_DIR
+set -euo pipefail
+SIM=$1 DAEMON=$2 CLI=$3 SRC=$4
+
+# Refuse to run on the host's network: GigE Vision discovery broadcasts.
+if [ "$(ip -o link show | wc -l)" != 1 ]; then
+  echo "not in a private network namespace (run under unshare -n)" >&2
+  exit 1
+fi
+ip link set lo up
+ip addr add 127.0.0.2/8 dev lo
+
+T=$(mktemp -d /tmp/rs_aravis_XXXXXX)
+PIDS=()
+cleanup() {
+  for p in "${PIDS[@]}"; do kill "$p" 2>/dev/null || true; done
+  wait 2>/dev/null || true
+  rm -rf "$T"
+}
+trap cleanup EXIT
+fail() {
+  echo "FAIL: $*" >&2
+  echo "--- daemon log (last 40 lines)" >&2
+  tail -40 "$T/daemon.log" >&2 || true
+  exit 1
+}
+
+sed -e "s|@SRC@|$SRC|g" -e "s|@TMP@|$T|g" "$SRC/tests/functional/aravis_demo.toml.in" > "$T/demo.toml"
+"$SIM" --write-empty-db "$T/objects.rsdb"
+
+start_range() {
+  "$SIM" --config "$T/demo.toml" --camera range --address 127.0.0.2 --serial TOF01 \
+    --xml "$SRC/tests/drivers/data/aravis-tof-camera.xml" 2>>"$T/range.log" &
+  RANGE_PID=$!
+  PIDS+=("$RANGE_PID")
+}
+"$SIM" --config "$T/demo.toml" --camera colour --address 127.0.0.1 --serial COLOUR1 2>>"$T/colour.log" &
+PIDS+=("$!")
+start_range
+sleep 0.5
+
+"$DAEMON" -c "$T/demo.toml" >"$T/daemon.log" 2>&1 &
+PIDS+=("$!")
+for _ in $(seq 1 60); do
+  "$CLI" status --socket "$T/status.sock" >"$T/status0" 2>/dev/null && break
+  sleep 0.5
+done
+[ -s "$T/status0" ] || fail "daemon never answered on its status socket"
+
+# Results on UDP (the output is broadcast on 127.255.255.255:47800 inside this namespace).
+"$CLI" listen -c "$T/demo.toml" --json --count 5 --seconds 20 >"$T/results1" || true
+n1=$(wc -l <"$T/results1")
+[ "$n1" -ge 1 ] || fail "no result datagrams from the two Aravis cameras"
+echo "results before the stop: $n1 datagrams"
+
+# The range camera goes away: the watchdog must see the capture stall.
+kill "$RANGE_PID"
+wait "$RANGE_PID" 2>/dev/null || true
+stalled=no
+for _ in $(seq 1 20); do
+  sleep 0.5
+  "$CLI" status --socket "$T/status.sock" >"$T/status1" 2>/dev/null || continue
+  if grep -qi 'stall' "$T/status1"; then stalled=yes; break; fi
+done
+[ "$stalled" = yes ] || { cat "$T/status1" >&2; fail "watchdog did not report the stalled range camera"; }
+echo "watchdog reported the stall"
+
+# It comes back: the driver's ladder reopens it and results resume, same daemon process.
+start_range
+"$CLI" listen -c "$T/demo.toml" --json --count 5 --seconds 40 >"$T/results2" || true
+n2=$(wc -l <"$T/results2")
+[ "$n2" -ge 1 ] || fail "results did not resume after the range camera came back"
+grep -q 'recovery step' "$T/daemon.log" || fail "no recovery step logged"
+echo "results after the restart: $n2 datagrams"
+echo PASS
