@@ -1,3 +1,11 @@
+# Functional tests: rangesiftd and rangesift as subprocesses, real sockets on 127.0.0.1 and unix sockets.
+rangesift_test(test_functional_daemon SOURCES daemon_test.cpp LIBS rangesift_daemon LABELS functional)
+add_dependencies(test_functional_daemon rangesiftd rangesift rangesift_demo)
+target_compile_definitions(test_functional_daemon PRIVATE
+  RANGESIFTD_PATH="$<TARGET_FILE:rangesiftd>" RANGESIFT_CLI_PATH="$<TARGET_FILE:rangesift>"
+  RANGESIFT_DEMO_CONFIG_PATH="${CMAKE_BINARY_DIR}/config/demo.toml"
+  RANGESIFT_DECODER_PATH="${CMAKE_CURRENT_SOURCE_DIR}/decode_results.py")
+
 # Functional test: rangesiftd with two Aravis GigE Vision cameras (simulated, rendering the demo scene) inside a
 # private network namespace; see aravis_daemon_test.sh.
 if(RANGESIFT_WITH_ARAVIS AND TARGET rangesiftd)
@@ -11,7 +19,8 @@ if(TARGET gv_scene_camera)
   if(UNSHARE_EXECUTABLE)
     add_test(NAME functional_aravis_daemon
              COMMAND ${UNSHARE_EXECUTABLE} -n bash ${CMAKE_CURRENT_SOURCE_DIR}/aravis_daemon_test.sh
-                     $<TARGET_FILE:gv_scene_camera> $<TARGET_FILE:rangesiftd> $<TARGET_FILE:rangesift> ${PROJECT_SOURCE_DIR})
+                     $<TARGET_FILE:gv_scene_camera> $<TARGET_FILE:rangesiftd> $<TARGET_FILE:rangesift> ${PROJECT_SOURCE_DIR}
+                     ${CMAKE_BINARY_DIR}/config/demo/objects.rsdb)
     set_tests_properties(functional_aravis_daemon PROPERTIES LABELS "functional;network" TIMEOUT 180)
   endif()
 endif()

@@ -3,9 +3,11 @@
 # scene) -> fusion, segmentation, SIFT, search -> UDP results; then the range camera is stopped (the watchdog must
 # report the stall while the driver climbs its recovery ladder) and started again (results must resume without a
 # daemon restart). Must run in a private network namespace: CTest starts it as `unshare -n bash <this script> ...`.
-# Usage: aravis_daemon_test.sh GV_SCENE_CAMERA RANGESIFTD RANGESIFT SOURCE_DIR
+# Usage: aravis_daemon_test.sh GV_SCENE_CAMERA RANGESIFTD RANGESIFT SOURCE_DIR [DEMO_DATABASE]
+# With the demo posters' database the results must also name recognised posters; without it (an empty database)
+# the test covers everything but recognition.
 set -euo pipefail
-SIM=$1 DAEMON=$2 CLI=$3 SRC=$4
+SIM=$1 DAEMON=$2 CLI=$3 SRC=$4 DB=${5:-}
 
 # Refuse to run on the host's network: GigE Vision discovery broadcasts.
 if [ "$(ip -o link show | wc -l)" != 1 ]; then
@@ -31,7 +33,7 @@ fail() {
 }
 
 sed -e "s|@SRC@|$SRC|g" -e "s|@TMP@|$T|g" "$SRC/tests/functional/aravis_demo.toml.in" > "$T/demo.toml"
-"$SIM" --write-empty-db "$T/objects.rsdb"
+if [ -n "$DB" ] && [ -f "$DB" ]; then cp "$DB" "$T/objects.rsdb"; else DB=; "$SIM" --write-empty-db "$T/objects.rsdb"; fi
 
 start_range() {
   "$SIM" --config "$T/demo.toml" --camera range --address 127.0.0.2 --serial TOF01 \
@@ -58,17 +60,16 @@ n1=$(wc -l <"$T/results1")
 [ "$n1" -ge 1 ] || fail "no result datagrams from the two Aravis cameras"
 echo "results before the stop: $n1 datagrams"
 
-# The range camera goes away: the watchdog must see the capture stall.
+# The range camera goes away: the watchdog must see the capture stall (it logs "stalled, recovering: ...").
 kill "$RANGE_PID"
 wait "$RANGE_PID" 2>/dev/null || true
 stalled=no
-for _ in $(seq 1 20); do
+for _ in $(seq 1 30); do
   sleep 0.5
-  "$CLI" status --socket "$T/status.sock" >"$T/status1" 2>/dev/null || continue
-  if grep -qi 'stall' "$T/status1"; then stalled=yes; break; fi
+  if grep -q 'watchdog.*stalled' "$T/daemon.log"; then stalled=yes; break; fi
 done
-[ "$stalled" = yes ] || { cat "$T/status1" >&2; fail "watchdog did not report the stalled range camera"; }
-echo "watchdog reported the stall"
+[ "$stalled" = yes ] || fail "watchdog did not report the stalled range camera"
+echo "watchdog reported the stall: $(grep -m1 'watchdog.*stalled' "$T/daemon.log")"
 
 # It comes back: the driver's ladder reopens it and results resume, same daemon process.
 start_range
@@ -76,5 +77,12 @@ start_range
 n2=$(wc -l <"$T/results2")
 [ "$n2" -ge 1 ] || fail "results did not resume after the range camera came back"
 grep -q 'recovery step' "$T/daemon.log" || fail "no recovery step logged"
+grep -q 'every stage fresh again' "$T/daemon.log" || fail "the watchdog never saw every stage fresh again"
 echo "results after the restart: $n2 datagrams"
+if [ -n "$DB" ]; then
+  "$CLI" listen -c "$T/demo.toml" --json --count 40 --seconds 30 >"$T/results3" || true
+  named=$(grep -c '"object": *"[a-z]' "$T/results3" || true)
+  echo "recognised posters in 40 results: $named"
+  [ "$named" -ge 1 ] || { head -3 "$T/results3" >&2; fail "no poster recognised through the Aravis cameras"; }
+fi
 echo PASS
