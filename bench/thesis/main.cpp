@@ -124,8 +124,8 @@ set grid ytics
 set key top right
 do for [fig in "10_1 10_2 10_3 10_5"] {
   set output 'fig'.fig.'.png'
-  set multiplot layout 1,3 title (fig eq "10_1" ? "Figure 10.1: Sifter fps, database at 4 m" : \
-      fig eq "10_2" ? "Figure 10.2: Sifter fps, database at 2 m" : \
+  set multiplot layout 1,3 title (fig eq "10_1" ? "Figure 10.1: Sifter fps (from Sifter CPU time), database at 4 m" : \
+      fig eq "10_2" ? "Figure 10.2: Sifter fps (from Sifter CPU time), database at 2 m" : \
       fig eq "10_3" ? "Figure 10.3: quality (% descriptors right and under cutoff 100), database at 4 m" : \
       "Figure 10.5: quality (% descriptors right and under cutoff 100), database at 2 m")
   do for [q in "2 3 4"] {
@@ -351,12 +351,12 @@ int main(int argc, char** argv) {
       for (int q : {2000, 3000, 4000}) {
         if (std::find(distances.begin(), distances.end(), q) == distances.end()) continue;
         std::ofstream f(out_dir + "/fig" + fig + "_q" + std::to_string(q / 1000) + ".dat");
-        f << "cluster original segmented rescaled\n";
+        f << "# cluster original segmented rescaled\n";
         for (int ci = 0; ci < 3; ++ci) {
           f << clusters[ci].name;
           for (int m = 0; m < kMethods; ++m) {
             const Cell& c = cells[{q, d, clusters[ci].qm, clusters[ci].dm, m}];
-            f << ' ' << (fps_plot ? c.fps() : c.quality(0));
+            f << ' ' << (fps_plot ? c.fps_cpu() : c.quality(0));  // cpu fps: less disturbed by other users
           }
           f << '\n';
         }

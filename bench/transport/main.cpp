@@ -276,7 +276,7 @@ int main(int argc, char** argv) {
            << "Same run, same work: the single-thread loop against 2-4 threads joined by lossless SpscRings. "
               "Latency: synchronous (one frame in flight), overhead = end-to-end minus the stages' own work, per "
               "frame. Throughput: free-running with stages+2 frames in flight. "
-           << shape_frames << " frames each.\n\n"
+           << n << " frames each.\n\n"
            << markdown_shape(w, rows) << '\n';
       }
     }
