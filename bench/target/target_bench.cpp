@@ -70,6 +70,11 @@ double peak_rss_mb() {
 
 double us(Nanos ns) { return static_cast<double>(ns) / 1e3; }
 
+// Cycles per second from the median period between cycles (the stage's own rate).
+double stage_fps(const daemon::StageView& s) {
+  return s.perf.period.p50 > 0 ? 1e9 / static_cast<double>(s.perf.period.p50) : 0.0;
+}
+
 // A database of the scene's own posters (photograph as the reference image), for a board without one.
 Status build_scene_database(const config::Config& cfg, const std::string& path) {
   sift::SiftOptions so;
@@ -261,7 +266,8 @@ int main(int argc, char** argv) {
     for (const auto& [name, lim] : budget->stage) {
       bool found = false;
       for (const auto& s : stages) {
-        if (s.name == name) {
+        // "sift" also names the workers "sift-0", "sift-1", ...: each must meet the budget.
+        if (s.name == name || s.name.rfind(name + "-", 0) == 0) {
           check("stage " + name, lim, s.perf.work);
           found = true;
         }
@@ -287,7 +293,7 @@ int main(int argc, char** argv) {
           "    {\"name\": \"%s\", \"p50\": %.1f, \"p99\": %.1f, \"max\": %.1f, \"period_p50\": %.1f, "
           "\"fps\": %.2f, \"cycles\": %llu, \"drops\": %llu}%s\n",
           json_escape(s.name).c_str(), us(s.perf.work.p50), us(s.perf.work.p99), us(s.perf.work.max),
-          us(s.perf.period.p50), s.perf.fps, static_cast<unsigned long long>(s.perf.cycles),
+          us(s.perf.period.p50), stage_fps(s), static_cast<unsigned long long>(s.perf.cycles),
           static_cast<unsigned long long>(s.perf.drops + s.queue_drops), i + 1 < stages.size() ? "," : "");
     }
     std::printf("  ],\n  \"end_to_end\": {\"p50\": %.1f, \"p99\": %.1f, \"max\": %.1f, \"samples\": %u},\n",
@@ -313,7 +319,7 @@ int main(int argc, char** argv) {
     for (const auto& s : stages) {
       std::printf("%-12s %8.2fms %8.2fms %8.2fms %8.2fms %8.1f %10llu %8llu\n", s.name.c_str(),
                   ns_to_ms(s.perf.work.p50), ns_to_ms(s.perf.work.p99), ns_to_ms(s.perf.work.max),
-                  ns_to_ms(s.perf.period.p50), s.perf.fps, static_cast<unsigned long long>(s.perf.cycles),
+                  ns_to_ms(s.perf.period.p50), stage_fps(s), static_cast<unsigned long long>(s.perf.cycles),
                   static_cast<unsigned long long>(s.perf.drops + s.queue_drops));
     }
     std::printf("\nend to end (capture -> UDP): p50 %.2f ms, p99 %.2f ms, max %.2f ms (%u samples)\n",
