@@ -12,6 +12,9 @@
 namespace rangesift::camera::aravis {
 namespace {
 
+// Waits in tests are generous (a loaded CI machine): the derived timeouts are checked as values, not relied on.
+constexpr Nanos kWait = 2'000'000'000;
+
 CameraConfig fake_config(PixelFormat want, const char* pixel_format = nullptr, int width = 64, int height = 48) {
   CameraConfig c;
   c.name = "fake";
@@ -51,7 +54,7 @@ TEST_F(AravisFake, Mono8ToGreyIsPixelExact) {
   Nanos last_capture = 0;
   std::uint64_t last_id = 0;
   for (int i = 0; i < 5; ++i) {
-    auto f = cam->dequeue(pool_, 0);
+    auto f = cam->dequeue(pool_, kWait);
     ASSERT_TRUE(f) << f.error().message();
     const FrameMeta& m = f->meta();
     EXPECT_EQ(m.format, PixelFormat::grey8);
@@ -86,7 +89,7 @@ TEST_F(AravisFake, Mono16ToRangeIsPixelExact) {
   c.range_unit_mm = 0.5;
   auto cam = started(c);
   EXPECT_EQ(cam->wire_format(), WireFormat::u16);  // Mono16: the stock fake has no Coord3D_C16
-  auto f = cam->dequeue(pool_, 0);
+  auto f = cam->dequeue(pool_, kWait);
   ASSERT_TRUE(f) << f.error().message();
   EXPECT_EQ(f->meta().format, PixelFormat::range_u16);
   EXPECT_FLOAT_EQ(f->meta().range_unit_mm, 0.5f);  // no Scan3d nodes: the config's unit
@@ -126,7 +129,7 @@ TEST_F(AravisFake, Rgb8ToBgr) {
   auto cam = started(fake_config(PixelFormat::bgr8, "RGB8", 260, 8));
   EXPECT_EQ(cam->wire_format(), WireFormat::rgb8);
   FramePool wide("wide", 2, 260 * 8 * 3);
-  auto f = cam->dequeue(wide, 0);
+  auto f = cam->dequeue(wide, kWait);
   ASSERT_TRUE(f) << f.error().message();
   EXPECT_EQ(f->meta().stride, 260 * 3);
   expect_jet_ends(*f, 260);
@@ -136,7 +139,7 @@ TEST_F(AravisFake, BayerRg8ToBgr) {
   auto cam = started(fake_config(PixelFormat::bgr8, "BayerRG8", 260, 8));
   EXPECT_EQ(cam->wire_format(), WireFormat::bayer_rg8);
   FramePool wide("wide", 2, 260 * 8 * 3);
-  auto f = cam->dequeue(wide, 0);
+  auto f = cam->dequeue(wide, kWait);
   ASSERT_TRUE(f) << f.error().message();
   expect_jet_ends(*f, 260, /*swapped=*/true);
 }
@@ -178,24 +181,24 @@ TEST_F(AravisFake, BadConfigIsAClearError) {
 TEST_F(AravisFake, EmptyPoolIsAnUnderrunAndNotALeak) {
   auto cam = started(fake_config(PixelFormat::grey8));
   FramePool one("one", 1, 64 * 48);
-  auto held = cam->dequeue(one, 0);
+  auto held = cam->dequeue(one, kWait);
   ASSERT_TRUE(held);
-  auto r = cam->dequeue(one, 0);
+  auto r = cam->dequeue(one, kWait);
   ASSERT_FALSE(r);
   EXPECT_EQ(r.error().code(), Errc::exhausted);
   EXPECT_GE(cam->stats().underruns, 1u);
   held->reset();
-  EXPECT_TRUE(cam->dequeue(one, 0));  // the Aravis buffer went back too: streaming goes on
+  EXPECT_TRUE(cam->dequeue(one, kWait));  // the Aravis buffer went back too: streaming goes on
 }
 
 TEST_F(AravisFake, LadderRestartAndReopenResumeStreaming) {
   auto cam = started(fake_config(PixelFormat::grey8));
-  ASSERT_TRUE(cam->dequeue(pool_, 0));
+  ASSERT_TRUE(cam->dequeue(pool_, kWait));
   ASSERT_TRUE(cam->recover(RecoveryStep::requeue));
   ASSERT_TRUE(cam->recover(RecoveryStep::restart_stream));
-  ASSERT_TRUE(cam->dequeue(pool_, 0));
+  ASSERT_TRUE(cam->dequeue(pool_, kWait));
   ASSERT_TRUE(cam->recover(RecoveryStep::reopen));
-  auto f = cam->dequeue(pool_, 0);
+  auto f = cam->dequeue(pool_, kWait);
   ASSERT_TRUE(f) << f.error().message();
   EXPECT_EQ(f->meta().width, 64);  // settings re-applied after the reopen
   EXPECT_EQ(cam->recover(RecoveryStep::usb_reset).error().code(), Errc::unsupported);
@@ -226,6 +229,21 @@ TEST_F(AravisFake, SilentCameraTimesOutAndTheLadderBringsItBack) {
   EXPECT_GE(ladder.steps_taken(RecoveryStep::requeue), 2u);
   EXPECT_EQ(ladder.steps_taken(RecoveryStep::restart_stream), 1u);
   EXPECT_EQ(ladder.recovered_episodes(), 1u);
+}
+
+TEST_F(AravisFake, ControlLostIsAFaultThatAReopenClears) {
+  auto cam = started(fake_config(PixelFormat::grey8));
+  ASSERT_TRUE(cam->dequeue(pool_, kWait));
+  // What a GigE camera's heartbeat thread emits when the camera stops answering.
+  g_signal_emit_by_name(arv_camera_get_device(cam->native()), "control-lost");
+  EXPECT_TRUE(cam->control_lost());
+  auto r = cam->dequeue(pool_, kWait);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code(), Errc::io);
+  EXPECT_NE(r.error().what().find("control lost"), std::string::npos);
+  ASSERT_TRUE(cam->recover(RecoveryStep::reopen));
+  EXPECT_FALSE(cam->control_lost());
+  EXPECT_TRUE(cam->dequeue(pool_, kWait));
 }
 
 TEST_F(AravisFake, DiscoveryListsTheFakeCameraWithoutTheNetwork) {
