@@ -9,4 +9,5 @@ seconds=${1:-20}
 ./image/install-build-deps.sh
 cmake --preset release >/dev/null
 cmake --build --preset release -j"$(nproc)"
-exec ./build/release/src/tools/rangesift demo --config config/demo.toml --duration "$seconds"
+# The build tree holds the demo config with its photographs and the databases built from them (target rangesift_demo).
+exec ./build/release/src/tools/rangesift demo --seconds "$seconds"
