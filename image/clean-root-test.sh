@@ -6,7 +6,9 @@
 # of the .deb from the Debian mirror (downloaded packages cached in <out>/apt-archives), checks of what the
 # postinst did, `ldd` of every packaged ELF file inside the root, the installed unit's ExecStart= under
 # tests/package/run_unit.py (chroot, User=rangesift, real NOTIFY_SOCKET, READY=1 + WATCHDOG=1, inside a network
-# namespace with only lo), image/check-units.sh on the installed units, then remove + purge.
+# namespace with only lo), image/check-units.sh on the installed units, a systemd-nspawn boot of the root in which
+# systemd itself runs the sandboxed service on the demo config (READY + watchdog checked by
+# rangesift-bootcheck.service), then remove + purge.
 # The root stays in <out>/root for inspection. As root.
 set -euo pipefail
 
@@ -114,6 +116,32 @@ fi
 
 log "units: systemd-analyze verify + security"
 "$here/check-units.sh" "$root" || fail "unit checks"
+
+if [ -x "$root/usr/sbin/rangesiftd" ] && [ "${RANGESIFT_SKIP_NSPAWN:-0}" != 1 ] && command -v systemd-nspawn >/dev/null; then
+  # The real thing on amd64: systemd boots the clean root in a container (own network namespace), starts
+  # rangesift.service with all of its sandboxing on the demo config, and rangesift-bootcheck.service waits for
+  # READY + three watchdog periods, prints the verdict and powers the container off. Always under timeout -k: a
+  # container that falls into rescue mode keeps running.
+  log "boot: systemd-nspawn -b, rangesift.service on the demo config under systemd"
+  unmount_all
+  printf 'RANGESIFT_CONFIG=/usr/share/rangesift/demo.toml\n' > "$root/etc/default/rangesift"
+  touch "$root/etc/rangesift/bootcheck"
+  install -m 0644 "$here/systemd/rangesift-bootcheck.service" "$root/etc/systemd/system/"
+  install -m 0755 "$here/systemd/rangesift-bootcheck.sh" "$root/usr/local/sbin/rangesift-bootcheck"
+  ln -sf /etc/systemd/system/rangesift-bootcheck.service "$root/etc/systemd/system/multi-user.target.wants/"
+  t0=$SECONDS
+  timeout -k 10 "${RANGESIFT_NSPAWN_TIMEOUT:-180}" systemd-nspawn -q -D "$root" -b --register=no --keep-unit \
+    --private-network < /dev/null > "$out/nspawn-console.log" 2>&1 || true
+  verdict=$(tr -d '\r' < "$out/nspawn-console.log" | sed 's/\x1b\[[0-9;]*m//g' | grep -a 'RANGESIFT-BOOTCHECK' || true)
+  printf '%s\n' "$verdict" | sed 's/^/  /'
+  printf '%s\n' "$verdict" | grep -q 'RANGESIFT-BOOTCHECK PASS' ||
+    { tail -40 "$out/nspawn-console.log" >&2; fail "container boot check (console: $out/nspawn-console.log)"; }
+  log "boot: PASS in $((SECONDS - t0)) s"
+  rm -f "$root/etc/default/rangesift" "$root/etc/rangesift/bootcheck" "$root/usr/local/sbin/rangesift-bootcheck" \
+    "$root/etc/systemd/system/rangesift-bootcheck.service" "$root/etc/systemd/system/multi-user.target.wants/rangesift-bootcheck.service"
+  mount -t proc proc "$root/proc"
+  mount --bind /dev "$root/dev"
+fi
 
 log "remove + purge"
 in_root dpkg -r rangesift > "$out/remove.log" 2>&1 || { cat "$out/remove.log" >&2; fail "dpkg -r"; }

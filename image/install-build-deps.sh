@@ -33,6 +33,8 @@ test_pkgs=(
   python3 iproute2 util-linux
   # packaging checks (image/ci-package.sh): lintian on the .deb, mmdebstrap for the clean-root install test
   lintian mmdebstrap
+  # container boot of the clean root (image/clean-root-test.sh): systemd runs the sandboxed service
+  systemd-container
 )
 cross_pkgs=(
   g++-aarch64-linux-gnu qemu-user-static binfmt-support
