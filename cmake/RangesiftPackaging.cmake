@@ -94,7 +94,10 @@ if(RANGESIFT_TESTS AND Python3_Interpreter_FOUND)
              COMMAND unshare -n sh -c "ip link set lo up && exec \"$@\"" sh
                      ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/package/run_unit.py
                      /lib/systemd/system/rangesift.service --prefix ${_stage}
-                     --env RANGESIFT_CONFIG=/usr/share/rangesift/demo.toml ${RANGESIFT_RUN_UNIT_TEST_ENV})
+                     --env RANGESIFT_CONFIG=/usr/share/rangesift/demo.toml
+                     # the demo's status socket is in the host's /tmp, shared with anyone running the demo
+                     --env RANGESIFT__DAEMON__STATUS_SOCKET=${RANGESIFT_PKG_BUILD}/test-status.sock
+                     --expect-udp 47800 --log ${RANGESIFT_PKG_BUILD}/test-rangesiftd.log)
     set_tests_properties(package_unit_execstart PROPERTIES FIXTURES_REQUIRED package_stage LABELS package
                          TIMEOUT 180)
   endif()

@@ -108,7 +108,7 @@ if [ -x "$root/usr/sbin/rangesiftd" ]; then
   # Results go to 127.0.0.1 inside the namespace; nothing leaves the machine.
   unshare -n sh -c 'ip link set lo up && exec "$@"' sh \
     python3 "$root_dir/tests/package/run_unit.py" --root "$root" /lib/systemd/system/rangesift.service \
-      --env RANGESIFT_CONFIG=/usr/share/rangesift/demo.toml ${RANGESIFT_RUN_UNIT_ENV:-} \
+      --env RANGESIFT_CONFIG=/usr/share/rangesift/demo.toml --expect-udp 47800 \
       --log "$out/rangesiftd.log" || fail "rangesiftd did not run from the installed unit (log: $out/rangesiftd.log)"
 else
   log "run: SKIPPED: the package has no /usr/sbin/rangesiftd"
