@@ -187,10 +187,15 @@ if [ -n "${BOARD_RANGESIFT_CONFIG:-}${BOARD_RANGESIFT_ENV:-}" ]; then
   } > "$rootfs/etc/default/rangesift"
 fi
 # The units as installed on this board: verify prints nothing, exposure <= 3.0; the boot check unit verifies too.
+# RANGESIFT_IMAGE_SKIP_CHECKS=1 only to try the image pipeline with a package that has no daemon yet.
+if [ "${RANGESIFT_IMAGE_SKIP_CHECKS:-0}" = 1 ]; then
+  log "rootfs: unit checks SKIPPED (RANGESIFT_IMAGE_SKIP_CHECKS=1)"
+else
 "$here/check-units.sh" "$rootfs"
 out_verify=$(SYSTEMD_LOG_COLOR=0 systemd-analyze verify --root="$rootfs" --man=no --generators=no \
   "$rootfs/etc/systemd/system/rangesift-bootcheck.service" 2>&1) || true
 [ -z "$out_verify" ] || { echo "build-image.sh: rangesift-bootcheck.service: $out_verify" >&2; exit 1; }
+fi
 rm -rf "$rootfs/var/cache/apt/archives/"*.deb "$rootfs/var/lib/apt/lists/"* "$rootfs/tmp/"*
 
 # Kernel + initrd beside the image for QEMU (-kernel/-initrd) and for boards whose bootloader loads them.
