@@ -123,6 +123,25 @@ set(_deps
 if(RANGESIFT_WITH_IMGCODECS)
   list(APPEND _deps libopencv-imgcodecs406)
 endif()
+# Optional libraries found inside a module's own CMakeLists (their imported targets are not visible here): ask the
+# module's target what it links.
+function(_rangesift_links target pattern out)
+  set(${out} FALSE PARENT_SCOPE)
+  if(TARGET ${target})
+    get_target_property(_libs ${target} LINK_LIBRARIES)
+    if(_libs MATCHES "${pattern}")
+      set(${out} TRUE PARENT_SCOPE)
+    endif()
+  endif()
+endfunction()
+_rangesift_links(rangesift_record_format "ZSTD" _with_zstd)
+if(_with_zstd)
+  list(APPEND _deps libzstd1)  # compressed recordings
+endif()
+_rangesift_links(rangesift_v4l2 "V4LCONVERT" _with_v4lconvert)
+if(_with_v4lconvert)
+  list(APPEND _deps libv4lconvert0)  # MJPEG decoding in the V4L2 driver
+endif()
 if(RANGESIFT_WITH_ARAVIS)
   list(APPEND _deps libaravis-0.8-0 libglib2.0-0)
 endif()
