@@ -242,12 +242,20 @@ def main():
         user, group = last(svc, "User"), last(svc, "Group")
         extra = [g for v in svc.get("SupplementaryGroups", []) for g in v.split()]
         uid, gid, extra_gids = lookup_ids(args.root, user, group, extra) if user else (None, None, [])
-        limits = []
+        # Set here (the child inherits them). Raising a hard limit needs CAP_SYS_RESOURCE, which a container may
+        # not grant: then the soft limit goes as high as the hard one allows and the difference is reported.
         import resource
         for key, res in (("LimitRTPRIO", resource.RLIMIT_RTPRIO), ("LimitMEMLOCK", resource.RLIMIT_MEMLOCK)):
             if last(svc, key):
                 v = rlimit_value(last(svc, key))
-                limits.append((res, v))
+                try:
+                    resource.setrlimit(res, (v, v))
+                except (ValueError, OSError):
+                    hard = resource.getrlimit(res)[1]
+                    soft = hard if v == resource.RLIM_INFINITY else min(v, hard)
+                    resource.setrlimit(res, (soft, hard))
+                    print(f"run-unit: note: {key}={last(svc, key)} not settable here (no CAP_SYS_RESOURCE); "
+                          f"running with {soft}", flush=True)
         # systemd creates these before starting the process, owned by User=.
         for key, parent in (("RuntimeDirectory", "run"), ("StateDirectory", "var/lib")):
             for d in (w for v in svc.get(key, []) for w in v.split()):
@@ -258,8 +266,6 @@ def main():
         umask = int(last(svc, "UMask", "0022"), 8)
 
         def preexec():  # runs in the child between fork and exec
-            for res, v in limits:
-                resource.setrlimit(res, (v, v))
             os.chroot(args.root)
             os.chdir("/")
             os.umask(umask)
