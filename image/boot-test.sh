@@ -37,7 +37,7 @@ target() {  # resolve one symlink level inside the image
   case "$t" in
     "") echo "$1" ;;
     /*) echo "$t" ;;
-    *) echo "$(dirname "$1")/$t" ;;
+    *) local d; d=$(dirname "$1"); echo "${d%/}/$t" ;;
   esac
 }
 for f in vmlinuz initrd.img; do
