@@ -94,7 +94,10 @@ if(RANGESIFT_TESTS AND Python3_Interpreter_FOUND)
              COMMAND unshare -n sh -c "ip link set lo up && exec \"$@\"" sh
                      ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/package/run_unit.py
                      /lib/systemd/system/rangesift.service --prefix ${_stage}
-                     --env RANGESIFT_CONFIG=/usr/share/rangesift/demo.toml ${RANGESIFT_RUN_UNIT_TEST_ENV})
+                     --env RANGESIFT_CONFIG=/usr/share/rangesift/demo.toml
+                     # the demo's status socket is in the host's /tmp, shared with anyone running the demo
+                     --env RANGESIFT__DAEMON__STATUS_SOCKET=${RANGESIFT_PKG_BUILD}/test-status.sock
+                     --expect-udp 47800 --log ${RANGESIFT_PKG_BUILD}/test-rangesiftd.log)
     set_tests_properties(package_unit_execstart PROPERTIES FIXTURES_REQUIRED package_stage LABELS package
                          TIMEOUT 180)
   endif()
@@ -119,6 +122,25 @@ set(_deps
     adduser)
 if(RANGESIFT_WITH_IMGCODECS)
   list(APPEND _deps libopencv-imgcodecs406)
+endif()
+# Optional libraries found inside a module's own CMakeLists (their imported targets are not visible here): ask the
+# module's target what it links.
+function(_rangesift_links target pattern out)
+  set(${out} FALSE PARENT_SCOPE)
+  if(TARGET ${target})
+    get_target_property(_libs ${target} LINK_LIBRARIES)
+    if(_libs MATCHES "${pattern}")
+      set(${out} TRUE PARENT_SCOPE)
+    endif()
+  endif()
+endfunction()
+_rangesift_links(rangesift_record_format "ZSTD" _with_zstd)
+if(_with_zstd)
+  list(APPEND _deps libzstd1)  # compressed recordings
+endif()
+_rangesift_links(rangesift_v4l2 "V4LCONVERT" _with_v4lconvert)
+if(_with_v4lconvert)
+  list(APPEND _deps libv4lconvert0)  # MJPEG decoding in the V4L2 driver
 endif()
 if(RANGESIFT_WITH_ARAVIS)
   list(APPEND _deps libaravis-0.8-0 libglib2.0-0)

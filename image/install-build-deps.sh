@@ -34,6 +34,8 @@ test_pkgs=(
   # packaging checks (image/ci-package.sh): lintian on the .deb, mmdebstrap for the clean-root install test
   lintian mmdebstrap
   gnuplot-nox  # bench/: renders the PNG plots of the thesis-reproduction benchmarks (no X, no network)
+  # container boot of the clean root (image/clean-root-test.sh): systemd runs the sandboxed service
+  systemd-container
 )
 cross_pkgs=(
   g++-aarch64-linux-gnu qemu-user-static binfmt-support
