@@ -17,6 +17,9 @@
 #pragma GCC diagnostic ignored "-Wcast-align"
 #pragma GCC diagnostic ignored "-Wnull-dereference"
 #pragma GCC diagnostic ignored "-Wsign-compare"
+// hnswlib 0.6.2's SSE path prefetches one link past the end of a neighbour list (a heap over-read ASan reports);
+// we use none of its SIMD distances, so turn that path off. (bench/results/search.md was measured with it on.)
+#define NO_MANUAL_VECTORIZATION
 #include <hnswlib/hnswlib.h>
 #pragma GCC diagnostic pop
 
