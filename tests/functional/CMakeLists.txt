@@ -21,6 +21,7 @@ if(TARGET gv_scene_camera)
              COMMAND ${UNSHARE_EXECUTABLE} -n bash ${CMAKE_CURRENT_SOURCE_DIR}/aravis_daemon_test.sh
                      $<TARGET_FILE:gv_scene_camera> $<TARGET_FILE:rangesiftd> $<TARGET_FILE:rangesift> ${PROJECT_SOURCE_DIR}
                      ${CMAKE_BINARY_DIR}/config/demo/objects.rsdb)
-    set_tests_properties(functional_aravis_daemon PROPERTIES LABELS "functional;network" TIMEOUT 180)
+    # Serial: it measures a stall and its recovery against the watchdog limit, and a parallel run skews that.
+    set_tests_properties(functional_aravis_daemon PROPERTIES LABELS "functional;network" TIMEOUT 180 RUN_SERIAL TRUE)
   endif()
 endif()
