@@ -13,7 +13,7 @@
 namespace rangesift::tools {
 namespace {
 
-std::string json_escape(std::string_view s) {
+[[maybe_unused]] std::string json_escape(std::string_view s) {  // unused without image reading
   std::string out;
   for (const char c : s) {
     if (c == '"' || c == '\\') {
