@@ -31,15 +31,17 @@ add_custom_command(OUTPUT ${_demo_copies}
                    COMMAND ${CMAKE_COMMAND} -E copy ${_demo_src}/demo/objects.toml ${_demo_photos} ${_demo_out}/demo/
                    DEPENDS ${_demo_src}/demo.toml ${_demo_src}/demo/objects.toml ${_demo_photos}
                    COMMENT "demo configuration and photographs")
-if(EXISTS ${PROJECT_SOURCE_DIR}/src/tools/db_command.cpp)
+if(RANGESIFT_WITH_IMGCODECS AND NOT CMAKE_CROSSCOMPILING)
   set(_db_all $<TARGET_FILE:rangesift> db build --manifest ${_demo_out}/demo/objects.toml --out ${_demo_out}/demo/objects.rsdb
               --octaves all --ref-distance 3000)
   set(_db_one $<TARGET_FILE:rangesift> db build --manifest ${_demo_out}/demo/objects.toml --out ${_demo_out}/demo/objects-1oct.rsdb
               --octaves 1 --ref-distance 4000)
   set(_db_tool rangesift)
 else()
-  set(_db_all $<TARGET_FILE:rangesift_demo_db> ${_demo_out}/demo/objects.toml ${_demo_out}/demo/objects.rsdb 3000 0)
-  set(_db_one $<TARGET_FILE:rangesift_demo_db> ${_demo_out}/demo/objects.toml ${_demo_out}/demo/objects-1oct.rsdb 4000 1)
+  # No image-file reading (cross build): the small PPM-reading builder. Named by target, so CMake runs it through
+  # CMAKE_CROSSCOMPILING_EMULATOR (qemu) when cross-compiling.
+  set(_db_all rangesift_demo_db ${_demo_out}/demo/objects.toml ${_demo_out}/demo/objects.rsdb 3000 0)
+  set(_db_one rangesift_demo_db ${_demo_out}/demo/objects.toml ${_demo_out}/demo/objects-1oct.rsdb 4000 1)
   set(_db_tool rangesift_demo_db)
 endif()
 add_custom_command(OUTPUT ${_demo_out}/demo/objects.rsdb ${_demo_out}/demo/objects-1oct.rsdb
