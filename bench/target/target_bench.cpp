@@ -4,18 +4,17 @@
 // thread and peak RSS, as a table or one JSON document. A budget file makes it exit 3 when a limit is exceeded.
 //   rangesift-bench [--config FILE] [--recording FILE] [--duration S] [--budget FILE] [--json] [--build-db]
 #include <dirent.h>
+#include <sys/resource.h>
+#include <toml++/toml.h>
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <fstream>
 #include <map>
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include <CLI/CLI.hpp>
-#include <sys/resource.h>
-#include <toml++/toml.h>
 
 #include "base/clock.hpp"
 #include "config/config.hpp"

@@ -4,18 +4,18 @@
 // database {mo,so} x method {original, segmented, rescaled}: Sifter fps and quality. Then the same on real images
 // (Oxford boat and bark zoom sequences). Writes CSV, markdown tables and gnuplot PNGs like figures 10.1-10.5.
 //   bench_thesis --out DIR [--frames N] [--smoke]
+#include <sys/stat.h>
+
+#include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include <CLI/CLI.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-#include <sys/stat.h>
 
 #include "base/clock.hpp"
 #include "bench/thesis/quality.hpp"

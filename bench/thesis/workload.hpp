@@ -3,10 +3,9 @@
 // a wall at 7 m, seen by a 1296x964 colour camera and a co-located 176x144 SR-3000-like range camera; each frame has
 // its own noise seed (a short "recording" that loops).
 #include <memory>
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
-
-#include <opencv2/core.hpp>
 
 #include "daemon/scene.hpp"
 

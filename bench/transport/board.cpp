@@ -1,14 +1,13 @@
 #include "bench/transport/board.hpp"
 
-#include <unistd.h>
-
-#include <new>
-#include <stdexcept>
-
 #include <linux/futex.h>
 #include <sys/mman.h>
 #include <sys/resource.h>
 #include <sys/syscall.h>
+#include <unistd.h>
+
+#include <new>
+#include <stdexcept>
 
 namespace rangesift::bench {
 

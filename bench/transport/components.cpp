@@ -1,7 +1,6 @@
 #include "bench/transport/components.hpp"
 
 #include <cstring>
-
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 

@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -14,8 +15,6 @@
 #include <random>
 #include <stdexcept>
 #include <thread>
-
-#include <sys/wait.h>
 
 #include "base/perf_counter.hpp"
 #include "base/pool.hpp"
@@ -32,11 +31,16 @@ namespace rangesift::bench {
 
 std::string_view to_string(Transport t) noexcept {
   switch (t) {
-    case Transport::ring: return "ring";
-    case Transport::iox: return "iceoryx";
-    case Transport::tcp: return "tcp";
-    case Transport::mcast: return "mcast";
-    case Transport::mcast_mtu: return "mcast-mtu";
+    case Transport::ring:
+      return "ring";
+    case Transport::iox:
+      return "iceoryx";
+    case Transport::tcp:
+      return "tcp";
+    case Transport::mcast:
+      return "mcast";
+    case Transport::mcast_mtu:
+      return "mcast-mtu";
   }
   return "?";
 }
@@ -141,10 +145,13 @@ Hop make_hop(Transport t, int n, int hop_index, int port_base, LinkStore& store)
 std::unique_ptr<Inbox> open_inbox(Transport t, const EndSpec& e, FramePool* pool) {
   if (!e.present) return nullptr;
   switch (t) {
-    case Transport::ring: return std::make_unique<RingInbox>(*pool, *e.rings.at(0));
-    case Transport::tcp: return std::make_unique<TcpInbox>(e.fds.at(0));
+    case Transport::ring:
+      return std::make_unique<RingInbox>(*pool, *e.rings.at(0));
+    case Transport::tcp:
+      return std::make_unique<TcpInbox>(e.fds.at(0));
     case Transport::mcast:
-    case Transport::mcast_mtu: return std::make_unique<McastInbox>(e.fds.at(0), e.chunk);
+    case Transport::mcast_mtu:
+      return std::make_unique<McastInbox>(e.fds.at(0), e.chunk);
     case Transport::iox:
 #ifdef RANGESIFT_BENCH_ICEORYX
       return make_iox_inbox(e.topic);
@@ -158,10 +165,13 @@ std::unique_ptr<Inbox> open_inbox(Transport t, const EndSpec& e, FramePool* pool
 std::unique_ptr<Outbox> open_outbox(Transport t, const EndSpec& e, FramePool* pool) {
   if (!e.present) return nullptr;
   switch (t) {
-    case Transport::ring: return std::make_unique<RingOutbox>(*pool, e.rings);
-    case Transport::tcp: return std::make_unique<TcpOutbox>(e.fds);
+    case Transport::ring:
+      return std::make_unique<RingOutbox>(*pool, e.rings);
+    case Transport::tcp:
+      return std::make_unique<TcpOutbox>(e.fds);
     case Transport::mcast:
-    case Transport::mcast_mtu: return std::make_unique<McastOutbox>(e.fds.at(0), e.group, e.chunk);
+    case Transport::mcast_mtu:
+      return std::make_unique<McastOutbox>(e.fds.at(0), e.group, e.chunk);
     case Transport::iox:
 #ifdef RANGESIFT_BENCH_ICEORYX
       return make_iox_outbox(e.topic);

@@ -1,15 +1,15 @@
 // bench_transport: the thesis' chapter 5 experiments (transports, parallel pipelines, middleware overhead) on our
 // transports, plus the product's answer (fused stages). One command regenerates the CSVs, the markdown tables
 // and the PNG plots:  bench_transport --out DIR [--frames N] [--smoke] [--experiment linear|parallel|sync|all]
+#include <sys/stat.h>
+
+#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <fstream>
+#include <opencv2/core.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include <CLI/CLI.hpp>
-#include <opencv2/core.hpp>
-#include <sys/stat.h>
 
 #include "bench/transport/harness.hpp"
 #include "bench/transport/report.hpp"

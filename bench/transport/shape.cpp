@@ -4,11 +4,10 @@
 #include <atomic>
 #include <cstdio>
 #include <memory>
-#include <stdexcept>
-#include <thread>
-
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
+#include <stdexcept>
+#include <thread>
 
 #include "bench/transport/board.hpp"
 #include "ipc/spsc_ring.hpp"

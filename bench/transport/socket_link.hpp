@@ -2,11 +2,11 @@
 // Between processes over the loopback interface only: TCP on 127.0.0.1, and UDP multicast with
 // IP_MULTICAST_IF 127.0.0.1 + TTL 0 (never leaves the host). Sockets are made by the parent before fork();
 // each child keeps the ends it uses.
+#include <netinet/in.h>
+
 #include <cstdint>
 #include <string>
 #include <vector>
-
-#include <netinet/in.h>
 
 #include "bench/transport/link.hpp"
 

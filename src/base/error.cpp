@@ -6,15 +6,24 @@ namespace rangesift {
 
 std::string_view to_string(Errc code) noexcept {
   switch (code) {
-    case Errc::invalid_argument: return "invalid argument";
-    case Errc::bad_input: return "bad input";
-    case Errc::not_found: return "not found";
-    case Errc::io: return "I/O error";
-    case Errc::unsupported: return "unsupported";
-    case Errc::exhausted: return "exhausted";
-    case Errc::timeout: return "timeout";
-    case Errc::busy: return "busy";
-    case Errc::internal: return "internal error";
+    case Errc::invalid_argument:
+      return "invalid argument";
+    case Errc::bad_input:
+      return "bad input";
+    case Errc::not_found:
+      return "not found";
+    case Errc::io:
+      return "I/O error";
+    case Errc::unsupported:
+      return "unsupported";
+    case Errc::exhausted:
+      return "exhausted";
+    case Errc::timeout:
+      return "timeout";
+    case Errc::busy:
+      return "busy";
+    case Errc::internal:
+      return "internal error";
   }
   return "unknown error";
 }

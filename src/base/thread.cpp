@@ -2,11 +2,10 @@
 
 #include <pthread.h>
 #include <sched.h>
+#include <sys/mman.h>
 #include <unistd.h>
 
 #include <string>
-
-#include <sys/mman.h>
 
 #include "base/posix.hpp"
 

@@ -1,5 +1,7 @@
 #include "config/config.hpp"
 
+#include <toml++/toml.h>
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -8,8 +10,6 @@
 #include <map>
 #include <set>
 #include <sstream>
-
-#include <toml++/toml.h>
 
 namespace rangesift::config {
 namespace {
@@ -593,9 +593,12 @@ std::string_view to_string(QueueKind k) noexcept { return k == QueueKind::lossle
 
 std::string_view to_string(OutputMode m) noexcept {
   switch (m) {
-    case OutputMode::broadcast: return "broadcast";
-    case OutputMode::multicast: return "multicast";
-    case OutputMode::unicast: return "unicast";
+    case OutputMode::broadcast:
+      return "broadcast";
+    case OutputMode::multicast:
+      return "multicast";
+    case OutputMode::unicast:
+      return "unicast";
   }
   return "unknown";
 }

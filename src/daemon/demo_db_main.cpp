@@ -1,13 +1,13 @@
 // rangesift_demo_db: builds the demo object database at build time when the CLI's `db build` verb is not part of
 // this build. Reads the same manifest format ([[object]] name, image, distance_mm); images are binary PPM.
 // Usage: rangesift_demo_db MANIFEST OUT.rsdb REF_DISTANCE_MM OCTAVES(0 = all)
+#include <toml++/toml.h>
+
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <string>
-
 #include <opencv2/imgproc.hpp>
-#include <toml++/toml.h>
+#include <string>
 
 #include "daemon/scene.hpp"
 #include "db/builder.hpp"

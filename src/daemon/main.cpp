@@ -1,7 +1,6 @@
 // rangesiftd: the supervised real-time recognition daemon (foreground, logs to stderr; what systemd runs).
-#include <string>
-
 #include <CLI/CLI.hpp>
+#include <string>
 
 #include "daemon/daemon.hpp"
 

@@ -1,10 +1,10 @@
 #include "daemon/notifier.hpp"
 
+#include <systemd/sd-daemon.h>
+
 #include <cstdio>
 #include <cstdlib>
 #include <mutex>
-
-#include <systemd/sd-daemon.h>
 
 #include "base/log.hpp"
 

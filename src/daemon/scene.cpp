@@ -4,9 +4,8 @@
 #include <cmath>
 #include <fstream>
 #include <numbers>
-#include <random>
-
 #include <opencv2/imgproc.hpp>
+#include <random>
 
 namespace rangesift::daemon {
 namespace {

@@ -4,10 +4,9 @@
 // camera render it independently at their own capture times and the broadcast stage can ask what was really
 // there (ground truth for the demo's accuracy figure).
 #include <memory>
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
-
-#include <opencv2/core.hpp>
 
 #include "base/clock.hpp"
 #include "base/error.hpp"

@@ -1,12 +1,11 @@
 #include "ipc/wake_signal.hpp"
 
+#include <linux/futex.h>
+#include <sys/syscall.h>
 #include <unistd.h>
 
 #include <climits>
 #include <ctime>
-
-#include <linux/futex.h>
-#include <sys/syscall.h>
 
 namespace rangesift::ipc {
 namespace {

@@ -28,17 +28,11 @@ void register_monitor(CLI::App& app, int& exit_code);
 namespace {
 using Register = void (*)(CLI::App&, int&);
 constexpr Register kVerbs[] = {
-    register_version_info,
-    register_camera,
-    register_config,
-    register_db,
-    register_demo,
+    register_version_info, register_camera, register_config, register_db, register_demo,
 #if RANGESIFT_WITH_IMGCODECS  // image files: export/import PNG
-    register_export,
-    register_import,
+    register_export,       register_import,
 #endif
-    register_listen,
-    register_match,
+    register_listen,       register_match,
 #if RANGESIFT_WITH_ICEORYX && RANGESIFT_WITH_IMGCODECS  // monitor reads the taps and writes PNG snapshots
     register_monitor,
 #endif
@@ -46,9 +40,7 @@ constexpr Register kVerbs[] = {
 #if RANGESIFT_WITH_ICEORYX  // record attaches to the daemon's taps
     register_record,
 #endif
-    register_segment,
-    register_sift,
-    register_status,
+    register_segment,      register_sift,   register_status,
 };
 }  // namespace
 

@@ -3,6 +3,7 @@
 // ends with a summary: fps per stage, drops, accuracy against the generator's ground truth, latency p50/p99.
 #include <signal.h>
 #include <spawn.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -12,8 +13,6 @@
 #include <map>
 #include <string>
 #include <vector>
-
-#include <sys/wait.h>
 
 #include "base/clock.hpp"
 #include "config/config.hpp"

@@ -1,9 +1,8 @@
 // `rangesift`: the command-line tool. Each verb lives in its own <verb>_command.cpp and registers itself
 // through commands.hpp; this file only builds the parser and dispatches.
+#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
-
-#include <CLI/CLI.hpp>
 
 #include "tools/commands.hpp"
 

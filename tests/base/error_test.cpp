@@ -1,11 +1,10 @@
 #include "base/error.hpp"
 
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <cerrno>
-
-#include <gtest/gtest.h>
 
 #include "base/posix.hpp"
 

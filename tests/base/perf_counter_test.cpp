@@ -1,8 +1,8 @@
 #include "base/perf_counter.hpp"
 
-#include <vector>
-
 #include <gtest/gtest.h>
+
+#include <vector>
 
 namespace rangesift {
 namespace {

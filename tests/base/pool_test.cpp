@@ -1,11 +1,11 @@
 #include "base/pool.hpp"
 
+#include <gtest/gtest.h>
+
 #include <atomic>
 #include <set>
 #include <thread>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 namespace rangesift {
 namespace {

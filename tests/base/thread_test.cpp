@@ -1,10 +1,9 @@
 #include "base/thread.hpp"
 
+#include <gtest/gtest.h>
 #include <pthread.h>
 
 #include <thread>
-
-#include <gtest/gtest.h>
 
 namespace rangesift {
 namespace {

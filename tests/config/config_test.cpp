@@ -1,9 +1,9 @@
 #include "config/config.hpp"
 
+#include <gtest/gtest.h>
+
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 namespace rangesift::config {
 namespace {

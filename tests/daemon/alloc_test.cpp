@@ -2,6 +2,7 @@
 // pipeline thread while the demo pipeline runs in-process, after a warm-up. The stages whose per-frame path the
 // daemon owns (capture, fusion, broadcast) and search must not allocate at all (a thread that never allocated
 // does not appear in the report); segment and SIFT are reported per frame (OpenCV contours/morphology allocate).
+#include <gtest/gtest.h>
 #include <pthread.h>
 
 #include <array>
@@ -12,8 +13,6 @@
 #include <cstring>
 #include <new>
 #include <thread>
-
-#include <gtest/gtest.h>
 
 #include "config/config.hpp"
 #include "daemon/pipeline.hpp"

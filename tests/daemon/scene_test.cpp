@@ -1,6 +1,7 @@
 #include "daemon/scene.hpp"
 
 #include <gtest/gtest.h>
+
 #include <opencv2/core.hpp>
 
 #include "daemon/synthetic_camera.hpp"

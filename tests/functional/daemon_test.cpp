@@ -1,12 +1,12 @@
 // rangesiftd as a subprocess, with real sockets: sd_notify protocol over a NOTIFY_SOCKET the test owns, watchdog
 // behaviour under a stalled source, signals, configuration errors, the UDP results decoded by an independent
 // Python client, and recognition accuracy on the synthetic demo against the generator's ground truth.
+#include <gtest/gtest.h>
+
 #include <cstdlib>
 #include <filesystem>
 #include <regex>
 #include <set>
-
-#include <gtest/gtest.h>
 
 #include "daemon/status_server.hpp"
 #include "subprocess.hpp"

@@ -1,10 +1,10 @@
 #include "ipc/freshest_ring.hpp"
 
+#include <gtest/gtest.h>
+
 #include <cstdlib>
 #include <thread>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "base/pool.hpp"
 

@@ -1,11 +1,11 @@
 #include "ipc/spsc_ring.hpp"
 
+#include <gtest/gtest.h>
+
 #include <cstdlib>
 #include <memory>
 #include <string>
 #include <thread>
-
-#include <gtest/gtest.h>
 
 #include "base/clock.hpp"
 

@@ -1,8 +1,8 @@
 #include "ipc/wake_signal.hpp"
 
-#include <thread>
-
 #include <gtest/gtest.h>
+
+#include <thread>
 
 namespace rangesift::ipc {
 namespace {

@@ -1,8 +1,8 @@
 #include "net/protocol.hpp"
 
-#include <array>
-
 #include <gtest/gtest.h>
+
+#include <array>
 
 #include "net/udp.hpp"
 
