@@ -77,7 +77,13 @@ start_range
 n2=$(wc -l <"$T/results2")
 [ "$n2" -ge 1 ] || fail "results did not resume after the range camera came back"
 grep -q 'recovery step' "$T/daemon.log" || fail "no recovery step logged"
-grep -q 'every stage fresh again' "$T/daemon.log" || fail "the watchdog never saw every stage fresh again"
+# The watchdog notices on its next tick, which may come after the first results: give it up to 10 s.
+fresh=no
+for _ in $(seq 1 20); do
+  if grep -q 'every stage fresh again' "$T/daemon.log"; then fresh=yes; break; fi
+  sleep 0.5
+done
+[ "$fresh" = yes ] || fail "the watchdog never saw every stage fresh again"
 echo "results after the restart: $n2 datagrams"
 if [ -n "$DB" ]; then
   "$CLI" listen -c "$T/demo.toml" --json --count 40 --seconds 30 >"$T/results3" || true
