@@ -1,7 +1,7 @@
 # Recording format (reader, writer) and the playback camera.
 add_library(rangesift_record_format crc32c.cpp codec.cpp parser.cpp)
 target_include_directories(rangesift_record_format PUBLIC ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(rangesift_record_format PRIVATE rangesift_flags)
+target_link_libraries(rangesift_record_format PUBLIC rangesift_base PRIVATE rangesift_flags)
 # zstd is optional (libzstd-dev): without it, compressed recordings are reported as unsupported.
 pkg_check_modules(ZSTD IMPORTED_TARGET libzstd)
 if(ZSTD_FOUND)

@@ -33,37 +33,16 @@ const char* to_string(Codec codec) noexcept {
   return "?";
 }
 
-const char* pixel_format_name(PixelFormat f) noexcept {
-  switch (f) {
-    case PixelFormat::grey8:
-      return "grey8";
-    case PixelFormat::bgr8:
-      return "bgr8";
-    case PixelFormat::rgb8:
-      return "rgb8";
-    case PixelFormat::range_u16:
-      return "range_u16";
-    case PixelFormat::range_f32:
-      return "range_f32";
-  }
-  return "?";
-}
-
+// The names and sizes are base's (src/base/frame.hpp); a damaged file may hold a value outside the enum, which
+// gets "?" and 0 bytes here so the reader can refuse it.
 bool valid_pixel_format(std::uint8_t raw) noexcept { return raw <= static_cast<std::uint8_t>(PixelFormat::range_f32); }
 
+const char* pixel_format_name(PixelFormat f) noexcept {
+  return valid_pixel_format(static_cast<std::uint8_t>(f)) ? to_string(f).data() : "?";
+}
+
 int pixel_bytes(PixelFormat f) noexcept {
-  switch (f) {
-    case PixelFormat::grey8:
-      return 1;
-    case PixelFormat::bgr8:
-    case PixelFormat::rgb8:
-      return 3;
-    case PixelFormat::range_u16:
-      return 2;
-    case PixelFormat::range_f32:
-      return 4;
-  }
-  return 0;
+  return valid_pixel_format(static_cast<std::uint8_t>(f)) ? bytes_per_pixel(f) : 0;
 }
 
 void encode_file_header(std::vector<std::byte>& out) {

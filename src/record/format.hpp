@@ -48,7 +48,7 @@ const char* to_string(StreamRole role) noexcept;
 const char* to_string(Codec codec) noexcept;
 // Bytes per pixel of a pixel format; 0 for a value that is not a PixelFormat (from a damaged file).
 int pixel_bytes(PixelFormat f) noexcept;
-const char* pixel_format_name(PixelFormat f) noexcept;  // = to_string() of base, without linking it
+const char* pixel_format_name(PixelFormat f) noexcept;  // base's to_string(), "?" for a damaged value
 bool valid_pixel_format(std::uint8_t raw) noexcept;
 
 // Pinhole intrinsics of one camera (0 = unknown).
