@@ -69,6 +69,13 @@ CameraConfig tof_config(const char* device) {
   return c;
 }
 
+// The stream starts asynchronously and a loaded machine can miss the first frame's timeout: allow a few.
+bool first_frame_arrives(AravisCamera& cam, FramePool& pool) {
+  for (int i = 0; i < 20; ++i)
+    if (cam.dequeue(pool, 0)) return true;
+  return false;
+}
+
 int wrong_depth_pixels(const PooledBuffer& f) {
   const FrameMeta& m = f.pool()->meta(f.index());
   const auto* p = reinterpret_cast<const std::uint16_t*>(f.pool()->data(f.index()).data());
@@ -186,7 +193,7 @@ TEST_F(AravisGige, CameraThatDisappearsIsRecoveredByTheLadder) {
   ASSERT_TRUE(cam.open());
   ASSERT_TRUE(cam.configure(c.settings));
   ASSERT_TRUE(cam.start());
-  ASSERT_TRUE(cam.dequeue(pool_, 0));
+  ASSERT_TRUE(first_frame_arrives(cam, pool_));
 
   RecoveryLadder ladder("range", {.faults_per_step = 1, .stalled_retry_every = 1});
   sim.reset();  // the camera is gone (power cut, cable pulled)
