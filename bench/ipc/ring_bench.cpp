@@ -1,14 +1,16 @@
 // Ring hop latency and throughput between two pinned threads, side by side with the reference every
 // textbook queue is measured against: a std::mutex + std::condition_variable deque.
 //
-//   bench_ring [--smoke] [--samples N] [--period-ms P] [--markdown]
+//   bench_ring [--smoke] [--samples N] [--period-ms P] [--window-us W] [--markdown]
 //
 // Latency: the producer stamps CLOCK_MONOTONIC, copies the payload (16-byte handle or a 320x240 RGB frame,
 // 230 KB, into a pool buffer), pushes; the consumer stamps on receipt. One item in flight at a time, so the
 // figure is the hop, not queueing. Two cadences: back-to-back ("asap", the consumer may still be awake) and
 // 50 fps (the consumer sleeps on its futex between frames: the wake-up dominates). Throughput: items/s
-// streamed back-to-back with 16-byte handles.
+// streamed back-to-back with 16-byte handles. The "+ anticipation" rows let the consumer learn the cadence and
+// poll for W µs around each expected arrival instead of sleeping through it (ArrivalAnticipator).
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <condition_variable>
 #include <cstdio>
@@ -83,6 +85,7 @@ struct Options {
   int samples = 2000;
   int slow_samples = 300;  // at 50 fps: 300 samples = 6 s per case
   double period_ms = 20.0;
+  double window_us = 200.0;  // anticipation window of the "+ anticipation" rows
   bool markdown = false;
 };
 
@@ -136,6 +139,42 @@ Case run_latency(const std::string& queue, bool big, rs::Nanos period, int sampl
   return c;
 }
 
+constexpr std::size_t kCasesPerGroup = 5;  // the four ring variants, then the reference
+
+// The consumer's anticipation is set before its thread starts (thread creation orders it).
+Case run_spsc(const std::string& name, bool big, rs::Nanos period, int n, rs::Nanos window) {
+  rs::ipc::SpscRing<Handle16> ring(4);
+  ring.anticipate(window);
+  return run_latency(
+      name, big, period, n,
+      [&](rs::Nanos t, std::uint32_t idx) {
+        (void)ring.try_push(Handle16{idx, 0, t});
+      },
+      [&](rs::Nanos to) -> std::optional<std::pair<rs::Nanos, std::uint32_t>> {
+        auto v = ring.pop_wait(to);
+        if (!v) return std::nullopt;
+        return std::pair{v->t_sent, v->index};
+      });
+}
+
+// Tokens are 8 bytes; the send time travels in a side array indexed by buffer (as FrameMeta does).
+Case run_freshest(const std::string& name, bool big, rs::Nanos period, int n, rs::Nanos window) {
+  rs::ipc::FreshestRing<Token8> ring(4);
+  ring.anticipate(window);
+  std::array<std::atomic<rs::Nanos>, 4> sent{};
+  return run_latency(
+      name, big, period, n,
+      [&](rs::Nanos t, std::uint32_t idx) {
+        sent[idx].store(t, std::memory_order_relaxed);
+        (void)ring.push(Token8{idx, 0});
+      },
+      [&](rs::Nanos to) -> std::optional<std::pair<rs::Nanos, std::uint32_t>> {
+        auto v = ring.pop_wait(to);
+        if (!v) return std::nullopt;
+        return std::pair{sent[v->index].load(std::memory_order_relaxed), v->index};
+      });
+}
+
 template <class Push, class Pop>
 double run_throughput(std::uint64_t items, Push push, Pop pop) {
   std::thread consumer([&] {
@@ -167,60 +206,37 @@ int main(int argc, char** argv) {
       opt.slow_samples = std::max(10, opt.samples / 10);
     } else if (a == "--period-ms" && i + 1 < argc) {
       opt.period_ms = std::stod(argv[++i]);
+    } else if (a == "--window-us" && i + 1 < argc) {
+      opt.window_us = std::stod(argv[++i]);
     } else if (a == "--markdown") {
       opt.markdown = true;
     } else {
-      std::fprintf(stderr, "usage: bench_ring [--smoke] [--samples N] [--period-ms P] [--markdown]\n");
+      std::fprintf(stderr, "usage: bench_ring [--smoke] [--samples N] [--period-ms P] [--window-us W] [--markdown]\n");
       return 2;
     }
   }
   std::vector<Case> cases;
   const rs::Nanos period = rs::ms_to_ns(opt.period_ms);
+  const auto window = static_cast<rs::Nanos>(opt.window_us * 1e3);
+  const std::string with_window = " + anticipation " + std::to_string(static_cast<int>(opt.window_us)) + " µs";
   for (const bool big : {false, true}) {
     for (const rs::Nanos p : {rs::Nanos{0}, period}) {
       const int n = p > 0 ? opt.slow_samples : opt.samples;
-      {
-        rs::ipc::SpscRing<Handle16> ring(4);
-        cases.push_back(run_latency(
-            "SpscRing (lossless)", big, p, n,
-            [&](rs::Nanos t, std::uint32_t idx) {
-              (void)ring.try_push(Handle16{idx, 0, t});
-            },
-            [&](rs::Nanos to) -> std::optional<std::pair<rs::Nanos, std::uint32_t>> {
-              auto v = ring.pop_wait(to);
-              if (!v) return std::nullopt;
-              return std::pair{v->t_sent, v->index};
-            }));
-      }
-      {
-        // Tokens are 8 bytes; the send time travels in a side array indexed by buffer (as FrameMeta does).
-        rs::ipc::FreshestRing<Token8> ring(4);
-        std::array<std::atomic<rs::Nanos>, 4> sent{};
-        cases.push_back(run_latency(
-            "FreshestRing (drop-oldest)", big, p, n,
-            [&](rs::Nanos t, std::uint32_t idx) {
-              sent[idx].store(t, std::memory_order_relaxed);
-              (void)ring.push(Token8{idx, 0});
-            },
-            [&](rs::Nanos to) -> std::optional<std::pair<rs::Nanos, std::uint32_t>> {
-              auto v = ring.pop_wait(to);
-              if (!v) return std::nullopt;
-              return std::pair{sent[v->index].load(std::memory_order_relaxed), v->index};
-            }));
-      }
-      {
-        MutexQueue<Handle16> q;
-        cases.push_back(run_latency(
-            "mutex+condvar deque (reference)", big, p, n,
-            [&](rs::Nanos t, std::uint32_t idx) {
-              q.push(Handle16{idx, 0, t});
-            },
-            [&](rs::Nanos to) -> std::optional<std::pair<rs::Nanos, std::uint32_t>> {
-              auto v = q.pop_wait(to);
-              if (!v) return std::nullopt;
-              return std::pair{v->t_sent, v->index};
-            }));
-      }
+      cases.push_back(run_spsc("SpscRing (lossless)", big, p, n, 0));
+      cases.push_back(run_freshest("FreshestRing (drop-oldest)", big, p, n, 0));
+      cases.push_back(run_spsc("SpscRing" + with_window, big, p, n, window));
+      cases.push_back(run_freshest("FreshestRing" + with_window, big, p, n, window));
+      MutexQueue<Handle16> q;
+      cases.push_back(run_latency(
+          "mutex+condvar deque (reference)", big, p, n,
+          [&](rs::Nanos t, std::uint32_t idx) {
+            q.push(Handle16{idx, 0, t});
+          },
+          [&](rs::Nanos to) -> std::optional<std::pair<rs::Nanos, std::uint32_t>> {
+            auto v = q.pop_wait(to);
+            if (!v) return std::nullopt;
+            return std::pair{v->t_sent, v->index};
+          }));
     }
   }
 
@@ -245,7 +261,7 @@ int main(int argc, char** argv) {
   std::printf("|---|---|---|---:|---:|---:|---:|---:|\n");
   for (std::size_t i = 0; i < cases.size(); ++i) {
     const Case& c = cases[i];
-    const Case& ref = cases[i - i % 3 + 2];
+    const Case& ref = cases[i - i % kCasesPerGroup + kCasesPerGroup - 1];
     std::printf("| %s | %s | %s | %.1f | %.1f | %.1f | %.3f | %.2fx |\n", c.queue.c_str(), c.payload.c_str(),
                 c.cadence.c_str(), rs::ns_to_us(c.lat.p50), rs::ns_to_us(c.lat.p99), rs::ns_to_us(c.lat.max),
                 c.cpu_ms_per_item,

@@ -15,6 +15,7 @@
 #include <type_traits>
 
 #include "base/clock.hpp"
+#include "ipc/pop_wait.hpp"
 #include "ipc/spsc_ring.hpp"
 #include "ipc/wake_signal.hpp"
 
@@ -74,17 +75,11 @@ class FreshestRing {
   }
 
   [[nodiscard]] std::optional<T> pop_wait(Nanos timeout_ns, int spin = 0) noexcept {
-    for (int i = 0; i < spin; ++i) {
-      if (auto v = try_pop()) return v;
-    }
-    const Nanos deadline = monotonic_ns() + timeout_ns;
-    for (;;) {
-      const std::uint32_t epoch = signal_.epoch();
-      if (auto v = try_pop()) return v;
-      const Nanos left = deadline - monotonic_ns();
-      if (left <= 0 || !signal_.wait(epoch, left)) return try_pop();
-    }
+    return ipc::pop_wait(signal_, anticipator_, timeout_ns, spin, [this] { return try_pop(); });
   }
+  // Consumer: learn the producer's cadence and poll for `window_ns` around each expected arrival instead of
+  // sleeping through it (see ArrivalAnticipator); 0 turns it off. Call from the consumer thread.
+  void anticipate(Nanos window_ns) noexcept { anticipator_ = ArrivalAnticipator(window_ns); }
 
   [[nodiscard]] std::size_t size() const noexcept {
     const std::uint64_t h = head_.load(std::memory_order_acquire);
@@ -103,6 +98,7 @@ class FreshestRing {
   alignas(kCacheLine) std::atomic<std::uint64_t> head_{0};
   alignas(kCacheLine) std::atomic<std::uint64_t> drops_{0};
   alignas(kCacheLine) WakeSignal signal_;
+  alignas(kCacheLine) ArrivalAnticipator anticipator_;  // consumer-owned
 };
 
 }  // namespace rangesift::ipc

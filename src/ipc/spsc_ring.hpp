@@ -13,6 +13,7 @@
 #include <utility>
 
 #include "base/clock.hpp"
+#include "ipc/pop_wait.hpp"
 #include "ipc/wake_signal.hpp"
 
 namespace rangesift::ipc {
@@ -68,19 +69,13 @@ class SpscRing {
     return out;
   }
 
-  // Consumer: waits up to timeout_ns for an item (futex; no spinning beyond `spin` tries).
+  // Consumer: waits up to timeout_ns for an item (futex; `spin` tries first).
   [[nodiscard]] std::optional<T> pop_wait(Nanos timeout_ns, int spin = 0) noexcept {
-    for (int i = 0; i < spin; ++i) {
-      if (auto v = try_pop()) return v;
-    }
-    const Nanos deadline = monotonic_ns() + timeout_ns;
-    for (;;) {
-      const std::uint32_t epoch = signal_.epoch();
-      if (auto v = try_pop()) return v;
-      const Nanos left = deadline - monotonic_ns();
-      if (left <= 0 || !signal_.wait(epoch, left)) return try_pop();
-    }
+    return ipc::pop_wait(signal_, anticipator_, timeout_ns, spin, [this] { return try_pop(); });
   }
+  // Consumer: learn the producer's cadence and poll for `window_ns` around each expected arrival instead of
+  // sleeping through it (see ArrivalAnticipator); 0 turns it off. Call from the consumer thread.
+  void anticipate(Nanos window_ns) noexcept { anticipator_ = ArrivalAnticipator(window_ns); }
 
   // Approximate (exact when called from either endpoint with the other idle).
   [[nodiscard]] std::size_t size() const noexcept {
@@ -103,6 +98,7 @@ class SpscRing {
   alignas(kCacheLine) std::atomic<std::size_t> head_{0};
   std::size_t tail_cache_ = 0;  // consumer's copy of tail_
   alignas(kCacheLine) WakeSignal signal_;
+  alignas(kCacheLine) ArrivalAnticipator anticipator_;  // consumer-owned
 };
 
 }  // namespace rangesift::ipc
