@@ -1,7 +1,7 @@
 // Ring hop latency and throughput between two pinned threads, side by side with the reference every
 // textbook queue is measured against: a std::mutex + std::condition_variable deque.
 //
-//   bench_ring [--smoke] [--samples N] [--period-ms P] [--window-us W] [--markdown]
+//   bench_ring [--smoke] [--samples N] [--period-ms P] [--window-us W] [--fifo PRIO] [--markdown]
 //
 // Latency: the producer stamps CLOCK_MONOTONIC, copies the payload (16-byte handle or a 320x240 RGB frame,
 // 230 KB, into a pool buffer), pushes; the consumer stamps on receipt. One item in flight at a time, so the
@@ -86,6 +86,7 @@ struct Options {
   int slow_samples = 300;  // at 50 fps: 300 samples = 6 s per case
   double period_ms = 20.0;
   double window_us = 200.0;  // anticipation window of the "+ anticipation" rows
+  int fifo = 0;              // SCHED_FIFO priority of both threads (as the daemon runs on a robot); 0 = SCHED_OTHER
   bool markdown = false;
 };
 
@@ -208,11 +209,22 @@ int main(int argc, char** argv) {
       opt.period_ms = std::stod(argv[++i]);
     } else if (a == "--window-us" && i + 1 < argc) {
       opt.window_us = std::stod(argv[++i]);
+    } else if (a == "--fifo" && i + 1 < argc) {
+      opt.fifo = std::stoi(argv[++i]);
     } else if (a == "--markdown") {
       opt.markdown = true;
     } else {
-      std::fprintf(stderr, "usage: bench_ring [--smoke] [--samples N] [--period-ms P] [--window-us W] [--markdown]\n");
+      std::fprintf(
+          stderr,
+          "usage: bench_ring [--smoke] [--samples N] [--period-ms P] [--window-us W] [--fifo PRIO] [--markdown]\n");
       return 2;
+    }
+  }
+  // Threads inherit the creator's policy: both ends of every case run SCHED_FIFO, as stages do on a robot.
+  if (opt.fifo > 0) {
+    if (auto st = rs::set_current_thread_fifo(opt.fifo); !st) {
+      std::fprintf(stderr, "bench_ring: --fifo %d: %s\n", opt.fifo, st.error().message().c_str());
+      return 1;
     }
   }
   std::vector<Case> cases;

@@ -219,9 +219,10 @@ void read_thread(Reader& parent, std::string_view name, ThreadSpec& spec, bool h
   if (has_queue) {
     r.integer("queue_depth", spec.queue_depth, 1, 4096);
     r.choice("queue_kind", spec.queue_kind, {{"lossless", QueueKind::lossless}, {"freshest", QueueKind::freshest}});
+    r.integer("spin_us", spec.spin_us, 0, 10'000);
   }
   if (workers != nullptr) r.integer("workers", *workers, 1, 64);
-  r.finish(has_queue ? "cpu, priority, queue_depth, queue_kind" : "cpu, priority");
+  r.finish(has_queue ? "cpu, priority, queue_depth, queue_kind, spin_us" : "cpu, priority");
 }
 
 // Keys of a synthetic camera's params table, with their allowed range (validated here: no driver does it).

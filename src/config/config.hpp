@@ -21,6 +21,7 @@ struct ThreadSpec {
   int priority = 0;       // 0 = SCHED_OTHER, 1..99 = SCHED_FIFO
   int queue_depth = 4;    // entries of the stage's input ring
   QueueKind queue_kind = QueueKind::freshest;
+  int spin_us = 0;  // consumer polls this long around each expected arrival (ipc::ArrivalAnticipator); 0 = sleep
 };
 
 struct Threads {

@@ -45,11 +45,13 @@ using JobToken = std::uint32_t;
 template <class T>
 class Edge {
  public:
-  Edge(config::QueueKind kind, std::size_t depth) {
-    if (kind == config::QueueKind::freshest) {
-      ring_.template emplace<1>(depth);
+  explicit Edge(const config::ThreadSpec& spec) {
+    const auto depth = static_cast<std::size_t>(spec.queue_depth);
+    const Nanos window = static_cast<Nanos>(spec.spin_us) * 1000;
+    if (spec.queue_kind == config::QueueKind::freshest) {
+      ring_.template emplace<1>(depth).anticipate(window);
     } else {
-      ring_.template emplace<2>(depth);
+      ring_.template emplace<2>(depth).anticipate(window);
     }
   }
   // Returns an entry the caller must dispose of (evicted oldest, or `item` itself when a lossless ring is full).
@@ -164,6 +166,8 @@ struct Pipeline::Impl {
     StageRecord* record = nullptr;
   };
   Source colour, range;
+  // Fusion waits on both capture rings at once: each capture thread also rings this after its push.
+  ipc::WakeSignal fusion_input;
 
   std::unique_ptr<Edge<PairToken>> pairs;
   std::unique_ptr<FramePool> job_pool;
@@ -223,6 +227,7 @@ struct Pipeline::Impl {
         const FrameToken tok{frame->index(), static_cast<std::uint32_t>(frame->meta().frame_id)};
         frame->release();
         if (auto back = src.out->push(tok)) src.pool->release(back->index);
+        fusion_input.notify();
         continue;
       }
       if (frame.error().code() == Errc::exhausted) {
@@ -253,26 +258,22 @@ struct Pipeline::Impl {
   void fusion_loop() {
     setup_thread("fusion", cfg.threads.fusion);
     fusion::Fuser<PooledBuffer> fuser(make_fuser_options(cfg));
+    ipc::ArrivalAnticipator input_anticipator(static_cast<Nanos>(cfg.threads.capture.spin_us) * 1000);
     while (!stopping.load(std::memory_order_relaxed)) {
       fusion_rec->perf.beat(monotonic_ns());
-      std::optional<FrameToken> tok;
-      fusion::Stream stream = fusion::Stream::colour;
-      Source* src = &colour;
-      if ((tok = colour.out->try_pop())) {
-      } else if ((tok = range.out->try_pop())) {
-        stream = fusion::Stream::range;
-        src = &range;
-      } else if ((tok = colour.out->pop_wait(kPollNs / 2))) {
-      } else if ((tok = range.out->try_pop())) {
-        stream = fusion::Stream::range;
-        src = &range;
-      } else {
-        continue;
-      }
+      auto next = ipc::pop_wait(fusion_input, input_anticipator, kPollNs, 0,
+                                [this]() -> std::optional<std::pair<fusion::Stream, FrameToken>> {
+                                  if (auto c = colour.out->try_pop()) return std::pair{fusion::Stream::colour, *c};
+                                  if (auto r = range.out->try_pop()) return std::pair{fusion::Stream::range, *r};
+                                  return std::nullopt;
+                                });
+      if (!next) continue;
+      const auto [stream, tok] = *next;
+      Source* src = stream == fusion::Stream::colour ? &colour : &range;
       const Nanos t0 = monotonic_ns();
       // Paired by capture time (each source maps its timestamps to CLOCK_MONOTONIC), not by when we popped them.
-      const Nanos t_frame = src->pool->meta(tok->index).t_capture_ns;
-      auto pair = fuser.process(stream, PooledBuffer(*src->pool, tok->index), t_frame);
+      const Nanos t_frame = src->pool->meta(tok.index).t_capture_ns;
+      auto pair = fuser.process(stream, PooledBuffer(*src->pool, tok.index), t_frame);
       if (pair) {
         tap->on_pair(pair->colour.meta(), pair->colour.data(), pair->range.meta(), pair->range.data());
         const PairToken pt{pair->colour.release(), pair->range.release()};
@@ -592,8 +593,7 @@ Result<std::unique_ptr<Pipeline>> Pipeline::create(const config::Config& cfg, Ta
     const auto count =
         static_cast<std::uint32_t>(2 * cfg.threads.capture.queue_depth + 2 * cfg.threads.fusion.queue_depth + 8);
     src.pool = std::make_unique<FramePool>(cc.name, count, bytes);
-    src.out = std::make_unique<Edge<FrameToken>>(cfg.threads.capture.queue_kind,
-                                                 static_cast<std::size_t>(cfg.threads.capture.queue_depth));
+    src.out = std::make_unique<Edge<FrameToken>>(cfg.threads.capture);
     src.record = m.add_record(cc.name, true);
   }
   if (!m.scene) {
@@ -602,7 +602,7 @@ Result<std::unique_ptr<Pipeline>> Pipeline::create(const config::Config& cfg, Ta
   }
 
   const auto& t = cfg.threads;
-  m.pairs = std::make_unique<Edge<PairToken>>(t.fusion.queue_kind, static_cast<std::size_t>(t.fusion.queue_depth));
+  m.pairs = std::make_unique<Edge<PairToken>>(t.fusion);
   const int colour_px = std::max(1, m.colour.config.settings.width) * std::max(1, m.colour.config.settings.height);
   const int job_px = cfg.daemon.max_segment_px > 0 ? cfg.daemon.max_segment_px : colour_px;
   m.job_pool = std::make_unique<FramePool>("segments", static_cast<std::uint32_t>(cfg.daemon.segment_pool),
@@ -613,13 +613,10 @@ Result<std::unique_ptr<Pipeline>> Pipeline::create(const config::Config& cfg, Ta
     j.features.descriptors.reserve(4096 * sift::kDescriptorBytes);
   }
   for (int w = 0; w < t.sift_workers; ++w) {
-    m.to_sift.push_back(
-        std::make_unique<Edge<JobToken>>(t.segment.queue_kind, static_cast<std::size_t>(t.segment.queue_depth)));
-    m.from_sift.push_back(
-        std::make_unique<Edge<JobToken>>(t.sift.queue_kind, static_cast<std::size_t>(t.sift.queue_depth)));
+    m.to_sift.push_back(std::make_unique<Edge<JobToken>>(t.segment));
+    m.from_sift.push_back(std::make_unique<Edge<JobToken>>(t.sift));
   }
-  m.to_broadcast =
-      std::make_unique<Edge<JobToken>>(t.search.queue_kind, static_cast<std::size_t>(t.search.queue_depth));
+  m.to_broadcast = std::make_unique<Edge<JobToken>>(t.search);
 
   auto sender = net::Sender::open(make_endpoint(cfg));
   if (!sender) return std::unexpected(sender.error().context("output"));
@@ -703,6 +700,7 @@ void Pipeline::stop() noexcept {
   // Wake every consumer so each thread sees the flag within one poll period; then join producer-first.
   m.colour.out->wake();
   m.range.out->wake();
+  m.fusion_input.notify_all();
   m.pairs->wake();
   for (auto& e : m.to_sift) e->wake();
   for (auto& e : m.from_sift) e->wake();

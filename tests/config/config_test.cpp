@@ -94,8 +94,10 @@ TEST(Config, ThreadTable) {
   auto c = load(
       std::string(kMinimal) +
       "[threads]\nsift = { cpu = [0, 1], priority = 30, queue_depth = 8, queue_kind = \"freshest\", workers = 3 }\n"
-      "capture = { cpu = 1 }\n");
+      "capture = { cpu = 1, spin_us = 250 }\n");
   ASSERT_TRUE(c) << c.error().message();
+  EXPECT_EQ(c->threads.capture.spin_us, 250);
+  EXPECT_EQ(c->threads.sift.spin_us, 0);  // default: sleep on the futex
   EXPECT_EQ(c->threads.sift.cpus, (std::vector<int>{0, 1}));
   EXPECT_EQ(c->threads.sift.priority, 30);
   EXPECT_EQ(c->threads.sift.queue_kind, QueueKind::freshest);
@@ -104,6 +106,10 @@ TEST(Config, ThreadTable) {
   auto bad = load(std::string(kMinimal) + "[threads]\nbroadcast = { queue_depth = 4 }\n");
   ASSERT_FALSE(bad);
   EXPECT_NE(bad.error().message().find("threads.broadcast.queue_depth: unknown key"), std::string::npos);
+  auto spin = load(std::string(kMinimal) + "[threads]\nfusion = { spin_us = 20000 }\n");
+  ASSERT_FALSE(spin);
+  EXPECT_NE(spin.error().message().find("threads.fusion.spin_us"), std::string::npos) << spin.error().message();
+  EXPECT_NE(spin.error().message().find("10000"), std::string::npos) << spin.error().message();
 }
 
 TEST(Config, SyntheticParamsAreChecked) {
