@@ -90,6 +90,12 @@ struct Options {
   bool markdown = false;
 };
 
+// A new thread inherits its creator's CPU mask and policy: under SCHED_FIFO on the producer's core it would never
+// run while the producer spins. Let it move to its own core first (yield hands the core over at equal priority).
+void wait_until_placed(const std::atomic<bool>& placed) {
+  while (!placed.load()) std::this_thread::yield();
+}
+
 // Runs one latency case. push(t_sent, index) and pop(timeout) -> optional<t_sent, index> wrap each queue.
 template <class Push, class Pop>
 Case run_latency(const std::string& queue, bool big, rs::Nanos period, int samples, Push push, Pop pop) {
@@ -98,8 +104,10 @@ Case run_latency(const std::string& queue, bool big, rs::Nanos period, int sampl
   std::vector<rs::Nanos> lat(static_cast<std::size_t>(samples));
   std::atomic<int> received{0};
   rs::Nanos consumer_cpu = 0;
+  std::atomic<bool> placed{false};
   std::thread consumer([&] {
     (void)rs::pin_current_thread({1});
+    placed.store(true);
     const rs::Nanos c0 = rs::thread_cpu_ns();
     for (int i = 0; i < samples; ++i) {
       auto item = pop(5'000'000'000);
@@ -115,6 +123,7 @@ Case run_latency(const std::string& queue, bool big, rs::Nanos period, int sampl
     }
     consumer_cpu = rs::thread_cpu_ns() - c0;
   });
+  wait_until_placed(placed);
   (void)rs::pin_current_thread({0});
   const rs::Nanos p0 = rs::thread_cpu_ns();
   rs::Nanos next = rs::monotonic_ns();
@@ -178,12 +187,15 @@ Case run_freshest(const std::string& name, bool big, rs::Nanos period, int n, rs
 
 template <class Push, class Pop>
 double run_throughput(std::uint64_t items, Push push, Pop pop) {
+  std::atomic<bool> placed{false};
   std::thread consumer([&] {
     (void)rs::pin_current_thread({1});
+    placed.store(true);
     for (std::uint64_t i = 0; i < items;) {
       if (pop(1'000'000'000)) ++i;
     }
   });
+  wait_until_placed(placed);
   (void)rs::pin_current_thread({0});
   const rs::Nanos t0 = rs::monotonic_ns();
   for (std::uint64_t i = 0; i < items;) {
