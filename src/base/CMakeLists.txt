@@ -1,6 +1,7 @@
 add_library(rangesift_base
   clock.cpp
   error.cpp
+  frame.cpp
   log.cpp
   perf_counter.cpp
   pool.cpp
