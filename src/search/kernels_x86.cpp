@@ -18,6 +18,36 @@ namespace rangesift::search::kernel {
 // scheduled cleanly.
 #define RS_DPBUSD(acc, bytes, words) __asm__("vpdpbusd %2, %1, %0" : "+v"(acc) : "v"(bytes), "v"(words))
 
+// The 8 queries x 32 rows tile both kernels share, spelled once. Macros, not functions or arrays: the 16
+// accumulators must stay named register variables in the caller (see above), which an inlined helper taking
+// them by reference does not guarantee.
+#define RS_VNNI_ZERO_ACCUMULATORS                                                                   \
+  __m512i a00 = _mm512_setzero_si512(), a01 = _mm512_setzero_si512(), a10 = _mm512_setzero_si512(), \
+          a11 = _mm512_setzero_si512(), a20 = _mm512_setzero_si512(), a21 = _mm512_setzero_si512(), \
+          a30 = _mm512_setzero_si512(), a31 = _mm512_setzero_si512(), a40 = _mm512_setzero_si512(), \
+          a41 = _mm512_setzero_si512(), a50 = _mm512_setzero_si512(), a51 = _mm512_setzero_si512(), \
+          a60 = _mm512_setzero_si512(), a61 = _mm512_setzero_si512(), a70 = _mm512_setzero_si512(), \
+          a71 = _mm512_setzero_si512()
+#define RS_VNNI_QUERY(q, qs, k4, d0, d1)                                        \
+  do {                                                                          \
+    const __m512i qw = _mm512_set1_epi32(load_word((qs) + (q)*kDims + (k4)*4)); \
+    RS_DPBUSD(a##q##0, d0, qw);                                                 \
+    RS_DPBUSD(a##q##1, d1, qw);                                                 \
+  } while (0)
+#define RS_VNNI_TILE(b0, b1, qs)                          \
+  for (std::size_t k4 = 0; k4 < kDims / 4; ++k4) {        \
+    const __m512i d0 = _mm512_load_si512((b0) + k4 * 64); \
+    const __m512i d1 = _mm512_load_si512((b1) + k4 * 64); \
+    RS_VNNI_QUERY(0, qs, k4, d0, d1);                     \
+    RS_VNNI_QUERY(1, qs, k4, d0, d1);                     \
+    RS_VNNI_QUERY(2, qs, k4, d0, d1);                     \
+    RS_VNNI_QUERY(3, qs, k4, d0, d1);                     \
+    RS_VNNI_QUERY(4, qs, k4, d0, d1);                     \
+    RS_VNNI_QUERY(5, qs, k4, d0, d1);                     \
+    RS_VNNI_QUERY(6, qs, k4, d0, d1);                     \
+    RS_VNNI_QUERY(7, qs, k4, d0, d1);                     \
+  }
+
 namespace {
 inline std::int32_t load_word(const std::uint8_t* p) noexcept {
   std::int32_t w;
@@ -29,59 +59,11 @@ inline std::int32_t load_word(const std::uint8_t* p) noexcept {
 // 8 queries x 32 rows: 16 accumulators as named variables (an array of them is kept in memory once asm touches it).
 __attribute__((target("avx512f,avx512bw,avx512vnni"))) void dot_tile_avx512_vnni(const TileInput& in,
                                                                                  std::int32_t* dots) {
-  __m512i a00 = _mm512_setzero_si512(), a01 = _mm512_setzero_si512(), a10 = _mm512_setzero_si512(),
-          a11 = _mm512_setzero_si512(), a20 = _mm512_setzero_si512(), a21 = _mm512_setzero_si512(),
-          a30 = _mm512_setzero_si512(), a31 = _mm512_setzero_si512(), a40 = _mm512_setzero_si512(),
-          a41 = _mm512_setzero_si512(), a50 = _mm512_setzero_si512(), a51 = _mm512_setzero_si512(),
-          a60 = _mm512_setzero_si512(), a61 = _mm512_setzero_si512(), a70 = _mm512_setzero_si512(),
-          a71 = _mm512_setzero_si512();
+  RS_VNNI_ZERO_ACCUMULATORS;
   const std::uint8_t* b0 = in.packed;
   const std::uint8_t* b1 = in.packed + kBlockBytes;
   const std::uint8_t* qs = in.queries_signed;
-  for (std::size_t k4 = 0; k4 < kDims / 4; ++k4) {
-    const __m512i d0 = _mm512_load_si512(b0 + k4 * 64);
-    const __m512i d1 = _mm512_load_si512(b1 + k4 * 64);
-    {
-      const __m512i qw = _mm512_set1_epi32(load_word(qs + 0 * kDims + k4 * 4));
-      RS_DPBUSD(a00, d0, qw);
-      RS_DPBUSD(a01, d1, qw);
-    }
-    {
-      const __m512i qw = _mm512_set1_epi32(load_word(qs + 1 * kDims + k4 * 4));
-      RS_DPBUSD(a10, d0, qw);
-      RS_DPBUSD(a11, d1, qw);
-    }
-    {
-      const __m512i qw = _mm512_set1_epi32(load_word(qs + 2 * kDims + k4 * 4));
-      RS_DPBUSD(a20, d0, qw);
-      RS_DPBUSD(a21, d1, qw);
-    }
-    {
-      const __m512i qw = _mm512_set1_epi32(load_word(qs + 3 * kDims + k4 * 4));
-      RS_DPBUSD(a30, d0, qw);
-      RS_DPBUSD(a31, d1, qw);
-    }
-    {
-      const __m512i qw = _mm512_set1_epi32(load_word(qs + 4 * kDims + k4 * 4));
-      RS_DPBUSD(a40, d0, qw);
-      RS_DPBUSD(a41, d1, qw);
-    }
-    {
-      const __m512i qw = _mm512_set1_epi32(load_word(qs + 5 * kDims + k4 * 4));
-      RS_DPBUSD(a50, d0, qw);
-      RS_DPBUSD(a51, d1, qw);
-    }
-    {
-      const __m512i qw = _mm512_set1_epi32(load_word(qs + 6 * kDims + k4 * 4));
-      RS_DPBUSD(a60, d0, qw);
-      RS_DPBUSD(a61, d1, qw);
-    }
-    {
-      const __m512i qw = _mm512_set1_epi32(load_word(qs + 7 * kDims + k4 * 4));
-      RS_DPBUSD(a70, d0, qw);
-      RS_DPBUSD(a71, d1, qw);
-    }
-  }
+  RS_VNNI_TILE(b0, b1, qs);
   const __m512i s0 = _mm512_loadu_si512(in.row_bias);
   const __m512i s1 = _mm512_loadu_si512(in.row_bias + kBlockRows);
   _mm512_storeu_si512(dots + 0 * kTileRows, _mm512_add_epi32(a00, s0));
@@ -113,56 +95,8 @@ __attribute__((target("avx512f,avx512bw,avx512vnni"))) void scan_avx512_vnni(con
     const std::size_t off = static_cast<std::size_t>(r - in.first_row);
     const std::uint8_t* b0 = in.packed + off * kDims;
     const std::uint8_t* b1 = b0 + kBlockBytes;
-    __m512i a00 = _mm512_setzero_si512(), a01 = _mm512_setzero_si512(), a10 = _mm512_setzero_si512(),
-            a11 = _mm512_setzero_si512(), a20 = _mm512_setzero_si512(), a21 = _mm512_setzero_si512(),
-            a30 = _mm512_setzero_si512(), a31 = _mm512_setzero_si512(), a40 = _mm512_setzero_si512(),
-            a41 = _mm512_setzero_si512(), a50 = _mm512_setzero_si512(), a51 = _mm512_setzero_si512(),
-            a60 = _mm512_setzero_si512(), a61 = _mm512_setzero_si512(), a70 = _mm512_setzero_si512(),
-            a71 = _mm512_setzero_si512();
-    for (std::size_t k4 = 0; k4 < kDims / 4; ++k4) {
-      const __m512i d0 = _mm512_load_si512(b0 + k4 * 64);
-      const __m512i d1 = _mm512_load_si512(b1 + k4 * 64);
-      {
-        const __m512i qw = _mm512_set1_epi32(load_word(qs + 0 * kDims + k4 * 4));
-        RS_DPBUSD(a00, d0, qw);
-        RS_DPBUSD(a01, d1, qw);
-      }
-      {
-        const __m512i qw = _mm512_set1_epi32(load_word(qs + 1 * kDims + k4 * 4));
-        RS_DPBUSD(a10, d0, qw);
-        RS_DPBUSD(a11, d1, qw);
-      }
-      {
-        const __m512i qw = _mm512_set1_epi32(load_word(qs + 2 * kDims + k4 * 4));
-        RS_DPBUSD(a20, d0, qw);
-        RS_DPBUSD(a21, d1, qw);
-      }
-      {
-        const __m512i qw = _mm512_set1_epi32(load_word(qs + 3 * kDims + k4 * 4));
-        RS_DPBUSD(a30, d0, qw);
-        RS_DPBUSD(a31, d1, qw);
-      }
-      {
-        const __m512i qw = _mm512_set1_epi32(load_word(qs + 4 * kDims + k4 * 4));
-        RS_DPBUSD(a40, d0, qw);
-        RS_DPBUSD(a41, d1, qw);
-      }
-      {
-        const __m512i qw = _mm512_set1_epi32(load_word(qs + 5 * kDims + k4 * 4));
-        RS_DPBUSD(a50, d0, qw);
-        RS_DPBUSD(a51, d1, qw);
-      }
-      {
-        const __m512i qw = _mm512_set1_epi32(load_word(qs + 6 * kDims + k4 * 4));
-        RS_DPBUSD(a60, d0, qw);
-        RS_DPBUSD(a61, d1, qw);
-      }
-      {
-        const __m512i qw = _mm512_set1_epi32(load_word(qs + 7 * kDims + k4 * 4));
-        RS_DPBUSD(a70, d0, qw);
-        RS_DPBUSD(a71, d1, qw);
-      }
-    }
+    RS_VNNI_ZERO_ACCUMULATORS;
+    RS_VNNI_TILE(b0, b1, qs);
     const __m512i two = _mm512_set1_epi32(2);
     const __m512i rn0 = _mm512_sub_epi32(_mm512_loadu_si512(in.row_norms + off),
                                          _mm512_mullo_epi32(two, _mm512_loadu_si512(in.row_bias + off)));
