@@ -61,7 +61,15 @@ class Camera {
   virtual Status stop() = 0;
   [[nodiscard]] virtual Stats stats() const = 0;
   // Runtime sensor parameters ("exposure_us", "gain_db", "integration_time_us", "amplitude_threshold", ...).
+  // Errc::not_found for a name the camera does not know, Errc::invalid_argument for a value outside the camera's
+  // range (the message gives the range), Errc::io when the camera refused a valid value.
   virtual Status set_parameter(std::string_view name, double value) = 0;
+  // Reads a runtime parameter back from the camera (what it really holds after set_parameter()).
+  // Drivers that cannot read back answer Errc::unsupported.
+  virtual Result<double> get_parameter(std::string_view name) {
+    return fail(Errc::unsupported,
+                std::string(this->name()) + ": reading \"" + std::string(name) + "\" back is not supported");
+  }
 };
 
 }  // namespace rangesift::camera

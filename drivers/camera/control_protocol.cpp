@@ -38,6 +38,12 @@ Result<std::string> format_set_request(std::string_view camera, std::string_view
   return "set " + std::string(camera) + " " + std::string(parameter) + " " + std::string(buf, end) + "\n";
 }
 
+Result<std::string> format_get_request(std::string_view camera, std::string_view parameter) {
+  auto set = format_set_request(camera, parameter, 0);
+  if (!set) return set;
+  return "get " + std::string(camera) + " " + std::string(parameter) + "\n";
+}
+
 Result<SetRequest> parse_set_request(std::string_view line) {
   auto next = [&line]() {
     while (!line.empty() && line.front() == ' ') line.remove_prefix(1);

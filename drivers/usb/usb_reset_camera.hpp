@@ -23,6 +23,8 @@ class UsbResetCamera final : public Camera {
   Status stop() override { return inner_.stop(); }
   [[nodiscard]] Stats stats() const override;
   Status set_parameter(std::string_view n, double v) override { return inner_.set_parameter(n, v); }
+  Result<double> get_parameter(std::string_view n) override { return inner_.get_parameter(n); }
+  [[nodiscard]] std::uint64_t usb_resets() const noexcept { return resets_; }
 
  private:
   Camera& inner_;

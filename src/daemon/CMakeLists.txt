@@ -1,11 +1,15 @@
 # rangesiftd: threads, rings, pools, supervision; the synthetic source; the daemon executable.
 add_library(rangesift_daemon pipeline.cpp stage_options.cpp camera_factory.cpp scene.cpp synthetic_camera.cpp notifier.cpp
-                             watchdog.cpp status_server.cpp status_report.cpp daemon.cpp tap_bridge.cpp)
+                             watchdog.cpp status_server.cpp status_report.cpp daemon.cpp tap_bridge.cpp
+                             camera_mailbox.cpp usb_wiring.cpp reload.cpp)
 target_include_directories(rangesift_daemon PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(rangesift_daemon PUBLIC rangesift_base rangesift_ipc rangesift_config rangesift_net rangesift_camera
                       rangesift_db rangesift_record rangesift_tap rangesift::opencv_core rangesift::opencv_imgproc
                       PRIVATE rangesift_camera_factory PkgConfig::SYSTEMD Threads::Threads rangesift_flags)
 target_link_libraries(rangesift_daemon PUBLIC rangesift_sift rangesift_fusion rangesift_segment rangesift_search)
+# Camera control: USB wiring (drivers/usb) and the SIGHUP diff of the TOML file (toml++).
+target_link_libraries(rangesift_daemon PUBLIC rangesift_usb)
+target_include_directories(rangesift_daemon PRIVATE ${TOMLPP_INCLUDE_DIR})
 
 add_executable(rangesiftd main.cpp)
 target_include_directories(rangesiftd PRIVATE ${CLI11_INCLUDE_DIR})

@@ -2,14 +2,18 @@
 
 #include <signal.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <mutex>
 #include <string_view>
 
 #include "base/log.hpp"
+#include "camera/control_protocol.hpp"
 #include "daemon/notifier.hpp"
 #include "daemon/pipeline.hpp"
+#include "daemon/reload.hpp"
 #include "daemon/status_report.hpp"
 #include "daemon/status_server.hpp"
 #include "daemon/tap_bridge.hpp"
@@ -40,11 +44,71 @@ void log_params(const char* what, const config::RuntimeParams& p) {
          p.reference_distance_mm, p.octaves, p.cutoff, p.min_votes);
 }
 
-std::string handle_request(std::string_view req, Pipeline& pipeline, const Watchdog* wd) {
+// How long a control request waits for the camera's capture thread (it polls between frames; a camera being
+// recovered may take a while). The client (control_request) waits longer than this.
+constexpr Nanos kCameraRequestNs = 3'000'000'000;
+
+// The last SIGHUP's outcome, for the status reply (written by the main thread, read by the status thread).
+class LastReload {
+ public:
+  void set(std::string line) {
+    std::lock_guard lock(mu_);
+    line_ = std::move(line);
+  }
+  std::string get() const {
+    std::lock_guard lock(mu_);
+    return line_;
+  }
+
+ private:
+  mutable std::mutex mu_;
+  std::string line_;
+};
+
+std::string number_reply(double v) {
+  if (std::isnan(v)) return "ok\n";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "ok %.17g\n", v);
+  return buf;
+}
+
+// "set <camera> <parameter> <value>" / "get <camera> <parameter>": applied by the camera's capture thread.
+std::string camera_request(std::string_view req, Pipeline& pipeline) {
+  CameraMailbox::Op op = CameraMailbox::Op::set;
+  camera::SetRequest r;
+  if (req.starts_with("get ")) {
+    // Same grammar as set, with a dummy value.
+    auto parsed = camera::parse_set_request("set " + std::string(req.substr(4)) + " 0");
+    if (!parsed) return "error: request \"" + std::string(req) + "\": usage: get <camera> <parameter>\n";
+    r = *parsed;
+    op = CameraMailbox::Op::get;
+  } else {
+    auto parsed = camera::parse_set_request(req);
+    if (!parsed) return "error: " + parsed.error().message() + "\n";
+    r = *parsed;
+  }
+  auto v = pipeline.camera_request(r.camera, op, r.parameter, r.value, kCameraRequestNs);
+  if (!v) {
+    RS_LOG(warning, "control", "%s: %s", std::string(req).c_str(), v.error().message().c_str());
+    return "error: " + v.error().message() + "\n";
+  }
+  if (op == CameraMailbox::Op::set)
+    RS_LOG(notice, "control", "camera %s: %s = %g (read back: %g)", r.camera.c_str(), r.parameter.c_str(), r.value, *v);
+  return number_reply(*v);
+}
+
+std::string handle_request(std::string_view req, Pipeline& pipeline, const Watchdog* wd, const LastReload& reload) {
   const std::uint64_t pets = wd ? wd->pets() : 0;
   if (req.empty() || req == "status") {
-    return format_table(pipeline.stages(), pipeline.totals(), pipeline.params(), pets);
+    std::string table = format_table(pipeline.stages(), pipeline.totals(), pipeline.params(), pets);
+    if (const std::string last = reload.get(); !last.empty()) table += "last " + last + "\n";
+    return table;
   }
+  if (req == "reload") {
+    const std::string last = reload.get();
+    return last.empty() ? "no reload yet\n" : last + "\n";
+  }
+  if (req.starts_with("set ") || req.starts_with("get ")) return camera_request(req, pipeline);
   if (req == "json") return format_json(pipeline.stages(), pipeline.totals(), pipeline.params(), pets);
   if (req.starts_with("stall ")) {
     // "stall <camera> <ms>": a diagnostic for synthetic sources (the functional tests use it).
@@ -55,7 +119,8 @@ std::string handle_request(std::string_view req, Pipeline& pipeline, const Watch
     auto st = pipeline.stall_camera(rest.substr(0, sp), ms_to_ns(ms));
     return st ? "ok\n" : "error: " + st.error().message() + "\n";
   }
-  return "error: unknown request \"" + std::string(req) + "\" (status, json, stall <camera> <ms>)\n";
+  return "error: unknown request \"" + std::string(req) +
+         "\" (status, json, reload, set <camera> <parameter> <value>, get <camera> <parameter>, stall <camera> <ms>)\n";
 }
 
 }  // namespace
@@ -73,6 +138,11 @@ int run(const std::string& config_path) {
     std::fprintf(stderr, "rangesiftd: configuration rejected:\n%s\n", cfg.error().message().c_str());
     return 2;
   }
+  // The file as it is in force, key by key: SIGHUP reports what changed against it.
+  FlatToml running;
+  if (auto flat = flatten_toml_file(config_path); flat) running = std::move(*flat);
+  LastReload last_reload;
+  std::uint64_t reloads = 0;
   auto notifier = make_notifier();
   const Nanos t_start = monotonic_ns();
 
@@ -88,8 +158,8 @@ int run(const std::string& config_path) {
   std::unique_ptr<Watchdog> watchdog;
   std::unique_ptr<StatusServer> status;
   if (!cfg->daemon.status_socket.empty()) {
-    auto s = StatusServer::open(cfg->daemon.status_socket, [&p, &watchdog](std::string_view req) {
-      return handle_request(req, p, watchdog.get());
+    auto s = StatusServer::open(cfg->daemon.status_socket, [&p, &watchdog, &last_reload](std::string_view req) {
+      return handle_request(req, p, watchdog.get(), last_reload);
     });
     if (!s) {
       RS_LOG(err, "daemon", "status socket: %s", s.error().message().c_str());
@@ -147,18 +217,38 @@ int run(const std::string& config_path) {
       break;
     }
     if (s == SIGHUP) {
+      ReloadReport report;
       auto fresh = config::load_file(config_path, environ);
-      if (!fresh) {
+      auto after = fresh ? flatten_toml_file(config_path) : Result<FlatToml>(std::unexpected(fresh.error()));
+      if (!fresh || !after) {
+        report.rejected = (!fresh ? fresh.error() : after.error()).message();
+        report.number = ++reloads;
         RS_LOG(err, "daemon", "SIGHUP: new configuration rejected, the running one stays in force:\n%s",
-               fresh.error().message().c_str());
+               report.rejected.c_str());
+        last_reload.set(report.line());
         continue;
       }
-      if (auto st = p.apply(config::runtime_params(*fresh)); !st) {
-        RS_LOG(err, "daemon", "SIGHUP: new parameters rejected, the running ones stay in force: %s",
-               st.error().message().c_str());
-        continue;
-      }
-      log_params("SIGHUP: reloaded runtime parameters", p.params());
+      const ReloadPlan plan = plan_reload(running, *after, *fresh);
+      report = apply_reload(p, plan, *fresh, kCameraRequestNs);
+      report.number = ++reloads;
+      // What is in force now: the new file, except the keys that were not applied (reported again next time).
+      FlatToml in_force = *after;
+      auto keep_old = [&](const std::string& key) {
+        if (auto it = running.find(key); it != running.end())
+          in_force[key] = it->second;
+        else
+          in_force.erase(key);
+      };
+      for (const auto& k : report.restart) keep_old(k);
+      for (const auto& f : report.failed) keep_old(f.substr(0, f.find(':')));
+      running = std::move(in_force);
+      const std::string line = report.line();
+      if (report.failed.empty() && report.restart.empty())
+        RS_LOG(notice, "daemon", "SIGHUP: %s", line.c_str());
+      else
+        RS_LOG(warning, "daemon", "SIGHUP: %s", line.c_str());
+      last_reload.set(line);
+      log_params("SIGHUP: runtime parameters in force", p.params());
     }
   }
   notifier->stopping();

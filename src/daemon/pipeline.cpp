@@ -13,6 +13,7 @@
 #include "daemon/camera_factory.hpp"
 #include "daemon/stage_options.hpp"
 #include "daemon/synthetic_camera.hpp"
+#include "daemon/usb_wiring.hpp"
 #include "db/database.hpp"
 #include "fusion/fuser.hpp"
 #include "ipc/freshest_ring.hpp"
@@ -155,8 +156,13 @@ struct Pipeline::Impl {
   std::shared_ptr<const Scene> scene;
   Intrinsics colour_k, range_k;  // synthetic only (ground truth, calibration)
 
+  std::unique_ptr<UsbWiring> usb;  // only when a camera has a usb_id; outlives the wrappers in the sources
+
   struct Source {
-    std::unique_ptr<camera::Camera> cam;
+    std::unique_ptr<camera::Camera> inner;  // the driver, when `cam` wraps it (USB reset rung)
+    std::unique_ptr<camera::Camera> cam;    // only the capture thread calls it (others go through `mailbox`)
+    CameraMailbox mailbox;
+    std::atomic<std::uint64_t> usb_reopens{0};  // reopens after a USB arrival (capture thread)
     SyntheticCamera* synthetic = nullptr;
     camera::CameraConfig config;
     std::unique_ptr<FramePool> pool;
@@ -211,6 +217,20 @@ struct Pipeline::Impl {
     int step = 0;
     log::RateLimit limit(1'000'000'000, 1);
     while (!stopping.load(std::memory_order_relaxed)) {
+      // Between frames: requests other threads posted for this camera (parameters, USB arrival).
+      src.mailbox.serve(*src.cam);
+      if (const unsigned events = src.mailbox.take_usb_events(); events & CameraMailbox::kArrived) {
+        auto r = src.cam->recover(camera::RecoveryStep::reopen);
+        src.usb_reopens.fetch_add(1, std::memory_order_relaxed);
+        if (r) {
+          RS_LOG(notice, "camera", "%s: reopened after its USB device arrived", src.config.name.c_str());
+          step = 0;
+          last_frame = monotonic_ns();
+        } else {
+          RS_LOG(warning, "camera", "%s: reopen after USB arrival failed: %s", src.config.name.c_str(),
+                 r.error().message().c_str());
+        }
+      }
       const Nanos t0 = monotonic_ns();
       auto frame = src.cam->dequeue(*src.pool, timeout);
       const Nanos t1 = monotonic_ns();
@@ -545,6 +565,31 @@ struct Pipeline::Impl {
   }
 };
 
+namespace {
+
+// A camera with a usb_id: behind the USB reset rung, and watched for hotplug (see usb_wiring.hpp).
+Status wire_usb(Pipeline::Impl& m, Pipeline::Impl::Source& src) {
+  auto match = usb_match_of(src.config);
+  if (!match) return std::unexpected(match.error());
+  if (!*match) return {};
+  if (!m.usb) {
+    auto usb = UsbWiring::create();
+    if (!usb) return std::unexpected(usb.error().context("camera \"" + src.config.name + "\": usb_id"));
+    m.usb = std::move(*usb);
+  }
+  src.inner = std::move(src.cam);
+  src.cam = m.usb->wrap(*src.inner, **match);
+  if (auto st = m.usb->watch(**match, src.mailbox, src.config.name); !st) {
+    RS_LOG(warning, "camera", "%s: no USB hotplug (%s): a replugged camera comes back through the recovery ladder",
+           src.config.name.c_str(), st.error().message().c_str());
+  }
+  RS_LOG(info, "camera", "%s: USB %s: port reset is the last recovery step", src.config.name.c_str(),
+         (*match)->to_string().c_str());
+  return {};
+}
+
+}  // namespace
+
 Pipeline::Pipeline(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 
 Pipeline::~Pipeline() { stop(); }
@@ -588,6 +633,7 @@ Result<std::unique_ptr<Pipeline>> Pipeline::create(const config::Config& cfg, Ta
       const int bpp = bytes_per_pixel(cc.settings.format);
       bytes = static_cast<std::size_t>(std::max(1, cc.settings.width)) * std::max(1, cc.settings.height) * bpp;
     }
+    if (auto st = wire_usb(m, src); !st) return std::unexpected(st.error());
     // Every place a frame can wait: its ring, the fuser's history, the pair ring, the segment stage, capture.
     const auto count =
         static_cast<std::uint32_t>(2 * cfg.threads.capture.queue_depth + 2 * cfg.threads.fusion.queue_depth + 8);
@@ -596,10 +642,11 @@ Result<std::unique_ptr<Pipeline>> Pipeline::create(const config::Config& cfg, Ta
                                                  static_cast<std::size_t>(cfg.threads.capture.queue_depth));
     src.record = m.add_record(cc.name, true);
   }
-  if (!m.scene) {
+  // Hardware cameras (also next to a synthetic one): a pinhole from the configured size.
+  if (m.colour.synthetic == nullptr)
     m.colour_k = Intrinsics::from_hfov(m.colour.config.settings.width, m.colour.config.settings.height, 60);
+  if (m.range.synthetic == nullptr)
     m.range_k = Intrinsics::from_hfov(m.range.config.settings.width, m.range.config.settings.height, 60);
-  }
 
   const auto& t = cfg.threads;
   m.pairs = std::make_unique<Edge<PairToken>>(t.fusion.queue_kind, static_cast<std::size_t>(t.fusion.queue_depth));
@@ -689,6 +736,7 @@ Status Pipeline::start() {
   m.threads.emplace_back([&m] { m.fusion_loop(); });
   m.threads.emplace_back([&m] { m.capture_loop(m.colour); });
   m.threads.emplace_back([&m] { m.capture_loop(m.range); });
+  if (m.usb) m.usb->start();
   return {};
 }
 
@@ -700,6 +748,7 @@ void Pipeline::stop() noexcept {
     }
     return;
   }
+  if (m.usb) m.usb->stop();
   // Wake every consumer so each thread sees the flag within one poll period; then join producer-first.
   m.colour.out->wake();
   m.range.out->wake();
@@ -793,6 +842,43 @@ PipelineTotals Pipeline::totals() const {
   t.accuracy = Accuracy{m.gt_segments.load(), m.gt_right.load(), m.gt_objects.load(), m.gt_objects_right.load()};
   t.params_generation = m.params_gen.load(std::memory_order_relaxed);
   return t;
+}
+
+std::vector<std::string> Pipeline::camera_names() const {
+  return {impl_->colour.config.name, impl_->range.config.name};
+}
+
+Result<double> Pipeline::camera_request(std::string_view name, CameraMailbox::Op op, std::string_view key, double value,
+                                        Nanos timeout_ns) {
+  for (Impl::Source* src : {&impl_->colour, &impl_->range}) {
+    if (src->config.name != name) continue;
+    auto r = src->mailbox.request(op, key, value, timeout_ns);
+    if (!r) return std::unexpected(r.error().context("camera \"" + src->config.name + "\""));
+    return r;
+  }
+  return fail(Errc::not_found, "no camera named \"" + std::string(name) + "\" (cameras: " + impl_->colour.config.name +
+                                   ", " + impl_->range.config.name + ")");
+}
+
+Status Pipeline::post_usb_event(std::string_view name, bool arrived) {
+  for (Impl::Source* src : {&impl_->colour, &impl_->range}) {
+    if (src->config.name != name) continue;
+    src->mailbox.post_usb_event(arrived);
+    return {};
+  }
+  return fail(Errc::not_found, "no camera named \"" + std::string(name) + "\"");
+}
+
+bool Pipeline::usb_wrapped(std::string_view name) const {
+  for (const Impl::Source* src : {&impl_->colour, &impl_->range})
+    if (src->config.name == name) return src->inner != nullptr;
+  return false;
+}
+
+std::uint64_t Pipeline::usb_reopens(std::string_view name) const {
+  for (const Impl::Source* src : {&impl_->colour, &impl_->range})
+    if (src->config.name == name) return src->usb_reopens.load(std::memory_order_relaxed);
+  return 0;
 }
 
 Status Pipeline::stall_camera(std::string_view name, Nanos duration_ns) {

@@ -11,6 +11,7 @@
 
 #include "base/error.hpp"
 #include "config/config.hpp"
+#include "daemon/camera_mailbox.hpp"
 #include "daemon/stage_health.hpp"
 #include "daemon/tap.hpp"
 
@@ -51,6 +52,19 @@ class Pipeline {
 
   [[nodiscard]] std::vector<StageView> stages() const;
   [[nodiscard]] PipelineTotals totals() const;
+
+  // Runtime camera parameters (`rangesift camera set/get`, SIGHUP): handed to the camera's capture thread, which
+  // applies it between frames; the answer is the value read back from the camera (NaN if it cannot read back).
+  // Errc::not_found for an unknown camera; the camera's own error otherwise (unknown key, out of range, refused).
+  Result<double> camera_request(std::string_view camera, CameraMailbox::Op op, std::string_view key, double value,
+                                Nanos timeout_ns);
+  [[nodiscard]] std::vector<std::string> camera_names() const;
+  // USB hotplug seam: what the hotplug callback posts for a camera (its capture thread reopens it on arrival).
+  Status post_usb_event(std::string_view camera, bool arrived);
+  // The camera is behind the USB reset rung (it has a usb_id).
+  [[nodiscard]] bool usb_wrapped(std::string_view camera) const;
+  // Reopens the capture thread did after a USB arrival (tests, diagnostics).
+  [[nodiscard]] std::uint64_t usb_reopens(std::string_view camera) const;
 
   // Diagnostics/test hook: a synthetic camera stops delivering for `duration_ns` (see SyntheticCamera::stall).
   Status stall_camera(std::string_view camera, Nanos duration_ns);

@@ -3,3 +3,8 @@ rangesift_test(test_daemon SOURCES watchdog_test.cpp scene_test.cpp LIBS rangesi
 rangesift_test(test_daemon_alloc SOURCES alloc_test.cpp LIBS rangesift_daemon LABELS functional)
 add_dependencies(test_daemon_alloc rangesift_demo)
 target_compile_definitions(test_daemon_alloc PRIVATE RANGESIFT_DEMO_CONFIG_PATH="${CMAKE_BINARY_DIR}/config/demo.toml")
+# Camera control in the daemon: mailbox to the capture threads, SIGHUP reload plan, USB wiring.
+rangesift_test(test_daemon_camera_control SOURCES camera_control_test.cpp LIBS rangesift_daemon)
+add_dependencies(test_daemon_camera_control rangesift_demo)
+target_compile_definitions(test_daemon_camera_control PRIVATE
+                           RANGESIFT_DEMO_CONFIG_PATH="${CMAKE_BINARY_DIR}/config/demo.toml")

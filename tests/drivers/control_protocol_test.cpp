@@ -29,6 +29,9 @@ TEST(ControlProtocol, FormatsAndParsesSetRequests) {
   EXPECT_FALSE(format_set_request("a b", "gain_db", 1));
   EXPECT_FALSE(format_set_request("a", "gain db", 1));
   EXPECT_FALSE(format_set_request("a", "gain_db", std::nan("")));
+  EXPECT_EQ(format_get_request("range", "amplitude_threshold").value(), "get range amplitude_threshold\n");
+  EXPECT_FALSE(format_get_request("range", "a b"));
+  EXPECT_FALSE(format_get_request("", "gain_db"));
   for (const char* bad : {"get a b 1", "set a b", "set a b x", "set a b 1 extra", "set a b 1e999"}) {
     auto e = parse_set_request(bad);
     ASSERT_FALSE(e) << bad;
