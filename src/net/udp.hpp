@@ -57,6 +57,8 @@ class Sender {
   bool send(std::span<const std::uint8_t> bytes) noexcept;
   [[nodiscard]] std::uint64_t sent() const noexcept { return sent_.load(std::memory_order_relaxed); }
   [[nodiscard]] std::uint64_t failures() const noexcept { return failures_.load(std::memory_order_relaxed); }
+  // The socket, for inspection (tests read its options back with getsockopt).
+  [[nodiscard]] int native_handle() const noexcept { return fd_.get(); }
 
  private:
   Sender() = default;
