@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <mutex>
 #include <optional>
@@ -117,7 +118,7 @@ Status set_feature(ArvDevice* device, const std::string& feature, double value, 
     arv_device_set_boolean_feature_value(device, feature.c_str(), value != 0, err.out());
   else
     return fail(Errc::unsupported, where + ": GenICam feature '" + feature + "' is not numeric");
-  if (err) return fail(Errc::invalid_argument, where + ": " + err.message());
+  if (err) return fail(Errc::io, where + ": the camera refused it: " + err.message());
   return {};
 }
 
@@ -513,32 +514,137 @@ Stats AravisCamera::stats() const {
   return s;
 }
 
+namespace {
+
+// Which camera value a runtime parameter name means: one of ArvCamera's own accessors, or a GenICam feature.
+enum class Knob : std::uint8_t { exposure, gain, fps, feature };
+
+Knob knob_of(std::string_view name) {
+  if (name == "exposure_us" || name == "integration_time_us") return Knob::exposure;
+  if (name == "gain_db") return Knob::gain;
+  if (name == "fps") return Knob::fps;
+  return Knob::feature;
+}
+
+std::string feature_of(const CameraConfig& config, std::string_view name) {
+  if (name == "amplitude_threshold") return option_or(config, "amplitude_threshold_feature", "AmplitudeThreshold");
+  if (name.starts_with("feature.")) return std::string(name.substr(8));
+  return std::string(name);
+}
+
+std::string number_text(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+// The camera's own limits for a knob; false if it publishes none (the write is then the only check).
+bool bounds_of(ArvCamera* cam, Knob knob, const std::string& feature, double& lo, double& hi) {
+  GErrorHolder err;
+  switch (knob) {
+    case Knob::exposure:
+      arv_camera_get_exposure_time_bounds(cam, &lo, &hi, err.out());
+      break;
+    case Knob::gain:
+      arv_camera_get_gain_bounds(cam, &lo, &hi, err.out());
+      break;
+    case Knob::fps:
+      arv_camera_get_frame_rate_bounds(cam, &lo, &hi, err.out());
+      break;
+    case Knob::feature: {
+      ArvDevice* device = arv_camera_get_device(cam);
+      ArvGcNode* node = arv_device_get_feature(device, feature.c_str());
+      if (ARV_IS_GC_FLOAT(node)) {
+        arv_device_get_float_feature_bounds(device, feature.c_str(), &lo, &hi, err.out());
+      } else if (ARV_IS_GC_INTEGER(node)) {
+        gint64 ilo = 0, ihi = 0;
+        arv_device_get_integer_feature_bounds(device, feature.c_str(), &ilo, &ihi, err.out());
+        lo = static_cast<double>(ilo);
+        hi = static_cast<double>(ihi);
+      } else {
+        return false;
+      }
+      break;
+    }
+  }
+  return !err && lo <= hi;
+}
+
+}  // namespace
+
 Status AravisCamera::set_parameter(std::string_view name, double value) {
   std::lock_guard lock(impl_->device_mutex);
-  if (!impl_->camera) return fail(Errc::invalid_argument, "camera '" + config_.name + "': not open");
+  const std::string where = "camera '" + config_.name + "': " + std::string(name) + " = " + number_text(value);
+  if (!impl_->camera) return fail(Errc::invalid_argument, where + ": camera not open");
   ArvCamera* cam = impl_->camera;
+  const Knob knob = knob_of(name);
+  const std::string feature = feature_of(config_, name);
+  if (knob == Knob::feature && !arv_device_get_feature(arv_camera_get_device(cam), feature.c_str()))
+    return fail(Errc::not_found, where + ": no such parameter or GenICam feature '" + feature +
+                                     "' (known: exposure_us, integration_time_us, gain_db, fps, amplitude_threshold, "
+                                     "or a GenICam feature name)");
+  // Range first: GenICam nodes do not all enforce their own Min/Max, and a clear "allowed a..b" beats a register error.
+  if (double lo = 0, hi = 0; bounds_of(cam, knob, feature, lo, hi) && (value < lo || value > hi))
+    return fail(Errc::invalid_argument,
+                where + ": out of range (the camera allows " + number_text(lo) + " .. " + number_text(hi) + ")");
   GErrorHolder err;
-  const std::string where = "camera '" + config_.name + "': " + std::string(name) + " = " + std::to_string(value);
-  if (name == "exposure_us" || name == "integration_time_us") {
-    arv_camera_set_exposure_time(cam, value, err.out());
-    if (!err) impl_->settings.exposure_us = value;
-  } else if (name == "gain_db") {
-    arv_camera_set_gain(cam, value, err.out());
-    if (!err) impl_->settings.gain_db = value;
-  } else if (name == "fps") {
-    arv_camera_set_frame_rate(cam, value, err.out());
-    if (!err) impl_->settings.fps = value;
-  } else {
-    // Anything else is a GenICam feature name (amplitude_threshold maps to the configured feature).
-    std::string feature(name);
-    if (name == "amplitude_threshold")
-      feature = option_or(config_, "amplitude_threshold_feature", "AmplitudeThreshold");
-    if (name.starts_with("feature.")) feature = std::string(name.substr(8));
-    if (auto st = set_feature(arv_camera_get_device(cam), feature, value, where); !st) return st;
+  switch (knob) {
+    case Knob::exposure:
+      arv_camera_set_exposure_time(cam, value, err.out());
+      if (!err) impl_->settings.exposure_us = value;
+      break;
+    case Knob::gain:
+      arv_camera_set_gain(cam, value, err.out());
+      if (!err) impl_->settings.gain_db = value;
+      break;
+    case Knob::fps:
+      arv_camera_set_frame_rate(cam, value, err.out());
+      if (!err) impl_->settings.fps = value;
+      break;
+    case Knob::feature:
+      if (auto st = set_feature(arv_camera_get_device(cam), feature, value, where); !st) return st;
+      break;
   }
-  if (err) return fail(Errc::invalid_argument, where + ": " + err.message());
+  if (err) return fail(Errc::io, where + ": the camera refused it: " + err.message());
   RS_LOG(notice, "camera", "%s", where.c_str());
   return {};
+}
+
+Result<double> AravisCamera::get_parameter(std::string_view name) {
+  std::lock_guard lock(impl_->device_mutex);
+  const std::string where = "camera '" + config_.name + "': " + std::string(name);
+  if (!impl_->camera) return fail(Errc::invalid_argument, where + ": camera not open");
+  ArvCamera* cam = impl_->camera;
+  GErrorHolder err;
+  double value = 0;
+  switch (knob_of(name)) {
+    case Knob::exposure:
+      value = arv_camera_get_exposure_time(cam, err.out());
+      break;
+    case Knob::gain:
+      value = arv_camera_get_gain(cam, err.out());
+      break;
+    case Knob::fps:
+      value = arv_camera_get_frame_rate(cam, err.out());
+      break;
+    case Knob::feature: {
+      const std::string feature = feature_of(config_, name);
+      ArvDevice* device = arv_camera_get_device(cam);
+      ArvGcNode* node = arv_device_get_feature(device, feature.c_str());
+      if (!node) return fail(Errc::not_found, where + ": no such parameter or GenICam feature '" + feature + "'");
+      if (ARV_IS_GC_FLOAT(node))
+        value = arv_device_get_float_feature_value(device, feature.c_str(), err.out());
+      else if (ARV_IS_GC_INTEGER(node))
+        value = static_cast<double>(arv_device_get_integer_feature_value(device, feature.c_str(), err.out()));
+      else if (ARV_IS_GC_BOOLEAN(node))
+        value = arv_device_get_boolean_feature_value(device, feature.c_str(), err.out()) ? 1 : 0;
+      else
+        return fail(Errc::unsupported, where + ": GenICam feature '" + feature + "' is not numeric");
+      break;
+    }
+  }
+  if (err) return fail(Errc::io, where + ": " + err.message());
+  return value;
 }
 
 Nanos AravisCamera::frame_timeout_ns() const noexcept { return impl_->timeout_ns; }

@@ -38,6 +38,7 @@ class AravisCamera final : public Camera {
   Status stop() override;
   [[nodiscard]] Stats stats() const override;
   Status set_parameter(std::string_view name, double value) override;
+  Result<double> get_parameter(std::string_view name) override;
 
   // The timeout derived for the current settings and trigger mode (after configure()).
   [[nodiscard]] Nanos frame_timeout_ns() const noexcept;

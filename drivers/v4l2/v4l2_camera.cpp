@@ -578,6 +578,31 @@ Status V4l2Camera::set_parameter(std::string_view name, double value) {
   return {};
 }
 
+Result<double> V4l2Camera::get_parameter(std::string_view name) {
+  const std::string where = "camera '" + config_.name + "': " + std::string(name);
+  if (fd_ < 0) return fail(Errc::invalid_argument, where + ": camera not open");
+  v4l2_control c{};
+  double scale = 1;
+  if (name == "exposure_us" || name == "integration_time_us") {
+    c.id = V4L2_CID_EXPOSURE_ABSOLUTE;
+    scale = 100;  // 100 us units
+  } else if (name == "gain_db") {
+    c.id = V4L2_CID_GAIN;
+  } else {
+    v4l2_queryctrl q{};
+    q.id = V4L2_CTRL_FLAG_NEXT_CTRL;
+    while (c.id == 0 && ops_.ioctl(fd_, VIDIOC_QUERYCTRL, &q) == 0) {
+      std::string n(reinterpret_cast<const char*>(q.name));
+      for (auto& ch : n) ch = ch == ' ' ? '_' : static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+      if (n == name && !(q.flags & V4L2_CTRL_FLAG_DISABLED)) c.id = q.id;
+      q.id |= V4L2_CTRL_FLAG_NEXT_CTRL;
+    }
+    if (c.id == 0) return fail(Errc::not_found, where + ": no such parameter or V4L2 control");
+  }
+  if (auto st = xioctl(VIDIOC_G_CTRL, &c, "VIDIOC_G_CTRL"); !st) return std::unexpected(st.error().context(where));
+  return c.value * scale;
+}
+
 Result<std::unique_ptr<Camera>> make_v4l2_camera(const CameraConfig& config) {
   if (config.driver != Driver::v4l2)
     return fail(Errc::invalid_argument, "camera '" + config.name + "': not a v4l2 camera");

@@ -50,6 +50,7 @@ class V4l2Camera final : public Camera {
   Status stop() override;
   [[nodiscard]] Stats stats() const override { return stats_; }
   Status set_parameter(std::string_view name, double value) override;
+  Result<double> get_parameter(std::string_view name) override;
 
   [[nodiscard]] std::uint32_t pixel_format() const noexcept { return fourcc_; }
   [[nodiscard]] std::int32_t width() const noexcept { return width_; }

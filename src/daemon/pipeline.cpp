@@ -853,7 +853,9 @@ Result<double> Pipeline::camera_request(std::string_view name, CameraMailbox::Op
   for (Impl::Source* src : {&impl_->colour, &impl_->range}) {
     if (src->config.name != name) continue;
     auto r = src->mailbox.request(op, key, value, timeout_ns);
-    if (!r) return std::unexpected(r.error().context("camera \"" + src->config.name + "\""));
+    // The drivers name the camera in their own errors; the mailbox's own (timeout, busy) do not.
+    if (!r && (r.error().code() == Errc::timeout || r.error().code() == Errc::busy))
+      return std::unexpected(r.error().context("camera \"" + src->config.name + "\""));
     return r;
   }
   return fail(Errc::not_found, "no camera named \"" + std::string(name) + "\" (cameras: " + impl_->colour.config.name +

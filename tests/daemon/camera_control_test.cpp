@@ -42,6 +42,7 @@ class RecordingCamera final : public camera::Camera {
   Status set_parameter(std::string_view key, double value) override {
     caller = std::this_thread::get_id();
     ++calls;
+    if (key == "locked") return fail(Errc::io, "rec: locked = 1: the camera refused it: feature locked");
     if (key != "exposure_us") return fail(Errc::not_found, "rec: unknown parameter " + std::string(key));
     if (value < 0 || value > 1e6) return fail(Errc::invalid_argument, "rec: exposure_us out of range (0 .. 1e6)");
     exposure = value;
@@ -96,6 +97,10 @@ TEST(CameraMailbox, RequestsAreAppliedOnTheCaptureThreadAndReadBack) {
   auto range = box.request(CameraMailbox::Op::set, "exposure_us", -5, kGenerous);
   ASSERT_FALSE(range);
   EXPECT_EQ(range.error().code(), Errc::invalid_argument);
+  auto refused = box.request(CameraMailbox::Op::set, "locked", 1, kGenerous);
+  ASSERT_FALSE(refused);
+  EXPECT_EQ(refused.error().code(), Errc::io);
+  EXPECT_NE(refused.error().what().find("refused"), std::string::npos);
   EXPECT_DOUBLE_EQ(cam.exposure, 2500);
   EXPECT_FALSE(box.request(CameraMailbox::Op::set, std::string(100, 'x'), 1, kGenerous));
 }

@@ -160,6 +160,31 @@ TEST_F(AravisFake, RuntimeParametersReachTheCamera) {
   EXPECT_NE(bad.error().what().find("NoSuchFeature"), std::string::npos);
 }
 
+TEST_F(AravisFake, RuntimeParametersReadBackAndRangeErrors) {
+  auto cam = started(fake_config(PixelFormat::grey8));
+  ASSERT_TRUE(cam->set_parameter("integration_time_us", 12345));
+  auto back = cam->get_parameter("exposure_us");
+  ASSERT_TRUE(back) << back.error().message();
+  EXPECT_DOUBLE_EQ(*back, 12345);
+  EXPECT_DOUBLE_EQ(*back, arv_camera_get_exposure_time(cam->native(), nullptr));
+  ASSERT_TRUE(cam->set_parameter("GainRaw", 3));
+  auto gain = cam->get_parameter("GainRaw");
+  ASSERT_TRUE(gain) << gain.error().message();
+  EXPECT_EQ(*gain, 3);
+
+  // Out of the camera's published range: refused with the range, and the old value stays in the camera.
+  auto too_long = cam->set_parameter("exposure_us", 1e12);
+  ASSERT_FALSE(too_long);
+  EXPECT_EQ(too_long.error().code(), Errc::invalid_argument);
+  EXPECT_NE(too_long.error().what().find("out of range"), std::string::npos) << too_long.error().what();
+  EXPECT_DOUBLE_EQ(arv_camera_get_exposure_time(cam->native(), nullptr), 12345);
+
+  auto unknown = cam->get_parameter("NoSuchFeature");
+  ASSERT_FALSE(unknown);
+  EXPECT_EQ(unknown.error().code(), Errc::not_found);
+  EXPECT_EQ(cam->set_parameter("NoSuchFeature", 1).error().code(), Errc::not_found);
+}
+
 TEST_F(AravisFake, BadConfigIsAClearError) {
   auto c = fake_config(PixelFormat::grey8, "Mono12Packed");
   AravisCamera cam(c);

@@ -300,6 +300,11 @@ TEST(V4l2, ControlsExposureGainAndByName) {
   EXPECT_NE(range.error().what().find("[-64, 64]"), std::string::npos);
   EXPECT_EQ(cam->set_parameter("zoom", 1).error().code(), Errc::not_found);
   EXPECT_FALSE(cam->set_parameter("gain_db", 1000));  // ERANGE from the device
+  // Read back from the device's controls.
+  EXPECT_EQ(cam->get_parameter("exposure_us").value_or(-1), 10000);
+  EXPECT_EQ(cam->get_parameter("gain_db").value_or(-1), 12);
+  EXPECT_EQ(cam->get_parameter("brightness").value_or(0), -10);
+  EXPECT_EQ(cam->get_parameter("zoom").error().code(), Errc::not_found);
 }
 
 TEST(V4l2, CorruptFramesAndIoErrorsAreCountedAndStreamingGoesOn) {
