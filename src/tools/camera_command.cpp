@@ -1,7 +1,8 @@
 // `rangesift camera list`: the cameras this machine can see (V4L2 device nodes; Aravis USB3 Vision cameras; GigE
 // Vision cameras only with --gige, because GigE discovery broadcasts on every network interface).
 // `rangesift camera set NAME PARAM VALUE`: changes a sensor parameter of the running daemon's camera NAME
-// through its control socket (protocol in drivers/camera/control_protocol.hpp).
+// through its control socket (protocol in drivers/camera/control_protocol.hpp); the daemon answers with the value
+// read back from the camera. `rangesift camera get NAME PARAM` reads one back.
 #include <toml++/toml.h>
 
 #include <algorithm>
@@ -66,6 +67,38 @@ std::string socket_from_config(const std::string& path, std::string& error) {
   }
 }
 
+// Sends one control request; prints the value the daemon read back. Exit 0 ok, 1 refused/unreachable, 2 usage.
+int send_request(const Result<std::string>& request, const std::string& config, const std::string& socket,
+                 const char* verb) {
+  if (!request) {
+    std::fprintf(stderr, "rangesift camera %s: %s\n", verb, request.error().message().c_str());
+    return 2;
+  }
+  std::string path = socket;
+  if (path.empty()) {
+    std::string error;
+    path = socket_from_config(config, error);
+    if (path.empty()) {
+      std::fprintf(stderr, "rangesift camera %s: %s\n", verb, error.c_str());
+      return 2;
+    }
+  }
+  auto reply = camera::control_request(path, *request);
+  if (!reply) {
+    std::fprintf(stderr, "rangesift camera %s: %s\n", verb, reply.error().message().c_str());
+    return 1;
+  }
+  if (reply->starts_with("ok")) {
+    std::string value = reply->substr(2);
+    while (!value.empty() && (value.front() == ' ')) value.erase(0, 1);
+    if (!value.empty()) std::fputs(value.c_str(), stdout);
+    return 0;
+  }
+  std::fprintf(stderr, "rangesift camera %s: %s", verb, reply->c_str());
+  if (!reply->ends_with("\n")) std::fputc('\n', stderr);
+  return 1;
+}
+
 }  // namespace
 
 void register_camera(CLI::App& app, int& exit_code) {
@@ -101,35 +134,19 @@ void register_camera(CLI::App& app, int& exit_code) {
       ->capture_default_str();
   set->add_option("--socket", sa->socket, "control socket path (overrides the config)");
   set->callback([sa, &exit_code] {
-    auto request = camera::format_set_request(sa->camera, sa->parameter, sa->value);
-    if (!request) {
-      std::fprintf(stderr, "rangesift camera set: %s\n", request.error().message().c_str());
-      exit_code = 2;
-      return;
-    }
-    std::string path = sa->socket;
-    if (path.empty()) {
-      std::string error;
-      path = socket_from_config(sa->config, error);
-      if (path.empty()) {
-        std::fprintf(stderr, "rangesift camera set: %s\n", error.c_str());
-        exit_code = 2;
-        return;
-      }
-    }
-    auto reply = camera::control_request(path, *request);
-    if (!reply) {
-      std::fprintf(stderr, "rangesift camera set: %s\n", reply.error().message().c_str());
-      exit_code = 1;
-      return;
-    }
-    if (reply->starts_with("ok")) {
-      exit_code = 0;
-      return;
-    }
-    std::fprintf(stderr, "rangesift camera set: %s", reply->c_str());
-    if (!reply->ends_with("\n")) std::fputc('\n', stderr);
-    exit_code = 1;
+    exit_code =
+        send_request(camera::format_set_request(sa->camera, sa->parameter, sa->value), sa->config, sa->socket, "set");
+  });
+
+  auto ga = std::make_shared<SetArgs>();
+  auto* get = cmd->add_subcommand("get", "read a sensor parameter back from a camera of the running daemon");
+  get->add_option("NAME", ga->camera, "camera name ([[camera]] name in the config)")->required();
+  get->add_option("PARAM", ga->parameter, "parameter name")->required();
+  get->add_option("-c,--config", ga->config, "the daemon's configuration (for daemon.status_socket)")
+      ->capture_default_str();
+  get->add_option("--socket", ga->socket, "control socket path (overrides the config)");
+  get->callback([ga, &exit_code] {
+    exit_code = send_request(camera::format_get_request(ga->camera, ga->parameter), ga->config, ga->socket, "get");
   });
 }
 

@@ -6,6 +6,27 @@ target_compile_definitions(test_functional_daemon PRIVATE
   RANGESIFT_DEMO_CONFIG_PATH="${CMAKE_BINARY_DIR}/config/demo.toml"
   RANGESIFT_DECODER_PATH="${CMAKE_CURRENT_SOURCE_DIR}/decode_results.py")
 
+# Multicast output through a named interface (lo) inside a private network namespace the test creates.
+find_program(UNSHARE_EXECUTABLE unshare)
+find_program(PYTHON3_EXECUTABLE python3)
+if(UNSHARE_EXECUTABLE AND PYTHON3_EXECUTABLE)
+  add_test(NAME functional_multicast_daemon
+           COMMAND ${UNSHARE_EXECUTABLE} -n bash ${CMAKE_CURRENT_SOURCE_DIR}/multicast_daemon_test.sh
+                   $<TARGET_FILE:rangesiftd> $<TARGET_FILE:rangesift> ${CMAKE_BINARY_DIR}/config/demo.toml
+                   ${CMAKE_CURRENT_SOURCE_DIR}/decode_results.py)
+  set_tests_properties(functional_multicast_daemon PROPERTIES LABELS "functional;network" TIMEOUT 120)
+endif()
+
+# Camera control: rangesiftd with Aravis' in-process Fake camera (no network) as its colour camera;
+# `rangesift camera set/get`, bad requests, SIGHUP with runtime-settable and restart-only camera keys.
+if(RANGESIFT_WITH_ARAVIS)
+  rangesift_test(test_functional_camera_control SOURCES camera_control_test.cpp LIBS rangesift_daemon LABELS functional)
+  add_dependencies(test_functional_camera_control rangesiftd rangesift rangesift_demo)
+  target_compile_definitions(test_functional_camera_control PRIVATE
+    RANGESIFTD_PATH="$<TARGET_FILE:rangesiftd>" RANGESIFT_CLI_PATH="$<TARGET_FILE:rangesift>"
+    RANGESIFT_DEMO_CONFIG_PATH="${CMAKE_BINARY_DIR}/config/demo.toml")
+endif()
+
 # Functional test: rangesiftd with two Aravis GigE Vision cameras (simulated, rendering the demo scene) inside a
 # private network namespace; see aravis_daemon_test.sh.
 if(RANGESIFT_WITH_ARAVIS AND TARGET rangesiftd)
