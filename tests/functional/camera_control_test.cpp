@@ -127,6 +127,8 @@ TEST(CameraControl, SetGetAndSighupOnAnAravisFakeCamera) {
   // parameter) and a new width (needs a restart: reported by key, not applied).
   std::string changed = fake_colour_config("7000", "320");
   changed = std::regex_replace(changed, std::regex("bins = 9"), "bins = 10");
+  // ... and an exposure for the synthetic range camera, which has none: refused, named with its reason.
+  changed = std::regex_replace(changed, std::regex("name = \"range\"\n"), "name = \"range\"\nexposure_us = 100\n");
   write_file(file, changed);
   d.signal(SIGHUP);
   ASSERT_TRUE(wait_reply(socket, "reload", "reload 1:", 30000)) << read_file(dir + "/err");
@@ -134,6 +136,9 @@ TEST(CameraControl, SetGetAndSighupOnAnAravisFakeCamera) {
   ASSERT_TRUE(reply);
   EXPECT_NE(reply->find("applied segment.bins, camera[0].exposure_us"), std::string::npos) << *reply;
   EXPECT_NE(reply->find("needs a restart (not applied): camera[0].width"), std::string::npos) << *reply;
+  EXPECT_NE(reply->find("NOT applied (refused) camera[1].exposure_us: range: parameter \"exposure_us\" not supported"),
+            std::string::npos)
+      << *reply;
   got = cli(dir, {"camera", "get", "colour", "exposure_us", S});
   ASSERT_EQ(got.rc, 0) << got.err;
   EXPECT_DOUBLE_EQ(number(got.out), 7000) << "SIGHUP did not reach the camera";
@@ -143,12 +148,14 @@ TEST(CameraControl, SetGetAndSighupOnAnAravisFakeCamera) {
   EXPECT_NE(table->find("camera[0].width"), std::string::npos) << *table;
   EXPECT_NE(read_file(dir + "/err").find("needs a restart (not applied): camera[0].width"), std::string::npos);
 
-  // A second SIGHUP with the same file: the width is still not in force, so it is named again; nothing else.
+  // A second SIGHUP with the same file: what is not in force is named again; nothing else.
   d.signal(SIGHUP);
   ASSERT_TRUE(wait_reply(socket, "reload", "reload 2:", 30000)) << read_file(dir + "/err");
   reply = daemon::status_request(socket, "reload", 5000);
   ASSERT_TRUE(reply);
-  EXPECT_EQ(*reply, "reload 2: needs a restart (not applied): camera[0].width\n");
+  EXPECT_EQ(*reply,
+            "reload 2: NOT applied (refused) camera[1].exposure_us: range: parameter \"exposure_us\" not supported by "
+            "synthetic; needs a restart (not applied): camera[0].width\n");
 
   d.signal(SIGTERM);
   EXPECT_EQ(d.wait(5000), 0) << read_file(dir + "/err");
