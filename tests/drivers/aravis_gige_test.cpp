@@ -136,6 +136,13 @@ TEST_F(AravisGige, TofCoord3dC16IsPixelExactWithScan3dUnit) {
   EXPECT_TRUE(cam.set_parameter("amplitude_threshold", 40));
   EXPECT_EQ(arv_device_get_integer_feature_value(arv_camera_get_device(cam.native()), "AmplitudeThreshold", nullptr),
             40);
+  // Read back over GVCP from the simulator's registers; the XML's Min/Max are enforced before the write.
+  EXPECT_EQ(cam.get_parameter("amplitude_threshold").value_or(-1), 40);
+  EXPECT_NEAR(cam.get_parameter("integration_time_us").value_or(-1), 1500, 1);
+  auto over = cam.set_parameter("amplitude_threshold", 70000);
+  ASSERT_FALSE(over);
+  EXPECT_NE(over.error().what().find("0 .. 65535"), std::string::npos) << over.error().what();
+  EXPECT_EQ(cam.get_parameter("amplitude_threshold").value_or(-1), 40);
 }
 
 TEST_F(AravisGige, StockSimulatorColourAt640x480) {
