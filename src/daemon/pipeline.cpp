@@ -162,7 +162,8 @@ struct Pipeline::Impl {
     std::unique_ptr<camera::Camera> inner;  // the driver, when `cam` wraps it (USB reset rung)
     std::unique_ptr<camera::Camera> cam;    // only the capture thread calls it (others go through `mailbox`)
     CameraMailbox mailbox;
-    std::atomic<std::uint64_t> usb_reopens{0};  // reopens after a USB arrival (capture thread)
+    std::atomic<std::uint64_t> usb_reopens{0};   // reopens after a USB arrival (capture thread)
+    std::atomic<std::uint64_t> usb_removals{0};  // stops after a USB removal (capture thread)
     SyntheticCamera* synthetic = nullptr;
     camera::CameraConfig config;
     std::unique_ptr<FramePool> pool;
@@ -219,7 +220,14 @@ struct Pipeline::Impl {
     while (!stopping.load(std::memory_order_relaxed)) {
       // Between frames: requests other threads posted for this camera (parameters, USB arrival).
       src.mailbox.serve(*src.cam);
-      if (const unsigned events = src.mailbox.take_usb_events(); events & CameraMailbox::kArrived) {
+      const unsigned events = src.mailbox.take_usb_events();
+      if (events & CameraMailbox::kLeft) {
+        // Let go of the vanished device; an arrival (or the ladder's reopen) brings the camera back.
+        (void)src.cam->stop();
+        src.usb_removals.fetch_add(1, std::memory_order_relaxed);
+        RS_LOG(warning, "camera", "%s: USB device left: camera stopped until it returns", src.config.name.c_str());
+      }
+      if (events & CameraMailbox::kArrived) {
         auto r = src.cam->recover(camera::RecoveryStep::reopen);
         src.usb_reopens.fetch_add(1, std::memory_order_relaxed);
         if (r) {
@@ -880,6 +888,12 @@ bool Pipeline::usb_wrapped(std::string_view name) const {
 std::uint64_t Pipeline::usb_reopens(std::string_view name) const {
   for (const Impl::Source* src : {&impl_->colour, &impl_->range})
     if (src->config.name == name) return src->usb_reopens.load(std::memory_order_relaxed);
+  return 0;
+}
+
+std::uint64_t Pipeline::usb_removals(std::string_view name) const {
+  for (const Impl::Source* src : {&impl_->colour, &impl_->range})
+    if (src->config.name == name) return src->usb_removals.load(std::memory_order_relaxed);
   return 0;
 }
 

@@ -59,12 +59,15 @@ class Pipeline {
   Result<double> camera_request(std::string_view camera, CameraMailbox::Op op, std::string_view key, double value,
                                 Nanos timeout_ns);
   [[nodiscard]] std::vector<std::string> camera_names() const;
-  // USB hotplug seam: what the hotplug callback posts for a camera (its capture thread reopens it on arrival).
+  // USB hotplug seam: what the hotplug callback posts for a camera (its capture thread stops it on removal and
+  // reopens it on arrival).
   Status post_usb_event(std::string_view camera, bool arrived);
   // The camera is behind the USB reset rung (it has a usb_id).
   [[nodiscard]] bool usb_wrapped(std::string_view camera) const;
   // Reopens the capture thread did after a USB arrival (tests, diagnostics).
   [[nodiscard]] std::uint64_t usb_reopens(std::string_view camera) const;
+  // Stops the capture thread did after a USB removal.
+  [[nodiscard]] std::uint64_t usb_removals(std::string_view camera) const;
 
   // Diagnostics/test hook: a synthetic camera stops delivering for `duration_ns` (see SyntheticCamera::stall).
   Status stall_camera(std::string_view camera, Nanos duration_ns);

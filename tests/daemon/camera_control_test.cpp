@@ -293,11 +293,27 @@ TEST(UsbWiring, PipelineWrapsAndReopensOnArrival) {
   EXPECT_TRUE((*p)->usb_wrapped("colour"));
   EXPECT_FALSE((*p)->usb_wrapped("range"));
   ASSERT_TRUE((*p)->start());
+  // Removal: the capture thread stops the camera; arrival: it reopens it and frames flow again.
+  ASSERT_TRUE((*p)->post_usb_event("colour", false));
+  Nanos end = monotonic_ns() + kGenerous;
+  while ((*p)->usb_removals("colour") == 0 && monotonic_ns() < end) std::this_thread::sleep_for(10ms);
+  EXPECT_EQ((*p)->usb_removals("colour"), 1u);
+  EXPECT_EQ((*p)->usb_reopens("colour"), 0u);
   ASSERT_TRUE((*p)->post_usb_event("colour", true));
-  const Nanos end = monotonic_ns() + kGenerous;
+  end = monotonic_ns() + kGenerous;
   while ((*p)->usb_reopens("colour") == 0 && monotonic_ns() < end) std::this_thread::sleep_for(10ms);
   EXPECT_EQ((*p)->usb_reopens("colour"), 1u);
   EXPECT_EQ((*p)->usb_reopens("range"), 0u);
+  EXPECT_EQ((*p)->usb_removals("range"), 0u);
+  const auto cycles = [&] {
+    for (const auto& v : (*p)->stages())
+      if (v.name == "colour") return v.perf.cycles;
+    return std::uint64_t{0};
+  };
+  const std::uint64_t after_reopen = cycles();
+  end = monotonic_ns() + kGenerous;
+  while (cycles() <= after_reopen + 3 && monotonic_ns() < end) std::this_thread::sleep_for(10ms);
+  EXPECT_GT(cycles(), after_reopen + 3) << "no frames after the reopen";
   EXPECT_FALSE((*p)->post_usb_event("nosuch", true));
   // Runtime parameters go the same way: the synthetic camera has none, and says so.
   auto v = (*p)->camera_request("colour", CameraMailbox::Op::set, "exposure_us", 100, kGenerous);
