@@ -9,6 +9,7 @@
 #include <fstream>
 #include <map>
 #include <set>
+#include <span>
 #include <sstream>
 
 namespace rangesift::config {
@@ -166,6 +167,31 @@ class Reader {
       }
       out.push_back(static_cast<int>(*v));
     }
+  }
+  // A fixed-length array of numbers (all read or none: a partial rotation would be silently wrong).
+  template <std::size_t N>
+  void number_array(std::string_view k, std::array<double, N>& out, double lo, double hi) {
+    const toml::node* n = node(k);
+    if (n == nullptr) return;
+    const toml::array* a = n->as_array();
+    if (a == nullptr || a->size() != N) {
+      d_.error(n, key(k), show(*n) + ": expected an array of " + std::to_string(N) + " numbers");
+      return;
+    }
+    std::array<double, N> v{};
+    for (std::size_t i = 0; i < N; ++i) {
+      const toml::node& e = *a->get(i);
+      std::optional<double> x;
+      if (auto iv = e.value_exact<std::int64_t>()) x = static_cast<double>(*iv);
+      if (auto fv = e.value_exact<double>()) x = *fv;
+      if (!x || !std::isfinite(*x) || *x < lo || *x > hi) {
+        d_.error(&e, key(k) + "[" + std::to_string(i) + "]",
+                 show(e) + ": expected a finite number (" + range_text(lo, hi) + ")");
+        return;
+      }
+      v[i] = *x;
+    }
+    out = v;
   }
   [[nodiscard]] const toml::table* subtable(std::string_view k) {
     const toml::node* n = node(k);
@@ -358,6 +384,125 @@ void read_scene(Reader& root, Config& c) {
   r.finish("wall_mm, seed, object");
 }
 
+// One camera's pinhole intrinsics; `camera` is the configured camera of that role (its size must match).
+void read_intrinsics(Reader& parent, std::string_view name, IntrinsicsSection& k, const camera::CameraConfig* camera) {
+  const toml::table* t = parent.subtable(name);
+  Diagnostics& d = parent.diag();
+  if (t == nullptr) {
+    d.error(parent.node(name), parent.key(name),
+            "missing (mode = \"pinhole\" needs [" + parent.key(name) + "] with fx, fy, cx, cy, width, height)");
+    return;
+  }
+  Reader r(t, parent.key(name), d);
+  r.number("fx", k.fx, 0, 1e6);
+  r.number("fy", k.fy, 0, 1e6);
+  r.number("cx", k.cx, -1e5, 1e5);
+  r.number("cy", k.cy, -1e5, 1e5);
+  r.integer("width", k.width, 1, 16384);
+  r.integer("height", k.height, 1, 16384);
+  for (auto [key, v] : {std::pair{"fx", k.fx}, {"fy", k.fy}}) {
+    if (r.node(key) == nullptr) {
+      d.error(t, r.key(key), "missing (focal length in pixels, > 0)");
+    } else if (!(v > 0)) {
+      d.error(r.node(key), r.key(key), show(*r.node(key)) + ": a focal length must be > 0 (pixels)");
+    }
+  }
+  for (const char* key : {"cx", "cy", "width", "height"}) {
+    if (r.node(key) == nullptr) d.error(t, r.key(key), "missing");
+  }
+  // A principal point far outside the image means swapped or mistyped values (same rule as the segment library).
+  if (k.width > 0 && (k.cx < -k.width || k.cx > 2.0 * k.width)) {
+    d.error(r.node("cx"), r.key("cx"), show(*r.node("cx")) + ": far outside the image (allowed -width..2*width)");
+  }
+  if (k.height > 0 && (k.cy < -k.height || k.cy > 2.0 * k.height)) {
+    d.error(r.node("cy"), r.key("cy"), show(*r.node("cy")) + ": far outside the image (allowed -height..2*height)");
+  }
+  if (camera != nullptr && camera->settings.width > 0 && camera->settings.height > 0 && k.width > 0 && k.height > 0 &&
+      (camera->settings.width != k.width || camera->settings.height != k.height)) {
+    d.error(r.node("width"), r.key("width"),
+            std::to_string(k.width) + "x" + std::to_string(k.height) + ": camera \"" + camera->name + "\" delivers " +
+                std::to_string(camera->settings.width) + "x" + std::to_string(camera->settings.height));
+  }
+  r.finish("fx, fy, cx, cy, width, height");
+}
+
+void read_calibration(Reader& root, Config& c) {
+  const toml::table* t = root.subtable("calibration");
+  if (t == nullptr) return;
+  Diagnostics& d = root.diag();
+  Reader r(t, "calibration", d);
+  CalibrationSection& k = c.calibration;
+  if (r.node("mode") == nullptr) d.error(t, "calibration.mode", "missing (colocated, linear or pinhole)");
+  r.choice("mode", k.mode,
+           {{"colocated", CalibrationMode::colocated},
+            {"linear", CalibrationMode::linear},
+            {"pinhole", CalibrationMode::pinhole}});
+  const char* linear_keys[] = {"scale_x", "scale_y", "offset_x", "offset_y"};
+  const char* pinhole_keys[] = {"range", "colour", "rotation", "translation_mm", "range_kind"};
+  // Keys of the other mode are an error, not silently ignored: the user meant something by them.
+  auto refuse = [&](std::span<const char* const> keys, std::string_view mode) {
+    for (const char* key : keys) {
+      if (const toml::node* n = r.node(key))
+        d.error(n, r.key(key),
+                "only with mode = \"" + std::string(mode) + "\" (mode is \"" + std::string(to_string(k.mode)) + "\")");
+    }
+  };
+  const camera::CameraConfig* cams[2] = {nullptr, nullptr};  // range, colour
+  for (const auto& cam : c.cameras) cams[cam.role == camera::Role::range ? 0 : 1] = &cam;
+  switch (k.mode) {
+    case CalibrationMode::colocated:
+      refuse(linear_keys, "linear");
+      refuse(pinhole_keys, "pinhole");
+      break;
+    case CalibrationMode::linear:
+      refuse(pinhole_keys, "pinhole");
+      r.number("scale_x", k.scale_x, 0, 1000);
+      r.number("scale_y", k.scale_y, 0, 1000);
+      r.number("offset_x", k.offset_x, -1e5, 1e5);
+      r.number("offset_y", k.offset_y, -1e5, 1e5);
+      for (auto [key, v] : {std::pair{"scale_x", k.scale_x}, {"scale_y", k.scale_y}}) {
+        if (r.node(key) == nullptr) {
+          d.error(t, r.key(key), "missing (colour pixels per range pixel, > 0)");
+        } else if (!(v > 0)) {
+          d.error(r.node(key), r.key(key), show(*r.node(key)) + ": must be > 0 (colour pixels per range pixel)");
+        }
+      }
+      break;
+    case CalibrationMode::pinhole: {
+      refuse(linear_keys, "linear");
+      read_intrinsics(r, "range", k.range, cams[0]);
+      read_intrinsics(r, "colour", k.colour, cams[1]);
+      r.number_array("rotation", k.rotation, -1.0001, 1.0001);
+      r.number_array("translation_mm", k.translation_mm, -1e5, 1e5);
+      bool radial = false;
+      r.choice("range_kind", radial, {{"z_depth", false}, {"radial", true}});
+      k.radial = radial;
+      // Orthonormal with det +1 (same tolerance as the segment library): a mistyped rotation would project silently
+      // wrong boxes.
+      const auto& m = k.rotation;
+      double orth = 0;
+      for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < 3; ++j) {
+          double dot = 0;
+          for (int x = 0; x < 3; ++x) dot += m[3 * i + x] * m[3 * j + x];
+          orth = std::max(orth, std::abs(dot - (i == j ? 1.0 : 0.0)));
+        }
+      }
+      const double det =
+          m[0] * (m[4] * m[8] - m[5] * m[7]) - m[1] * (m[3] * m[8] - m[5] * m[6]) + m[2] * (m[3] * m[7] - m[4] * m[6]);
+      if (orth > 1e-3 || std::abs(det - 1.0) > 1e-3) {
+        std::ostringstream s;
+        s << "not a rotation (|R*R^T - I| = " << orth << ", det = " << det << "; row-major 3x3, orthonormal, det +1)";
+        d.error(r.node("rotation") != nullptr ? r.node("rotation") : t, "calibration.rotation", s.str());
+      }
+      break;
+    }
+  }
+  r.finish(
+      "mode; linear: scale_x, scale_y, offset_x, offset_y; pinhole: range, colour, rotation, translation_mm, "
+      "range_kind");
+}
+
 void read_all(const toml::table& root_table, Config& c, Diagnostics& d) {
   Reader root(&root_table, "", d);
 
@@ -428,6 +573,7 @@ void read_all(const toml::table& root_table, Config& c, Diagnostics& d) {
         "bins, min_range_mm, max_range_mm, ignore_beyond_mm, max_area_fraction, min_area_px, morph_open, "
         "morph_close, merge_gap_mm");
   }
+  read_calibration(root, c);
   if (const toml::table* t = root.subtable("rescale")) {
     Reader r(t, "rescale", d);
     r.boolean("enabled", c.rescale.enabled);
@@ -485,7 +631,7 @@ void read_all(const toml::table& root_table, Config& c, Diagnostics& d) {
     read_thread(r, "broadcast", c.threads.broadcast, false, nullptr);
     r.finish("capture, fusion, segment, sift, search, broadcast");
   }
-  root.finish("daemon, watchdog, camera, scene, fusion, segment, rescale, sift, search, output, threads");
+  root.finish("daemon, watchdog, camera, scene, fusion, segment, calibration, rescale, sift, search, output, threads");
 
   bool synthetic = false;
   for (auto& cam : c.cameras) synthetic |= cam.driver == camera::Driver::synthetic;
@@ -590,6 +736,18 @@ Result<Config> finish_load(toml::table& table, const std::string& name, const st
 }  // namespace
 
 std::string_view to_string(QueueKind k) noexcept { return k == QueueKind::lossless ? "lossless" : "freshest"; }
+
+std::string_view to_string(CalibrationMode m) noexcept {
+  switch (m) {
+    case CalibrationMode::colocated:
+      return "colocated";
+    case CalibrationMode::linear:
+      return "linear";
+    case CalibrationMode::pinhole:
+      return "pinhole";
+  }
+  return "unknown";
+}
 
 std::string_view to_string(OutputMode m) noexcept {
   switch (m) {

@@ -2,6 +2,7 @@
 // The daemon's configuration: one TOML file, every key validated, single keys overridable from the environment.
 // This header mirrors the stages' options in plain structs so the config library depends on no stage library;
 // the daemon converts them (src/daemon/stage_options.cpp).
+#include <array>
 #include <cstdint>
 #include <string>
 #include <string_view>
@@ -81,6 +82,28 @@ struct SegmentSection {
   double merge_gap_mm = 150;  // the segment library's default
 };
 
+// Where a range pixel lands in the colour image (the segment library's Calibration, mirrored). No [calibration]
+// section = colocated: both cameras share position and optical axis (synthetic sources: the generator's own focal
+// lengths; real cameras: the same field of view, i.e. scaling by the image-size ratio).
+enum class CalibrationMode : std::uint8_t { colocated, linear, pinhole };
+std::string_view to_string(CalibrationMode m) noexcept;
+
+struct IntrinsicsSection {
+  double fx = 0, fy = 0, cx = 0, cy = 0;  // pixels; focal lengths > 0
+  int width = 0, height = 0;              // the image these belong to; must match the camera's size
+};
+
+struct CalibrationSection {
+  CalibrationMode mode = CalibrationMode::colocated;
+  // linear (thesis 8.2.1): colour = scale * range + offset per axis, pixel-edge coordinates.
+  double scale_x = 1, scale_y = 1, offset_x = 0, offset_y = 0;
+  // pinhole: p_colour = R * p_range + t (millimetres, x right, y down, z forward).
+  IntrinsicsSection range, colour;
+  std::array<double, 9> rotation{1, 0, 0, 0, 1, 0, 0, 0, 1};  // row-major
+  std::array<double, 3> translation_mm{0, 0, 0};
+  bool radial = false;  // range values are distances along the ray (ToF), not z
+};
+
 struct RescaleSection {
   bool enabled = true;
   double reference_distance_mm = 0;  // 0 = the database's reference distance
@@ -129,6 +152,7 @@ struct Config {
   SceneSection scene;
   FusionSection fusion;
   SegmentSection segment;
+  CalibrationSection calibration;
   RescaleSection rescale;
   SiftSection sift;
   SearchSection search;

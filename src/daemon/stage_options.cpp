@@ -22,16 +22,50 @@ segment::SegmenterOptions make_segmenter_options(const config::Config& c, const 
   return o;
 }
 
-segment::Calibration make_calibration(const config::Config&, const Intrinsics& colour, const Intrinsics& range) {
-  // Co-located, same optical axis, own focal lengths: colour = cx_c + (range - cx_r) * fx_c / fx_r, per axis
-  // (the segment library's "linear" mode; pixel-edge coordinates, so cx = width / 2 maps exactly).
+segment::Calibration make_calibration(const config::Config& c, const Intrinsics& colour, const Intrinsics& range) {
+  const config::CalibrationSection& k = c.calibration;
   segment::Calibration cal;
-  cal.mode = segment::Calibration::Mode::linear;
-  cal.scale_x = colour.fx / range.fx;
-  cal.scale_y = colour.fy / range.fy;
-  cal.offset_x = colour.cx - range.cx * cal.scale_x;
-  cal.offset_y = colour.cy - range.cy * cal.scale_y;
+  switch (k.mode) {
+    case config::CalibrationMode::colocated:
+      // Co-located, same optical axis, own focal lengths: colour = cx_c + (range - cx_r) * fx_c / fx_r, per axis
+      // (the segment library's "linear" mode; pixel-edge coordinates, so cx = width / 2 maps exactly). With equal
+      // fields of view this is the image-size ratio.
+      cal.mode = segment::Calibration::Mode::linear;
+      cal.scale_x = colour.fx / range.fx;
+      cal.scale_y = colour.fy / range.fy;
+      cal.offset_x = colour.cx - range.cx * cal.scale_x;
+      cal.offset_y = colour.cy - range.cy * cal.scale_y;
+      break;
+    case config::CalibrationMode::linear:
+      cal.mode = segment::Calibration::Mode::linear;
+      cal.scale_x = k.scale_x;
+      cal.scale_y = k.scale_y;
+      cal.offset_x = k.offset_x;
+      cal.offset_y = k.offset_y;
+      break;
+    case config::CalibrationMode::pinhole: {
+      cal.mode = segment::Calibration::Mode::pinhole;
+      auto intrinsics = [](const config::IntrinsicsSection& i) {
+        return segment::PinholeIntrinsics{i.fx, i.fy, i.cx, i.cy, i.width, i.height};
+      };
+      cal.range = intrinsics(k.range);
+      cal.colour = intrinsics(k.colour);
+      cal.rotation = k.rotation;
+      cal.translation_mm = k.translation_mm;
+      cal.range_kind = k.radial ? segment::RangeKind::radial : segment::RangeKind::z_depth;
+      break;
+    }
+  }
   return cal;
+}
+
+Intrinsics colocated_intrinsics(const config::Config& c, camera::Role role, cv::Size size) {
+  double hfov = 60;
+  for (const auto& cam : c.cameras) {
+    if (cam.role != role || cam.driver != camera::Driver::synthetic) continue;
+    if (auto it = cam.params.find("hfov_deg"); it != cam.params.end()) hfov = it->second;
+  }
+  return Intrinsics::from_hfov(size.width, size.height, hfov);
 }
 
 segment::RescaleOptions make_rescale_options(const config::Config& c, const config::RuntimeParams& p,
