@@ -394,8 +394,10 @@ void read_intrinsics(Reader& parent, std::string_view name, IntrinsicsSection& k
     return;
   }
   Reader r(t, parent.key(name), d);
+  const std::size_t errors_before = d.errors.size();
   r.number("fx", k.fx, 0, 1e6);
   r.number("fy", k.fy, 0, 1e6);
+  const bool focal_read = d.errors.size() == errors_before;  // else already reported as out of range
   r.number("cx", k.cx, -1e5, 1e5);
   r.number("cy", k.cy, -1e5, 1e5);
   r.integer("width", k.width, 1, 16384);
@@ -403,7 +405,7 @@ void read_intrinsics(Reader& parent, std::string_view name, IntrinsicsSection& k
   for (auto [key, v] : {std::pair{"fx", k.fx}, {"fy", k.fy}}) {
     if (r.node(key) == nullptr) {
       d.error(t, r.key(key), "missing (focal length in pixels, > 0)");
-    } else if (!(v > 0)) {
+    } else if (focal_read && !(v > 0)) {
       d.error(r.node(key), r.key(key), show(*r.node(key)) + ": a focal length must be > 0 (pixels)");
     }
   }
@@ -454,20 +456,23 @@ void read_calibration(Reader& root, Config& c) {
       refuse(linear_keys, "linear");
       refuse(pinhole_keys, "pinhole");
       break;
-    case CalibrationMode::linear:
+    case CalibrationMode::linear: {
       refuse(pinhole_keys, "pinhole");
+      const std::size_t errors_before = d.errors.size();
       r.number("scale_x", k.scale_x, 0, 1000);
       r.number("scale_y", k.scale_y, 0, 1000);
+      const bool scales_read = d.errors.size() == errors_before;
       r.number("offset_x", k.offset_x, -1e5, 1e5);
       r.number("offset_y", k.offset_y, -1e5, 1e5);
       for (auto [key, v] : {std::pair{"scale_x", k.scale_x}, {"scale_y", k.scale_y}}) {
         if (r.node(key) == nullptr) {
           d.error(t, r.key(key), "missing (colour pixels per range pixel, > 0)");
-        } else if (!(v > 0)) {
+        } else if (scales_read && !(v > 0)) {
           d.error(r.node(key), r.key(key), show(*r.node(key)) + ": must be > 0 (colour pixels per range pixel)");
         }
       }
       break;
+    }
     case CalibrationMode::pinhole: {
       refuse(linear_keys, "linear");
       read_intrinsics(r, "range", k.range, cams[0]);

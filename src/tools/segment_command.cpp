@@ -7,10 +7,15 @@
 
 #include "tools/commands.hpp"
 
+extern char** environ;  // the daemon's environment overrides (RANGESIFT__...) apply here too
+
 #if RANGESIFT_WITH_IMGCODECS
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "config/config.hpp"
+#include "daemon/stage_options.hpp"
+#include "db/database.hpp"
 #include "segment/range_decode.hpp"
 #include "segment/rescaler.hpp"
 #include "segment/segmenter.hpp"
@@ -22,12 +27,51 @@ namespace rangesift::tools {
 namespace {
 
 struct SegmentArgs {
-  std::string colour_path, range_path, unit = "mm", annotate_path;
+  std::string colour_path, range_path, unit = "mm", annotate_path, config_path;
   std::vector<double> linear;  // sx sy ox oy
   bool json = false, byteswap = false, upscale = false;
   segment::SegmenterOptions seg;
   float ref_distance_mm = 3000;
+  // Options that, given on the command line, override the --config file's value (name -> copy into the options).
+  std::vector<std::pair<CLI::Option*, void (*)(const SegmentArgs&, segment::SegmenterOptions&)>> seg_overrides;
+  CLI::Option *ref_distance_opt = nullptr, *upscale_opt = nullptr, *linear_opt = nullptr;
 };
+
+// The daemon's settings from --config: the same parser and the same config -> stage conversion rangesiftd uses, so a
+// segmentation debugged here is the one the daemon runs. Command-line options given explicitly still win.
+struct Settings {
+  segment::SegmenterOptions seg;
+  segment::Calibration cal;
+  segment::RescaleOptions rescale;
+};
+
+Result<Settings> settings_from_config(const SegmentArgs& a, cv::Size colour, cv::Size range) {
+  auto cfg = config::load_file(a.config_path, environ);
+  if (!cfg) return std::unexpected(cfg.error());
+  const config::RuntimeParams p = config::runtime_params(*cfg);
+  Settings s;
+  s.seg = daemon::make_segmenter_options(*cfg, p);
+  s.cal = daemon::make_calibration(*cfg, daemon::colocated_intrinsics(*cfg, camera::Role::colour, colour),
+                                   daemon::colocated_intrinsics(*cfg, camera::Role::range, range));
+  // rescale.reference_distance_mm = 0 means the database's, as in the daemon.
+  if (p.reference_distance_mm > 0 || a.ref_distance_opt->count() > 0) {
+    s.rescale = daemon::make_rescale_options(*cfg, p, db::Database{});
+  } else {
+    auto db = db::Database::open(cfg->search.database);
+    if (!db) {
+      return fail(Errc::bad_input,
+                  a.config_path + ": rescale.reference_distance_mm = 0 takes the database's, but search.database " +
+                      cfg->search.database + " cannot be read (" + db.error().message() + "); give --ref-distance");
+    }
+    s.rescale = daemon::make_rescale_options(*cfg, p, *db);
+  }
+  for (const auto& [opt, apply] : a.seg_overrides) {
+    if (opt->count() > 0) apply(a, s.seg);
+  }
+  if (a.ref_distance_opt->count() > 0) s.rescale.reference_distance_mm = a.ref_distance_mm;
+  if (a.upscale_opt->count() > 0) s.rescale.allow_upscale = true;
+  return s;
+}
 
 // Distinct, saturated BGR colours per bin (readable on most images).
 cv::Scalar bin_colour(int bin) {
@@ -103,6 +147,18 @@ int run(const SegmentArgs& a) {
     return 1;
   }
   segment::Calibration cal;
+  segment::SegmenterOptions seg_options = a.seg;
+  segment::RescaleOptions ropt{.reference_distance_mm = a.ref_distance_mm, .allow_upscale = a.upscale};
+  if (!a.config_path.empty()) {
+    auto st = settings_from_config(a, colour.size(), decoded->range.size());
+    if (!st) {
+      std::fprintf(stderr, "rangesift segment: --config %s\n", st.error().message().c_str());
+      return 1;
+    }
+    seg_options = st->seg;
+    cal = st->cal;
+    ropt = st->rescale;
+  }
   if (!a.linear.empty()) {
     if (a.linear.size() != 4) {
       std::fprintf(stderr, "rangesift segment: --linear needs 4 numbers SX,SY,OX,OY (got %zu)\n", a.linear.size());
@@ -115,16 +171,20 @@ int run(const SegmentArgs& a) {
     }
     cal = *lin;
   }
-  if (auto s = segment::validate(a.seg); !s) {
+  if (auto s = segment::validate(seg_options); !s) {
     std::fprintf(stderr, "rangesift segment: %s\n", s.error().message().c_str());
     return 1;
   }
-  const segment::RescaleOptions ropt{.reference_distance_mm = a.ref_distance_mm, .allow_upscale = a.upscale};
+  if (auto s = segment::validate(cal, colour.size(), decoded->range.size()); !s) {
+    std::fprintf(stderr, "rangesift segment: %s%s\n", a.config_path.empty() ? "" : (a.config_path + ": ").c_str(),
+                 s.error().message().c_str());
+    return 1;
+  }
   if (auto s = segment::validate(ropt); !s) {
     std::fprintf(stderr, "rangesift segment: --ref-distance: %s\n", s.error().message().c_str());
     return 1;
   }
-  segment::Segmenter segmenter(a.seg, cal);
+  segment::Segmenter segmenter(seg_options, cal);
   segment::Rescaler rescaler(ropt);
   auto segs = segmenter.process(colour.size(), segment::RangeInput{decoded->range, decoded->unit_mm}, 1, 0, 0);
   if (!segs) {
@@ -137,8 +197,9 @@ int run(const SegmentArgs& a) {
   if (a.json) {
     std::printf(
         "{\"colour\": {\"width\": %d, \"height\": %d}, \"range\": {\"width\": %d, \"height\": %d}, "
-        "\"segments\": [",
-        colour.cols, colour.rows, decoded->range.cols, decoded->range.rows);
+        "\"bins\": %d, \"calibration\": \"%s\", \"reference_distance_mm\": %.1f, \"segments\": [",
+        colour.cols, colour.rows, decoded->range.cols, decoded->range.rows, seg_options.bins,
+        std::string(segment::to_string(cal.mode)).c_str(), static_cast<double>(ropt.reference_distance_mm));
   } else {
     std::printf("%zu segment(s); colour %dx%d, range %dx%d\n", segs->size(), colour.cols, colour.rows,
                 decoded->range.cols, decoded->range.rows);
@@ -208,30 +269,47 @@ void register_segment(CLI::App& app, int& exit_code) {
                   "mm | m | counts:MM_PER_COUNT (e.g. counts:0.2 for TUM) | disparity:K (range_mm = K / value)")
       ->capture_default_str();
   cmd->add_flag("--byteswap", args->byteswap, "swap the bytes of 16-bit range values (NYU Depth v2 raw PGM)");
-  cmd->add_option("--bins", args->seg.bins, "number of equal range bins")->capture_default_str();
-  cmd->add_option("--min-range", args->seg.min_range_mm, "lower end of the binned range, mm")->capture_default_str();
-  cmd->add_option("--max-range", args->seg.max_range_mm, "upper end of the binned range, mm")->capture_default_str();
-  cmd->add_option("--ignore-beyond", args->seg.ignore_beyond_mm, "never segment pixels farther than this, mm (0 = off)")
-      ->capture_default_str();
-  cmd->add_option("--max-area", args->seg.max_area_fraction, "largest segment box as a fraction of the image")
-      ->capture_default_str();
-  cmd->add_option("--min-area", args->seg.min_area_px, "smallest segment, range pixels")->capture_default_str();
-  cmd->add_option("--merge-gap", args->seg.merge_gap_mm, "merge adjacent-bin parts whose medians differ <= this, mm")
-      ->capture_default_str();
-  cmd->add_option("--morph-open", args->seg.morph_open, "opening radius against speckle, range px (0 = off)")
-      ->capture_default_str();
-  cmd->add_option("--morph-close", args->seg.morph_close, "closing radius, range px (0 = off)")->capture_default_str();
-  cmd->add_option("--ground-slope", args->seg.ground_slope,
-                  "drop floor-like pixels whose range grows upward by more than this fraction per row (0 = off)")
-      ->capture_default_str();
-  cmd->add_option("--linear", args->linear,
-                  "linear calibration SX,SY,OX,OY: colour = S * range + O (default: "
-                  "co-located cameras with the same field of view)")
-      ->delimiter(',')
-      ->expected(4);
-  cmd->add_option("--ref-distance", args->ref_distance_mm, "database reference distance for rescaling, mm")
-      ->capture_default_str();
-  cmd->add_flag("--upscale", args->upscale, "allow up-scaling segments farther than the reference distance");
+  // Each segmentation option also overrides the --config file's value when given.
+  using Apply = void (*)(const SegmentArgs&, segment::SegmenterOptions&);
+  auto seg_option = [&](const char* name, auto& field, const char* help, Apply apply) {
+    CLI::Option* o = cmd->add_option(name, field, help)->capture_default_str();
+    args->seg_overrides.emplace_back(o, apply);
+  };
+  seg_option("--bins", args->seg.bins, "number of equal range bins",
+             [](const SegmentArgs& a, segment::SegmenterOptions& o) { o.bins = a.seg.bins; });
+  seg_option("--min-range", args->seg.min_range_mm, "lower end of the binned range, mm",
+             [](const SegmentArgs& a, segment::SegmenterOptions& o) { o.min_range_mm = a.seg.min_range_mm; });
+  seg_option("--max-range", args->seg.max_range_mm, "upper end of the binned range, mm",
+             [](const SegmentArgs& a, segment::SegmenterOptions& o) { o.max_range_mm = a.seg.max_range_mm; });
+  seg_option("--ignore-beyond", args->seg.ignore_beyond_mm, "never segment pixels farther than this, mm (0 = off)",
+             [](const SegmentArgs& a, segment::SegmenterOptions& o) { o.ignore_beyond_mm = a.seg.ignore_beyond_mm; });
+  seg_option("--max-area", args->seg.max_area_fraction, "largest segment box as a fraction of the image",
+             [](const SegmentArgs& a, segment::SegmenterOptions& o) { o.max_area_fraction = a.seg.max_area_fraction; });
+  seg_option("--min-area", args->seg.min_area_px, "smallest segment, range pixels",
+             [](const SegmentArgs& a, segment::SegmenterOptions& o) { o.min_area_px = a.seg.min_area_px; });
+  seg_option("--merge-gap", args->seg.merge_gap_mm, "merge adjacent-bin parts whose medians differ <= this, mm",
+             [](const SegmentArgs& a, segment::SegmenterOptions& o) { o.merge_gap_mm = a.seg.merge_gap_mm; });
+  seg_option("--morph-open", args->seg.morph_open, "opening radius against speckle, range px (0 = off)",
+             [](const SegmentArgs& a, segment::SegmenterOptions& o) { o.morph_open = a.seg.morph_open; });
+  seg_option("--morph-close", args->seg.morph_close, "closing radius, range px (0 = off)",
+             [](const SegmentArgs& a, segment::SegmenterOptions& o) { o.morph_close = a.seg.morph_close; });
+  seg_option("--ground-slope", args->seg.ground_slope,
+             "drop floor-like pixels whose range grows upward by more than this fraction per row (0 = off)",
+             [](const SegmentArgs& a, segment::SegmenterOptions& o) { o.ground_slope = a.seg.ground_slope; });
+  args->linear_opt = cmd->add_option("--linear", args->linear,
+                                     "linear calibration SX,SY,OX,OY: colour = S * range + O (default: "
+                                     "co-located cameras with the same field of view, or the --config's)")
+                         ->delimiter(',')
+                         ->expected(4);
+  cmd->add_option("-c,--config", args->config_path,
+                  "take the segment, rescale and calibration settings from this daemon configuration (the same "
+                  "parser rangesiftd uses); options given here override single values")
+      ->check(CLI::ExistingFile);
+  args->ref_distance_opt =
+      cmd->add_option("--ref-distance", args->ref_distance_mm, "database reference distance for rescaling, mm")
+          ->capture_default_str();
+  args->upscale_opt =
+      cmd->add_flag("--upscale", args->upscale, "allow up-scaling segments farther than the reference distance");
   cmd->add_flag("--json", args->json, "print JSON instead of a table");
   cmd->add_option("--annotate", args->annotate_path, "write the colour image with boxes, SIDs and ranges drawn");
   cmd->callback([args, &exit_code] { exit_code = run(*args); });

@@ -3,3 +3,8 @@ rangesift_test(test_daemon SOURCES watchdog_test.cpp scene_test.cpp LIBS rangesi
 rangesift_test(test_daemon_alloc SOURCES alloc_test.cpp LIBS rangesift_daemon LABELS functional)
 add_dependencies(test_daemon_alloc rangesift_demo)
 target_compile_definitions(test_daemon_alloc PRIVATE RANGESIFT_DEMO_CONFIG_PATH="${CMAKE_BINARY_DIR}/config/demo.toml")
+# [calibration] reaches the segment stage: the demo pipeline in-process with and without a pinhole calibration.
+rangesift_test(test_daemon_calibration SOURCES calibration_stage_test.cpp LIBS rangesift_daemon LABELS functional)
+add_dependencies(test_daemon_calibration rangesift_demo)
+target_compile_definitions(test_daemon_calibration PRIVATE
+                           RANGESIFT_DEMO_CONFIG_PATH="${CMAKE_BINARY_DIR}/config/demo.toml")

@@ -1,4 +1,5 @@
 rangesift_test(test_segment SOURCES median_test.cpp calibration_test.cpp segmenter_test.cpp rescaler_test.cpp
+               external_boxes_test.cpp
                LIBS rangesift_segment rangesift_segment_synthetic)
 if(RANGESIFT_WITH_IMGCODECS)
   # Real RGB-D frames from ../shared/data (PNG/JPEG decoding is test-only here).
@@ -21,4 +22,11 @@ if(RANGESIFT_WITH_IMGCODECS AND TARGET rangesift)
   add_test(NAME cli_segment_colour_as_range COMMAND rangesift segment --color ${_pcl}/five_people_rgb.png
            --range ${_pcl}/five_people_rgb.png --range-unit m)
   set_tests_properties(cli_segment_colour_as_range PROPERTIES LABELS functional)
+  # --config: the daemon configuration's segment/rescale/calibration values change the output (bins, min area,
+  # pinhole parallax), command-line options override them, a bad value is a clear error.
+  add_test(NAME cli_segment_config
+           COMMAND ${CMAKE_COMMAND} -DRANGESIFT=$<TARGET_FILE:rangesift> -DCOLOUR=${_pcl}/five_people_rgb.png
+                   -DRANGE=${_pcl}/five_people_depth_mm.png -DCONFIGS=${CMAKE_CURRENT_SOURCE_DIR}/configs
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_config_test.cmake)
+  set_tests_properties(cli_segment_config PROPERTIES LABELS functional)
 endif()
