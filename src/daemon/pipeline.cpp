@@ -380,7 +380,7 @@ struct Pipeline::Impl {
     jm.frame_id = cm.frame_id;
     cv::Mat dst(size, CV_8UC1, job_pool->data(*slot).data(), static_cast<std::size_t>(jm.stride));
     if (grey_src.empty()) {
-      cv::cvtColor(colour_img(box), dst, cv::COLOR_BGR2GRAY);
+      segment::AreaShrink::bgr_to_grey(colour_img(box), dst);  // cv::cvtColor's pixels, no thread-pool allocation
     } else if (grey_src.type() == CV_8UC1) {
       grey_src.copyTo(dst);
     } else {

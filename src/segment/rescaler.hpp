@@ -2,10 +2,11 @@
 // Segment rescaling (thesis 8.3.1): make a segment look as if seen from the database reference distance. By similar
 // triangles (f/h' = d/h) the pixel size of an object is proportional to 1/d, so the factor is s = d_measured / d_ref.
 // Default policy is down-scale only (s <= 1; the thesis found up-scaling adds nothing SIFT can use); interpolation is
-// INTER_AREA, the one suited to shrinking.
+// INTER_AREA, the one suited to shrinking (AreaShrink: the same pixels as cv::resize(INTER_AREA), no allocation).
 #include <opencv2/core/mat.hpp>
 
 #include "base/error.hpp"
+#include "segment/area_shrink.hpp"
 #include "segment/segment.hpp"
 
 namespace rangesift::segment {
@@ -49,7 +50,8 @@ class Rescaler {
 
  private:
   RescaleOptions options_;
-  cv::Mat scratch_;  // backing store of the resized colour image before grey conversion
+  cv::Mat scratch_;    // backing store of the grey crop before shrinking
+  AreaShrink shrink_;  // its tables are reused: a warmed-up down-scale to grey allocates nothing
 };
 
 // A header of `size`/`type` on the front of `backing` (grown if it is OpenCV-owned and too small). Fails if `backing`

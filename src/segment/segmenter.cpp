@@ -5,6 +5,7 @@
 #include <bit>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
@@ -83,8 +84,9 @@ Segmenter::Segmenter(SegmenterOptions options, Calibration calibration) {
 Status Segmenter::set_options(const SegmenterOptions& options) {
   if (auto s = validate(options); !s) return s;
   options_ = options;
-  open_kernel_ = make_kernel(options_.morph_open);
-  close_kernel_ = make_kernel(options_.morph_close);
+  open_ = options_.morph_open > 0 ? BinaryMorphology(make_kernel(options_.morph_open)) : BinaryMorphology();
+  close_ = options_.morph_close > 0 ? BinaryMorphology(make_kernel(options_.morph_close)) : BinaryMorphology();
+  bin_pixels_.assign(static_cast<std::size_t>(options_.bins), 0);
   masks_.resize(static_cast<std::size_t>(options_.bins));
   histogram_.assign(static_cast<std::size_t>(options_.max_range_mm - options_.min_range_mm) + 2, 0);
   lut_unit_mm_ = -1;  // bins changed: rebuild the 16-bit lookup on the next frame
@@ -135,9 +137,11 @@ std::size_t Segmenter::convert_and_label(const RangeInput& in) {
   mm_.create(r.size(), CV_16UC1);
   labels_.create(r.size(), CV_8UC1);
   for (auto& m : masks_) {
-    m.create(r.size(), CV_8UC1);
-    m.setTo(0);
+    m.create(r.size(), CV_8UC1);  // ours, so continuous; cv::Mat::setTo would allocate a scalar buffer per call
+    std::memset(m.data, 0, m.total());
   }
+  std::fill(bin_pixels_.begin(), bin_pixels_.end(), 0u);
+  std::uint32_t* bin_pixels = bin_pixels_.data();
   std::size_t valid = 0;
   if (r.type() == CV_16UC1) {
     // One table lookup per pixel instead of float arithmetic; rebuilt only when the input's unit changes.
@@ -155,7 +159,10 @@ std::size_t Segmenter::convert_and_label(const RangeInput& in) {
         out_mm[x] = q;
         out_label[x] = label;
         valid += q != 0 ? 1u : 0u;
-        if (label != kNoBin) masks_[label].ptr<std::uint8_t>(y)[x] = 255;
+        if (label != kNoBin) {
+          masks_[label].ptr<std::uint8_t>(y)[x] = 255;
+          ++bin_pixels[label];
+        }
       }
     }
     return valid;
@@ -171,7 +178,10 @@ std::size_t Segmenter::convert_and_label(const RangeInput& in) {
       out_mm[x] = q;
       out_label[x] = label;
       valid += q != 0 ? 1u : 0u;
-      if (label != kNoBin) masks_[label].ptr<std::uint8_t>(y)[x] = 255;
+      if (label != kNoBin) {
+        masks_[label].ptr<std::uint8_t>(y)[x] = 255;
+        ++bin_pixels[label];
+      }
     }
   }
   return valid;
@@ -212,14 +222,13 @@ void Segmenter::find_candidates() {
   candidates_.clear();
   const std::uint32_t prefilter = static_cast<std::uint32_t>(std::max(1, options_.min_area_px / 4));
   for (int b = 0; b < options_.bins; ++b) {
+    if (bin_pixels_[static_cast<std::size_t>(b)] == 0) continue;  // empty mask (before ground suppression)
     cv::Mat& mask = masks_[static_cast<std::size_t>(b)];
-    if (cv::countNonZero(mask) == 0) continue;
-    if (!open_kernel_.empty()) cv::morphologyEx(mask, mask, cv::MORPH_OPEN, open_kernel_);
-    if (!close_kernel_.empty()) cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, close_kernel_);
-    // RETR_EXTERNAL: a hole in an object is not another object. findContours allocates internally (see header).
-    cv::findContours(mask, contours_, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
-    for (const auto& contour : contours_) {
-      const cv::Rect box = cv::boundingRect(contour);
+    if (!open_.empty()) open_.open(mask);
+    if (!close_.empty()) close_.close(mask);
+    // Outermost regions only (findContours' RETR_EXTERNAL): a hole in an object is not another object.
+    external_.find(mask, boxes_);
+    for (const cv::Rect& box : boxes_) {
       if (static_cast<std::uint32_t>(box.area()) < prefilter) {
         ++stats_.rejected_small;
         continue;

@@ -3,9 +3,10 @@
 // bin), optional morphological open/close against ToF speckle, contours per mask, bounding boxes, minimum-area filter,
 // merge of objects that straddle a bin border, background rejection, projection onto the colour image, running SIDs.
 //
-// Allocation: every buffer (masks, labels, converted range, contour and candidate vectors) is a member sized on the
-// first frame and reused. cv::findContours and cv::morphologyEx still allocate internally on every call (OpenCV keeps
-// no caller-provided workspace for them); bench/segment counts those allocations per frame.
+// Allocation: every buffer (masks, labels, converted range, run and candidate vectors) is a member sized on the first
+// frame of a size and reused, so a warmed-up process() allocates nothing. That is why contours and morphology are our
+// own (ExternalBoxes, BinaryMorphology: same boxes and masks as cv::findContours(RETR_EXTERNAL) + boundingRect and
+// cv::morphologyEx, which allocate on every call; tests/segment compares them); bench/segment counts allocations.
 #include <cstdint>
 #include <opencv2/core/mat.hpp>
 #include <optional>
@@ -14,7 +15,9 @@
 
 #include "base/clock.hpp"
 #include "base/error.hpp"
+#include "segment/binary_morphology.hpp"
 #include "segment/calibration.hpp"
+#include "segment/external_boxes.hpp"
 #include "segment/segment.hpp"
 
 namespace rangesift::segment {
@@ -110,12 +113,13 @@ class Segmenter {
   SegmenterStats stats_{};
   std::uint64_t next_sid_ = 1;
 
-  cv::Mat mm_;                  // CV_16UC1 millimetres, 0 = invalid
-  cv::Mat labels_;              // CV_8UC1 bin index, 255 = none
-  std::vector<cv::Mat> masks_;  // one CV_8UC1 per bin
-  cv::Mat morph_scratch_;
-  cv::Mat open_kernel_, close_kernel_;
-  std::vector<std::vector<cv::Point>> contours_;
+  cv::Mat mm_;                             // CV_16UC1 millimetres, 0 = invalid
+  cv::Mat labels_;                         // CV_8UC1 bin index, 255 = none
+  std::vector<cv::Mat> masks_;             // one CV_8UC1 per bin
+  std::vector<std::uint32_t> bin_pixels_;  // labelled pixels per bin of the current frame
+  BinaryMorphology open_, close_;
+  ExternalBoxes external_;
+  std::vector<cv::Rect> boxes_;  // one mask's regions
   std::vector<Candidate> candidates_;
   std::vector<Segment> segments_;
   std::vector<std::uint32_t> histogram_;  // median scratch, one counter per mm over the binned range
