@@ -14,3 +14,11 @@ if(RANGESIFT_WITH_IMGCODECS)
 endif()
 add_test(NAME bench_segment_smoke COMMAND bench_segment --smoke)
 set_tests_properties(bench_segment_smoke PROPERTIES LABELS bench-smoke)
+
+# Fuser::process per frame under random arrival jitter against "latest of each" pairing (bench/segment holds it: the
+# fusion stage feeds segmentation and bench/CMakeLists.txt lists no fusion folder).
+add_executable(bench_fuser fuser_bench.cpp)
+target_link_libraries(bench_fuser PRIVATE rangesift_fusion rangesift_base rangesift_flags)
+target_include_directories(bench_fuser PRIVATE ${PROJECT_SOURCE_DIR}/src)
+add_test(NAME bench_fuser_smoke COMMAND bench_fuser --smoke)
+set_tests_properties(bench_fuser_smoke PROPERTIES LABELS bench-smoke)
