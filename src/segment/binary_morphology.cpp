@@ -1,6 +1,7 @@
 #include "segment/binary_morphology.hpp"
 
 #include <algorithm>
+#include <cstring>
 
 namespace rangesift::segment {
 
@@ -14,80 +15,95 @@ BinaryMorphology::BinaryMorphology(const cv::Mat& kernel) {
       if (first < 0) first = x;
       last = x;
     }
-    if (first >= 0) spans_.push_back(Span{y - ay, first - ax, last - ax});
+    if (first < 0) continue;
+    const Shape s{first - ax, last - ax};
+    auto it = std::find_if(shapes_.begin(), shapes_.end(),
+                           [&](const Shape& o) { return o.left == s.left && o.right == s.right; });
+    if (it == shapes_.end()) it = shapes_.insert(shapes_.end(), s);
+    spans_.push_back(Span{y - ay, s.left, s.right, static_cast<int>(it - shapes_.begin())});
   }
 }
 
-void BinaryMorphology::prefix(const cv::Mat& src) {
+// erode: AND over the kernel of the in-image pixels (outside ones are neutral: 255); dilate: OR (neutral 0).
+// Bin masks are mostly empty: only the band of rows holding set pixels (grown by the kernel for dilation) is
+// computed, the rest of the output is zero.
+void BinaryMorphology::apply(const cv::Mat& src, cv::Mat& dst, bool erode) {
   const int rows = src.rows, cols = src.cols;
-  const std::size_t need = static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols + 1);
-  if (ones_.size() < need) ones_.resize(need);
-  for (int y = 0; y < rows; ++y) {
-    const auto* p = src.ptr<std::uint8_t>(y);
-    std::int32_t* c = ones_.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(cols + 1);
-    c[0] = 0;
-    for (int x = 0; x < cols; ++x) c[x + 1] = c[x] + (p[x] != 0 ? 1 : 0);
-  }
-}
-
-// A pixel stays set if every in-image pixel under the kernel is set.
-void BinaryMorphology::erode(const cv::Mat& src, cv::Mat& dst) {
-  prefix(src);
-  const int rows = src.rows, cols = src.cols;
-  for (int y = 0; y < rows; ++y) {
-    auto* out = dst.ptr<std::uint8_t>(y);
-    for (int x = 0; x < cols; ++x) {
-      bool keep = true;
-      for (const Span& s : spans_) {
-        const int yy = y + s.dy;
-        if (yy < 0 || yy >= rows) continue;
-        const int x0 = std::max(0, x + s.left), x1 = std::min(cols - 1, x + s.right);
-        if (x0 > x1) continue;
-        const std::int32_t* c = ones_.data() + static_cast<std::size_t>(yy) * static_cast<std::size_t>(cols + 1);
-        if (c[x1 + 1] - c[x0] != x1 - x0 + 1) {
-          keep = false;
-          break;
+  const auto row_bytes = static_cast<std::size_t>(cols);
+  const std::size_t plane = row_bytes * static_cast<std::size_t>(rows);
+  if (rows_.size() < plane * shapes_.size()) rows_.resize(plane * shapes_.size());
+  const std::uint8_t neutral = erode ? 255 : 0;
+  auto row_set = [&](int y) {
+    const std::uint8_t* p = src.ptr<std::uint8_t>(y);
+    int x = 0;
+    for (; x + 8 <= cols; x += 8) {
+      std::uint64_t v;
+      std::memcpy(&v, p + x, sizeof v);
+      if (v != 0) return true;
+    }
+    for (; x < cols; ++x) {
+      if (p[x] != 0) return true;
+    }
+    return false;
+  };
+  int y0 = 0, y1 = rows;  // [y0, y1): rows with a set pixel
+  while (y0 < rows && !row_set(y0)) ++y0;
+  while (y1 > y0 && !row_set(y1 - 1)) --y1;
+  // 1. Horizontal pass over the band, once per distinct kernel run.
+  for (std::size_t k = 0; k < shapes_.size(); ++k) {
+    const Shape& s = shapes_[k];
+    for (int y = y0; y < y1; ++y) {
+      const std::uint8_t* in = src.ptr<std::uint8_t>(y);
+      std::uint8_t* out = rows_.data() + k * plane + static_cast<std::size_t>(y) * row_bytes;
+      std::memset(out, neutral, row_bytes);
+      for (int dx = s.left; dx <= s.right; ++dx) {
+        const int x0 = std::max(0, -dx), x1 = std::min(cols, cols - dx);
+        if (erode) {
+          for (int x = x0; x < x1; ++x) out[x] &= in[x + dx];
+        } else {
+          for (int x = x0; x < x1; ++x) out[x] |= in[x + dx];
         }
       }
-      out[x] = keep ? 255 : 0;
     }
   }
-}
-
-// A pixel becomes set if any in-image pixel under the kernel is set.
-void BinaryMorphology::dilate(const cv::Mat& src, cv::Mat& dst) {
-  prefix(src);
-  const int rows = src.rows, cols = src.cols;
+  // 2. Vertical pass: each output row combines the horizontal results of the rows under the kernel; a row outside the
+  // band is all zero (erosion: the result is zero; dilation: it adds nothing).
   for (int y = 0; y < rows; ++y) {
-    auto* out = dst.ptr<std::uint8_t>(y);
-    for (int x = 0; x < cols; ++x) {
-      bool any = false;
-      for (const Span& s : spans_) {
-        const int yy = y + s.dy;
-        if (yy < 0 || yy >= rows) continue;
-        const int x0 = std::max(0, x + s.left), x1 = std::min(cols - 1, x + s.right);
-        if (x0 > x1) continue;
-        const std::int32_t* c = ones_.data() + static_cast<std::size_t>(yy) * static_cast<std::size_t>(cols + 1);
-        if (c[x1 + 1] != c[x0]) {
-          any = true;
-          break;
-        }
+    std::uint8_t* out = dst.ptr<std::uint8_t>(y);
+    std::memset(out, neutral, row_bytes);
+    bool zero = false;
+    bool any = false;
+    for (const Span& sp : spans_) {
+      const int yy = y + sp.dy;
+      if (yy < 0 || yy >= rows) continue;
+      if (yy < y0 || yy >= y1) {
+        if (erode) zero = true;
+        if (erode) break;
+        continue;
       }
-      out[x] = any ? 255 : 0;
+      any = true;
+      const std::uint8_t* h =
+          rows_.data() + static_cast<std::size_t>(sp.shape) * plane + static_cast<std::size_t>(yy) * row_bytes;
+      if (erode) {
+        for (int x = 0; x < cols; ++x) out[x] &= h[x];
+      } else {
+        for (int x = 0; x < cols; ++x) out[x] |= h[x];
+      }
     }
+    if (zero || (erode && !any)) std::memset(out, 0, row_bytes);
   }
 }
 
 void BinaryMorphology::open(cv::Mat& mask) {
   scratch_.create(mask.size(), CV_8UC1);
-  erode(mask, scratch_);
-  dilate(scratch_, mask);
+  apply(mask, scratch_, true);
+  apply(scratch_, mask, false);
 }
 
 void BinaryMorphology::close(cv::Mat& mask) {
   scratch_.create(mask.size(), CV_8UC1);
-  dilate(mask, scratch_);
-  erode(scratch_, mask);
+  apply(mask, scratch_, false);
+  apply(scratch_, mask, true);
 }
 
 }  // namespace rangesift::segment

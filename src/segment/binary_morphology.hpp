@@ -1,8 +1,9 @@
 #pragma once
 // Opening and closing of a 0/255 mask with a structuring element whose rows are contiguous runs (OpenCV's ellipse,
 // rectangle and cross all are), giving what cv::morphologyEx gives with its default border (pixels outside the image
-// neither erode nor dilate) but without its per-call allocations: per-row prefix counts in a reused buffer make each
-// output pixel one lookup per kernel row.
+// neither erode nor dilate) but without its per-call allocations. Separable by kernel row: each source row is eroded
+// (dilated) horizontally once per distinct run of the kernel, then every output row is the AND (OR) of those
+// horizontal results of the rows the kernel covers; byte-wise loops the compiler vectorises, buffers kept in members.
 #include <cstdint>
 #include <opencv2/core/mat.hpp>
 #include <vector>
@@ -16,20 +17,23 @@ class BinaryMorphology {
   explicit BinaryMorphology(const cv::Mat& kernel);
 
   [[nodiscard]] bool empty() const noexcept { return spans_.empty(); }
-  // In place on `mask` (CV_8UC1, values 0 or 255). `scratch` is reused across calls.
+  // In place on `mask` (CV_8UC1, values 0 or 255).
   void open(cv::Mat& mask);
   void close(cv::Mat& mask);
 
  private:
   struct Span {
     int dy, left, right;  // kernel row offset and column offsets (inclusive) from the anchor
+    int shape;            // index into shapes_ (distinct left/right pairs)
   };
-  void erode(const cv::Mat& src, cv::Mat& dst);
-  void dilate(const cv::Mat& src, cv::Mat& dst);
-  void prefix(const cv::Mat& src);
+  struct Shape {
+    int left, right;
+  };
+  void apply(const cv::Mat& src, cv::Mat& dst, bool erode);
 
   std::vector<Span> spans_;
-  std::vector<std::int32_t> ones_;  // per row, cols + 1 prefix counts of non-zero pixels
+  std::vector<Shape> shapes_;
+  std::vector<std::uint8_t> rows_;  // per shape, per source row: the horizontally eroded/dilated row
   cv::Mat scratch_;
 };
 

@@ -4,6 +4,19 @@
 #include <cstring>
 
 namespace rangesift::segment {
+namespace {
+
+inline std::uint64_t load8(const std::uint8_t* p) noexcept {
+  std::uint64_t v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+
+inline bool has_zero_byte(std::uint64_t v) noexcept {
+  return ((v - 0x0101010101010101ULL) & ~v & 0x8080808080808080ULL) != 0;
+}
+
+}  // namespace
 
 void ExternalBoxes::reserve_for(cv::Size size) {
   if (size.width <= sized_for_.width && size.height <= sized_for_.height) return;
@@ -63,11 +76,13 @@ void ExternalBoxes::find(const cv::Mat& mask, std::vector<cv::Rect>& out) {
     while (x < cols) {
       const int start = x;
       if (p[x] != 0) {
+        while (x + 8 <= cols && !has_zero_byte(load8(p + x))) x += 8;  // long runs: 8 pixels per step
         while (x < cols && p[x] != 0) ++x;
         const int left = start > 0 ? static_cast<int>(bg_.size()) - 1 : -1;
         const int right = x < cols ? static_cast<int>(bg_.size()) : -1;  // the gap that follows (pushed next)
         fg_.push_back(Run{start, x - 1, y, left, right});
       } else {
+        while (x + 8 <= cols && load8(p + x) == 0) x += 8;
         while (x < cols && p[x] == 0) ++x;
         bg_.push_back(Run{start, x - 1, y, -1, -1});
       }
