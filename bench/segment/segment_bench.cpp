@@ -1,12 +1,13 @@
 // bench_segment: per-frame cost of range segmentation + projection + rescaling, for the thesis' cameras
 // (176x144 ToF + 1296x964 colour, synthetic posters at 2-5 m before a wall at 7 m) and for 640x480 + 640x480 (real
 // PCL frame if the data is present, else synthetic). Reports p50/p99/max of wall and thread-CPU time, heap allocations
-// per warmed-up frame (malloc/posix_memalign interposed below: cv::findContours and cv::morphologyEx allocate inside
-// OpenCV, we do not hide it), the findContours share, and OpenCV SIFT on the same frame as the reference.
+// per warmed-up frame (malloc/posix_memalign interposed below), the OpenCV building blocks the stage used to call
+// against their allocation-free replacements (same data, same run), and OpenCV SIFT on the same frame as the reference.
 //   bench_segment [--smoke] [--frames N]
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -15,6 +16,9 @@
 #include <vector>
 
 #include "base/clock.hpp"
+#include "segment/area_shrink.hpp"
+#include "segment/binary_morphology.hpp"
+#include "segment/external_boxes.hpp"
 #include "segment/rescaler.hpp"
 #include "segment/segmenter.hpp"
 #include "segment/synthetic_scene.hpp"
@@ -60,6 +64,8 @@ namespace {
 
 using namespace rangesift;
 using namespace rangesift::segment;
+
+bool g_outputs_differ = false;
 
 struct Stats {
   std::vector<Nanos> v;
@@ -206,28 +212,117 @@ Outcome run(Scenario& sc, int frames, bool print) {
   return out;
 }
 
-// findContours on the bin masks of one frame, alone: its time and the allocations it makes inside OpenCV.
-void contours_share(Scenario& sc, int reps) {
+// Old vs new in the same run, on the same data: the OpenCV calls the segment stage used to make (findContours +
+// boundingRect per bin mask, morphologyEx open+close with the daemon's default radius 1, cvtColor + resize(INTER_AREA)
+// per segment) against their allocation-free replacements (ExternalBoxes, BinaryMorphology, AreaShrink), each timed
+// over one frame's worth of work, with the heap allocations each makes per frame. Outputs are compared too.
+void old_vs_new(Scenario& sc, int reps) {
   Segmenter seg(sc.options, sc.calibration);
-  (void)seg.process(sc.colour.size(), RangeInput{sc.range[0]}, 0, 0, 0);
+  auto r = seg.process(sc.colour.size(), RangeInput{sc.range[0]}, 0, 0, 0);
   std::vector<cv::Mat> masks;
   for (int b = 0; b < sc.options.bins; ++b) masks.push_back(seg.labels() == b);
+  std::vector<cv::Rect> crops;
+  if (r) {
+    for (const auto& sg : *r) crops.push_back(sg.box_colour);
+  }
+  Rescaler scale_probe(sc.rescale);
   std::vector<std::vector<cv::Point>> contours;
-  Stats t;
-  std::uint64_t allocs = 0;
-  for (int i = 0; i < reps; ++i) {
+  std::vector<cv::Rect> boxes_old, boxes_new;
+  ExternalBoxes external;
+  const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(3, 3));
+  BinaryMorphology morph(kernel);
+  AreaShrink shrink;
+  std::vector<cv::Mat> work(masks.size()), grey(crops.size()), small(crops.size());
+  std::vector<cv::Mat> grey_new(crops.size()), small_new(crops.size());
+  for (std::size_t i = 0; i < crops.size(); ++i) {
+    const float f = scale_probe.scale_for((*r)[i].median_range_mm);
+    const cv::Size out(std::max(1, static_cast<int>(std::lround(crops[i].width * f))),
+                       std::max(1, static_cast<int>(std::lround(crops[i].height * f))));
+    grey_new[i].create(crops[i].size(), CV_8UC1);
+    small_new[i].create(out, CV_8UC1);
+    small[i].create(out, CV_8UC1);
+  }
+  Stats t_old[3], t_new[3];
+  std::uint64_t a_old[3] = {0, 0, 0}, a_new[3] = {0, 0, 0};
+  bool same = true;
+  auto timed = [](Stats& st, std::uint64_t& allocs, auto&& fn) {
     const std::uint64_t a0 = g_allocs.load();
     g_counting = true;
-    const Nanos t0 = monotonic_ns();
-    for (auto& m : masks) cv::findContours(m, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
-    const Nanos t1 = monotonic_ns();
+    const Nanos t0 = thread_cpu_ns();  // thread CPU: the shared machine's preemption does not count
+    fn();
+    const Nanos t1 = thread_cpu_ns();
     g_counting = false;
     allocs += g_allocs.load() - a0;
-    t.add(t1 - t0);
+    st.add(t1 - t0);
+  };
+  for (int rep = 0; rep < reps + 1; ++rep) {  // the first round warms buffers up and is not kept
+    Stats scratch;
+    std::uint64_t ignore = 0;
+    const bool keep = rep > 0;
+    timed(keep ? t_old[0] : scratch, keep ? a_old[0] : ignore, [&] {
+      boxes_old.clear();
+      for (auto& m : masks) {
+        cv::findContours(m, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+        for (const auto& c : contours) boxes_old.push_back(cv::boundingRect(c));
+      }
+    });
+    timed(keep ? t_new[0] : scratch, keep ? a_new[0] : ignore, [&] {
+      std::size_t n = 0;
+      for (auto& m : masks) {
+        external.find(m, boxes_new);
+        for (std::size_t k = 0; k < boxes_new.size(); ++k, ++n)
+          same &= n < boxes_old.size() && boxes_old[n] == boxes_new[k];
+      }
+      same &= n == boxes_old.size();
+    });
+    for (std::size_t i = 0; i < masks.size(); ++i) masks[i].copyTo(work[i]);
+    timed(keep ? t_old[1] : scratch, keep ? a_old[1] : ignore, [&] {
+      for (auto& m : work) {
+        cv::morphologyEx(m, m, cv::MORPH_OPEN, kernel);
+        cv::morphologyEx(m, m, cv::MORPH_CLOSE, kernel);
+      }
+    });
+    std::vector<cv::Mat>& ref = work;
+    std::vector<cv::Mat> ours(masks.size());
+    for (std::size_t i = 0; i < masks.size(); ++i) masks[i].copyTo(ours[i]);
+    timed(keep ? t_new[1] : scratch, keep ? a_new[1] : ignore, [&] {
+      for (auto& m : ours) {
+        morph.open(m);
+        morph.close(m);
+      }
+    });
+    for (std::size_t i = 0; i < masks.size(); ++i) same &= cv::countNonZero(ours[i] != ref[i]) == 0;
+    timed(keep ? t_old[2] : scratch, keep ? a_old[2] : ignore, [&] {
+      for (std::size_t i = 0; i < crops.size(); ++i) {
+        cv::cvtColor(sc.colour(crops[i]), grey[i], cv::COLOR_BGR2GRAY);
+        if (small[i].size() != crops[i].size()) cv::resize(grey[i], small[i], small[i].size(), 0, 0, cv::INTER_AREA);
+      }
+    });
+    timed(keep ? t_new[2] : scratch, keep ? a_new[2] : ignore, [&] {
+      for (std::size_t i = 0; i < crops.size(); ++i) {
+        AreaShrink::bgr_to_grey(sc.colour(crops[i]), grey_new[i]);
+        if (small_new[i].size() != crops[i].size()) shrink.shrink(grey_new[i], small_new[i]);
+      }
+    });
+    for (std::size_t i = 0; i < crops.size(); ++i) {
+      if (small[i].size() != crops[i].size()) same &= cv::norm(small[i], small_new[i], cv::NORM_INF) == 0;
+    }
   }
-  std::printf("%s\n(findContours over all %d bin masks; %.1f heap allocations per frame inside OpenCV)\n",
-              t.row("findContours only (wall)").c_str(), sc.options.bins,
-              static_cast<double>(allocs) / std::max(1, reps));
+  const char* names[3] = {"contour boxes, all bins (CPU)", "open+close r=1, all bins (CPU)",
+                          "grey+area shrink, all segs (CPU)"};
+  std::printf("\nold (OpenCV) vs new (ours), same data, same run (%d reps; outputs %s):\n\n", reps,
+              same ? "identical" : "DIFFER");
+  std::printf("| %-34s | %9s | %9s | %9s | %9s | %9s | %9s | %7s | %11s | %11s |\n", "building block (us)", "old p50",
+              "old p99", "old max", "new p50", "new p99", "new max", "old/new", "old allocs", "new allocs");
+  std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+  for (int k = 0; k < 3; ++k) {
+    const double o50 = ns_to_us(t_old[k].pct(0.5)), n50 = ns_to_us(t_new[k].pct(0.5));
+    std::printf("| %-34s | %9.1f | %9.1f | %9.1f | %9.1f | %9.1f | %9.1f | %7.2f | %11.1f | %11.1f |\n", names[k], o50,
+                ns_to_us(t_old[k].pct(0.99)), ns_to_us(t_old[k].pct(1.0)), n50, ns_to_us(t_new[k].pct(0.99)),
+                ns_to_us(t_new[k].pct(1.0)), n50 > 0 ? o50 / n50 : 0.0,
+                static_cast<double>(a_old[k]) / std::max(1, reps), static_cast<double>(a_new[k]) / std::max(1, reps));
+  }
+  if (!same) g_outputs_differ = true;
 }
 
 #if RANGESIFT_BENCH_SIFT
@@ -301,10 +396,14 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "bench_segment: no segments in scenario '%s'\n", sc.name.c_str());
       rc = 1;
     }
-    contours_share(sc, smoke ? 3 : 200);
+    old_vs_new(sc, smoke ? 3 : 200);
 #if RANGESIFT_BENCH_SIFT
     sift_reference(sc, smoke ? 1 : 5, o.p50_total_cpu_us);
 #endif
+  }
+  if (g_outputs_differ) {
+    std::fprintf(stderr, "bench_segment: the allocation-free building blocks differ from OpenCV's output\n");
+    rc = 1;
   }
   return rc;
 }
