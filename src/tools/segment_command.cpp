@@ -34,7 +34,7 @@ struct SegmentArgs {
   float ref_distance_mm = 3000;
   // Options that, given on the command line, override the --config file's value (name -> copy into the options).
   std::vector<std::pair<CLI::Option*, void (*)(const SegmentArgs&, segment::SegmenterOptions&)>> seg_overrides;
-  CLI::Option *ref_distance_opt = nullptr, *upscale_opt = nullptr, *linear_opt = nullptr;
+  CLI::Option *ref_distance_opt = nullptr, *upscale_opt = nullptr;
 };
 
 // The daemon's settings from --config: the same parser and the same config -> stage conversion rangesiftd uses, so a
@@ -296,11 +296,11 @@ void register_segment(CLI::App& app, int& exit_code) {
   seg_option("--ground-slope", args->seg.ground_slope,
              "drop floor-like pixels whose range grows upward by more than this fraction per row (0 = off)",
              [](const SegmentArgs& a, segment::SegmenterOptions& o) { o.ground_slope = a.seg.ground_slope; });
-  args->linear_opt = cmd->add_option("--linear", args->linear,
-                                     "linear calibration SX,SY,OX,OY: colour = S * range + O (default: "
-                                     "co-located cameras with the same field of view, or the --config's)")
-                         ->delimiter(',')
-                         ->expected(4);
+  cmd->add_option("--linear", args->linear,
+                  "linear calibration SX,SY,OX,OY: colour = S * range + O (default: "
+                  "co-located cameras with the same field of view, or the --config's)")
+      ->delimiter(',')
+      ->expected(4);
   cmd->add_option("-c,--config", args->config_path,
                   "take the segment, rescale and calibration settings from this daemon configuration (the same "
                   "parser rangesiftd uses); options given here override single values")

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <mutex>
 #include <thread>
 #include <vector>
@@ -108,6 +109,8 @@ TEST(SegmentStageCalibration, PinholeBaselineShiftsTheColourBoxes) {
   std::sort(errors.begin(), errors.end());
   std::sort(shifts.begin(), shifts.end());
   const double median_shift = shifts[shifts.size() / 2];
+  std::printf("[ shift ] %zu segment pairs: median shift %.1f px, median error against fx*t/z %.2f px\n", shifts.size(),
+              median_shift, errors[errors.size() / 2]);
   // Posters at 2 m: ~28 colour pixels. Without the calibration being used the shift would be 0.
   EXPECT_GT(median_shift, 15.0);
   EXPECT_LT(errors[errors.size() / 2], 4.0) << "median shift " << median_shift;
