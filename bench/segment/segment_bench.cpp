@@ -66,6 +66,11 @@ using namespace rangesift;
 using namespace rangesift::segment;
 
 bool g_outputs_differ = false;
+#if defined(__x86_64__)
+constexpr double kShrinkTolerance = 0;
+#else
+constexpr double kShrinkTolerance = 1;
+#endif
 
 struct Stats {
   std::vector<Nanos> v;
@@ -305,7 +310,9 @@ void old_vs_new(Scenario& sc, int reps) {
       }
     });
     for (std::size_t i = 0; i < crops.size(); ++i) {
-      if (small[i].size() != crops[i].size()) same &= cv::norm(small[i], small_new[i], cv::NORM_INF) == 0;
+      // Bit-exact on x86-64; an FMA-contracting OpenCV build (aarch64) may round one grey level differently.
+      if (small[i].size() != crops[i].size())
+        same &= cv::norm(small[i], small_new[i], cv::NORM_INF) <= kShrinkTolerance;
     }
   }
   const char* names[3] = {"contour boxes, all bins (CPU)", "open+close r=1, all bins (CPU)",

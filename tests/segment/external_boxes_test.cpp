@@ -148,7 +148,14 @@ TEST(AreaShrink, SamePixelsAsCvtColorAndResizeArea) {
     cv::Mat out(dst_size, CV_8UC1), ref;
     shrink.shrink(grey, out);
     cv::resize(grey, ref, dst_size, 0, 0, cv::INTER_AREA);
-    ASSERT_EQ(cv::norm(out, ref, cv::NORM_INF), 0.0) << grey.size() << " -> " << dst_size;
+    // Bit-exact where OpenCV's float accumulation has no fused multiply-add (x86-64 baseline builds); elsewhere (e.g.
+    // aarch64, where GCC contracts by default) a rounding step of one grey level may differ.
+#if defined(__x86_64__)
+    constexpr double kTolerance = 0;
+#else
+    constexpr double kTolerance = 1;
+#endif
+    ASSERT_LE(cv::norm(out, ref, cv::NORM_INF), kTolerance) << grey.size() << " -> " << dst_size;
   }
   EXPECT_GT(integer_cases, 50);
 }
