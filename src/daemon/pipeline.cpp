@@ -274,7 +274,7 @@ struct Pipeline::Impl {
       const Nanos t_frame = src->pool->meta(tok->index).t_capture_ns;
       auto pair = fuser.process(stream, PooledBuffer(*src->pool, tok->index), t_frame);
       if (pair) {
-        tap->on_pair(pair->colour.meta(), pair->colour.data(), pair->range.meta(), pair->range.data());
+        tap->on_pair_buffers(pair->colour, pair->range);
         const PairToken pt{pair->colour.release(), pair->range.release()};
         if (auto back = pairs->push(pt)) release_pair(*back);
       }

@@ -7,6 +7,7 @@
 #include <string_view>
 
 #include "base/frame.hpp"
+#include "base/pool.hpp"
 
 namespace rangesift::net {
 struct ResultDatagram;
@@ -31,6 +32,12 @@ class Tap {
   // Fusion thread, for each colour/range pair it forms.
   virtual void on_pair(const FrameMeta& /*colour*/, std::span<const std::byte> /*colour_pixels*/,
                        const FrameMeta& /*range*/, std::span<const std::byte> /*range_pixels*/) noexcept {}
+  // Fusion thread, the same pair as its pool buffers: a tap that copies on its own thread keeps a reference
+  // (share()) instead of copying on the fusion thread, and must give it back soon (the pool is sized for the
+  // pipeline). Default: the borrowed-pixel hook above.
+  virtual void on_pair_buffers(PooledBuffer& colour, PooledBuffer& range) noexcept {
+    on_pair(colour.meta(), colour.data(), range.meta(), range.data());
+  }
   // Segment thread, once per frame pair.
   virtual void on_segments(std::span<const TapSegment> /*segments*/) noexcept {}
   // Broadcast thread, for each datagram sent.

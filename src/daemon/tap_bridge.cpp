@@ -47,6 +47,12 @@ void TapBridge::on_pair(const FrameMeta& colour, std::span<const std::byte> colo
   sink_->on_fused_copy(colour.frame_id, colour, colour_pixels, range, range_pixels);
 }
 
+void TapBridge::on_pair_buffers(PooledBuffer& colour, PooledBuffer& range) noexcept {
+  // No copy here: the sink's own thread copies the pair (and drops it if it falls behind).
+  if (!sink_->attached()) return;
+  sink_->on_fused(colour.meta().frame_id, colour, range);
+}
+
 void TapBridge::on_segments(std::span<const TapSegment> segments) noexcept {
   if (!sink_->attached()) return;
   for (const auto& s : segments) {

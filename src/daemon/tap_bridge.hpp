@@ -36,6 +36,7 @@ class TapBridge final : public Tap {
   void on_frame(std::string_view camera, const FrameMeta& meta, std::span<const std::byte> pixels) noexcept override;
   void on_pair(const FrameMeta& colour, std::span<const std::byte> colour_pixels, const FrameMeta& range,
                std::span<const std::byte> range_pixels) noexcept override;
+  void on_pair_buffers(PooledBuffer& colour, PooledBuffer& range) noexcept override;
   void on_segments(std::span<const TapSegment> segments) noexcept override;
   void on_result(const net::ResultDatagram& result) noexcept override;
 

@@ -1,34 +1,20 @@
 #include "tap/iceoryx_tap.hpp"
 
+#include <signal.h>
+#include <spawn.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstring>
 #include <new>
 
 #include "base/log.hpp"
-#include "iceoryx_hoofs/log/logmanager.hpp"
-#include "iceoryx_posh/internal/runtime/ipc_interface_base.hpp"
-#include "iceoryx_posh/internal/runtime/ipc_message.hpp"
-#include "iceoryx_posh/popo/untyped_publisher.hpp"
-#include "iceoryx_posh/runtime/posh_runtime.hpp"
+
+extern char** environ;
 
 namespace rangesift::tap {
-
-struct IceoryxTapSink::Publishers {
-  std::unique_ptr<iox::popo::UntypedPublisher> fused, raw, segments, results;
-};
-
 namespace {
-
-iox::capro::IdString_t id_string(const std::string& s) { return {iox::cxx::TruncateToCapacity, s.c_str()}; }
-
-std::unique_ptr<iox::popo::UntypedPublisher> make_publisher(const std::string& instance, const char* event) {
-  iox::popo::PublisherOptions options;
-  options.historyCapacity = 0;  // a late subscriber waits for the next frame; nothing is kept for it
-  options.subscriberTooSlowPolicy = iox::popo::ConsumerTooSlowPolicy::DISCARD_OLDEST_DATA;
-  return std::make_unique<iox::popo::UntypedPublisher>(
-      iox::capro::ServiceDescription(id_string(kServiceName), id_string(instance), id_string(event)), options);
-}
 
 WireImage wire_image(const FrameMeta& m, std::uint32_t offset) {
   WireImage w;
@@ -70,10 +56,27 @@ bool pack_rows(std::byte* dst, const FrameMeta& m, std::span<const std::byte> sr
 
 constexpr std::size_t align8(std::size_t n) { return (n + 7) & ~std::size_t{7}; }
 
+// The helper executable: RANGESIFT_TAP_HELPER, else the installed one, else (a binary of this build tree) the
+// build tree's.
+Result<std::string> find_helper(const TapOptions& options) {
+  if (!options.helper_path.empty()) return options.helper_path;
+  if (const char* v = std::getenv("RANGESIFT_TAP_HELPER"); v != nullptr && *v != '\0') return std::string(v);
+  if (::access(RANGESIFT_TAP_HELPER_INSTALLED, X_OK) == 0) return std::string(RANGESIFT_TAP_HELPER_INSTALLED);
+  char exe[4096] = {};
+  const auto n = ::readlink("/proc/self/exe", exe, sizeof exe - 1);
+  const std::string_view build_dir = RANGESIFT_BINARY_DIR "/";
+  if (n > 0 && std::string_view(exe, static_cast<std::size_t>(n)).starts_with(build_dir) &&
+      ::access(RANGESIFT_TAP_HELPER_BUILD, X_OK) == 0) {
+    return std::string(RANGESIFT_TAP_HELPER_BUILD);
+  }
+  return fail(Errc::not_found, std::string("taps: no tap publisher helper (set RANGESIFT_TAP_HELPER; looked for ") +
+                                   RANGESIFT_TAP_HELPER_INSTALLED + ")");
+}
+
 }  // namespace
 
-IceoryxTapSink::IceoryxTapSink(Key, const TapOptions& options, std::uint64_t max_payload)
-    : options_(options), max_payload_(max_payload), pubs_(std::make_unique<Publishers>()) {
+IceoryxTapSink::IceoryxTapSink(Key, const TapOptions& options, std::uint64_t max_payload, shm::Region region)
+    : options_(options), max_payload_(max_payload), region_(std::move(region)) {
   if (options_.runtime_name.empty()) options_.runtime_name = options_.instance + "-" + std::to_string(::getpid());
   worker_ = std::thread([this] { run(); });
 }
@@ -82,14 +85,24 @@ IceoryxTapSink::~IceoryxTapSink() {
   stop_.store(true);
   wake_.notify_all();
   if (worker_.joinable()) worker_.join();
-  // Publishers (if any) are destroyed here; the runtime itself lives until process exit (iceoryx singleton).
+  const int pid = helper_pid_.load();
+  if (pid > 0) {
+    // SIGTERM: the helper leaves RouDi properly; bounded, then SIGKILL.
+    ::kill(pid, SIGTERM);
+    const Nanos end = monotonic_ns() + 2'000'000'000;
+    while (monotonic_ns() < end && ::waitpid(pid, nullptr, WNOHANG) == 0) sleep_until_ns(monotonic_ns() + 5'000'000);
+    if (::kill(pid, 0) == 0) {
+      ::kill(pid, SIGKILL);
+      ::waitpid(pid, nullptr, 0);
+    }
+  }
 }
 
 Result<std::unique_ptr<IceoryxTapSink>> IceoryxTapSink::create(const TapOptions& options) {
   auto pools = read_roudi_mempools(options.roudi_config);
   if (!pools) return std::unexpected(pools.error().context("taps"));
   const std::uint64_t max_payload = largest_payload(*pools);
-  const std::uint64_t fused = align8(sizeof(WireFused)) + options.max_fused_image_bytes;
+  const std::uint64_t fused = align8(sizeof(WireFused)) + options.max_fused_image_bytes + 8;
   if (fused > max_payload) {
     return fail(Errc::invalid_argument, "taps: " + options.roudi_config + ": a fused sample needs " +
                                             std::to_string(fused) + " bytes, the largest mempool takes " +
@@ -101,200 +114,261 @@ Result<std::unique_ptr<IceoryxTapSink>> IceoryxTapSink::create(const TapOptions&
                                             std::to_string(segment) + " bytes, the largest mempool takes " +
                                             std::to_string(max_payload));
   }
-  return std::make_unique<IceoryxTapSink>(Key{}, options, max_payload);
+  auto helper = find_helper(options);
+  if (!helper) return std::unexpected(helper.error());
+  shm::Region::Layout layout;
+  const auto fits = [&](std::uint64_t n) { return static_cast<std::uint32_t>(std::min(n, max_payload)); };
+  layout.slot_bytes[static_cast<std::size_t>(shm::Channel::fused)] = fits(fused);
+  layout.slot_bytes[static_cast<std::size_t>(shm::Channel::raw)] = fits(fused);  // one frame <= a pair
+  layout.slot_bytes[static_cast<std::size_t>(shm::Channel::segments)] = fits(segment);
+  layout.slot_bytes[static_cast<std::size_t>(shm::Channel::results)] = fits(sizeof(WireResult));
+  auto region = shm::Region::create(layout);
+  if (!region) return std::unexpected(region.error().context("taps"));
+  TapOptions o = options;
+  o.helper_path = *helper;
+  return std::make_unique<IceoryxTapSink>(Key{}, o, max_payload, std::move(*region));
 }
 
 TapStats IceoryxTapSink::stats() const noexcept {
-  return {published_.load(), dropped_.load(), loan_failed_.load(), too_large_.load()};
+  TapStats s;
+  for (std::size_t c = 0; c < shm::kChannels; ++c) {
+    const auto& ch = region_.channel(static_cast<shm::Channel>(c));
+    s.published += ch.published.load(std::memory_order_relaxed);
+    s.loan_failed += ch.loan_failed.load(std::memory_order_relaxed);
+  }
+  s.dropped = dropped_.load();
+  s.too_large = too_large_.load();
+  s.helper_starts = helper_starts_.load();
+  return s;
 }
 
-void IceoryxTapSink::attach() noexcept {
-  // Registration answers within milliseconds when RouDi is up (checked just before). iceoryx's own log would print
-  // a line per failed loan (pool exhausted by slow subscribers): our counters and rate-limited lines say it.
-  iox::log::LogManager::GetLogManager().SetDefaultLogLevel(iox::log::LogLevel::kFatal);
-  iox::runtime::PoshRuntime::initRuntime(
-      iox::RuntimeName_t(iox::cxx::TruncateToCapacity, options_.runtime_name.c_str()));
-  pubs_->fused = make_publisher(options_.instance, "fused");
-  pubs_->raw = make_publisher(options_.instance, "raw");
-  pubs_->segments = make_publisher(options_.instance, "segments");
-  pubs_->results = make_publisher(options_.instance, "results");
+int IceoryxTapSink::helper_pid() const noexcept { return helper_pid_.load(); }
+
+bool IceoryxTapSink::wanted(shm::Channel c) const noexcept {
+  return live_.load(std::memory_order_acquire) && region_.channel(c).subscribers.load(std::memory_order_relaxed) != 0;
+}
+
+void IceoryxTapSink::spawn_helper() noexcept {
+  ++generation_;
+  runtime_name_ = options_.runtime_name + "-" + std::to_string(generation_);
+  region_.header().ready.store(0);
+  const std::string fd_arg = "3", parent = std::to_string(::getpid());
+  std::string path = options_.helper_path;
+  std::string a_fd = "--fd", a_inst = "--instance", a_name = "--name", a_parent = "--parent";
+  std::string instance = options_.instance, name = runtime_name_, fd_val = fd_arg, parent_val = parent;
+  char* argv[] = {path.data(),   a_fd.data(), fd_val.data(),   a_inst.data(),     instance.data(),
+                  a_name.data(), name.data(), a_parent.data(), parent_val.data(), nullptr};
+  posix_spawn_file_actions_t fa;
+  posix_spawnattr_t attr;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawnattr_init(&attr);
+  // The region on fd 3 (dup2 clears close-on-exec); the daemon's blocked signals and handlers stay behind.
+  posix_spawn_file_actions_adddup2(&fa, region_.fd(), 3);
+  sigset_t none, all;
+  sigemptyset(&none);
+  sigfillset(&all);
+  posix_spawnattr_setsigmask(&attr, &none);
+  posix_spawnattr_setsigdefault(&attr, &all);
+  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF);
+  pid_t pid = -1;
+  const int rc = ::posix_spawn(&pid, path.c_str(), &fa, &attr, argv, environ);
+  posix_spawn_file_actions_destroy(&fa);
+  posix_spawnattr_destroy(&attr);
+  if (rc != 0) {
+    RS_LOG(err, "tap", "cannot start the tap publisher %s: %s (taps stay off)", path.c_str(), std::strerror(rc));
+    next_spawn_ = monotonic_ns() + 10 * options_.retry_ns;
+    return;
+  }
+  helper_pid_.store(pid);
+  helper_started_ = monotonic_ns();
+  helper_starts_.fetch_add(1);
+  RS_LOG(info, "tap", "RouDi answers: started tap publisher pid %d as '%s'", static_cast<int>(pid), name.c_str());
+}
+
+void IceoryxTapSink::reap_helper(bool wait) noexcept {
+  const int pid = helper_pid_.load();
+  if (pid <= 0) return;
+  int st = 0;
+  const pid_t r = ::waitpid(pid, &st, wait ? 0 : WNOHANG);
+  if (r == 0 || (r < 0 && errno == EINTR)) return;
+  const bool was_live = live_.exchange(false, std::memory_order_acq_rel);
+  region_.header().ready.store(0);
+  helper_pid_.store(-1);
+  const Nanos lived = monotonic_ns() - helper_started_;
+  // Quick deaths with RouDi up (a broken install): retry slowly rather than every second.
+  next_spawn_ = monotonic_ns() + (lived < 5'000'000'000 && !was_live ? 10 : 1) * options_.retry_ns;
+  if (r == pid && WIFEXITED(st) && WEXITSTATUS(st) == 3) {
+    RS_LOG(warning, "tap", "RouDi went away: taps off, re-attaching when RouDi answers again");
+  } else if (r == pid && WIFSIGNALED(st)) {
+    RS_LOG(warning, "tap", "tap publisher pid %d ended by signal %d: taps off, restarting it", pid, WTERMSIG(st));
+  } else {
+    RS_LOG(warning, "tap", "tap publisher pid %d exited (status %d): taps off, restarting it when RouDi answers", pid,
+           r == pid && WIFEXITED(st) ? WEXITSTATUS(st) : -1);
+  }
+  // The helper's own unix socket (/tmp/<runtime name>) stays behind when it had to leave without RouDi.
+  const std::string sock = "/tmp/" + runtime_name_;
+  struct stat sb {};
+  if (::lstat(sock.c_str(), &sb) == 0 && S_ISSOCK(sb.st_mode)) ::unlink(sock.c_str());
+  said_absent_ = false;
+}
+
+void IceoryxTapSink::supervise(Nanos now) noexcept {
+  reap_helper(false);
+  if (helper_pid_.load() > 0) {
+    if (!live_.load() && region_.header().ready.load(std::memory_order_acquire) == 1) {
+      live_.store(true, std::memory_order_release);
+      RS_LOG(notice, "tap", "attached to RouDi as '%s': taps on (instance '%s')", runtime_name_.c_str(),
+             options_.instance.c_str());
+    } else if (!live_.load() && now - helper_started_ > options_.helper_start_timeout_ns) {
+      RS_LOG(warning, "tap", "tap publisher did not register with RouDi within %.0f s: killing it",
+             static_cast<double>(options_.helper_start_timeout_ns) / 1e9);
+      ::kill(helper_pid_.load(), SIGKILL);
+      reap_helper(true);
+    }
+    return;
+  }
+  if (now < next_spawn_) return;
+  next_spawn_ = now + options_.retry_ns;
+  if (!roudi_present()) {
+    if (!said_absent_) {
+      RS_LOG(notice, "tap", "RouDi not running: pipeline runs without taps, attaching when it starts");
+      said_absent_ = true;
+    }
+    return;
+  }
+  spawn_helper();
 }
 
 void IceoryxTapSink::run() noexcept {
-  bool said_absent = false;
-  bool said_lost = false;
-  bool registered = false;
-  Nanos next_probe = 0;
   while (!stop_.load()) {
-    const Nanos now = monotonic_ns();
-    if (now >= next_probe || (roudi_stopping_.load() && live_.load())) {
-      next_probe = now + options_.retry_ns;
-      const bool present = roudi_present();
-      if (!registered && present) {
-        attach();
-        registered = true;
-        live_.store(true, std::memory_order_release);
-        RS_LOG(notice, "tap", "attached to RouDi as '%s': taps on (instance '%s')", options_.runtime_name.c_str(),
-               options_.instance.c_str());
-      } else if (!registered && !said_absent) {
-        RS_LOG(notice, "tap", "RouDi not running: pipeline runs without taps, attaching when it starts");
-        said_absent = true;
-      } else if (registered && roudi_stopping_.load() && live_.load()) {
-        // Leave RouDi the way PoshRuntime's destructor does, so RouDi's shutdown does not SIGKILL us later.
-        live_.store(false, std::memory_order_release);
-        iox::runtime::IpcMessage request;
-        request << iox::runtime::IpcMessageTypeToString(iox::runtime::IpcMessageType::TERMINATION)
-                << options_.runtime_name;
-        iox::runtime::IpcMessage answer;
-        const bool ok = iox::runtime::PoshRuntime::getInstance().sendRequestToRouDi(request, answer);
-        RS_LOG(warning, "tap", "RouDi is shutting down: taps off, %s", ok ? "left RouDi" : "could not leave RouDi");
-        said_lost = true;
-      } else if (registered && !present && live_.load()) {
-        live_.store(false, std::memory_order_release);
-        if (!said_lost) {
-          RS_LOG(warning, "tap", "RouDi went away: taps off (iceoryx 2.0 re-registers only on the next daemon start)");
-          said_lost = true;
-        }
-      }
-    }
-    // Frames handed over by the stages: copy them into loaned chunks here, off the pipeline threads.
+    supervise(monotonic_ns());
+    // Pairs handed over by the fusion thread: copy them into the region here, off the pipeline threads.
     const auto epoch = wake_.epoch();
     for (;;) {
       Job job;
       {
         std::lock_guard lock(jobs_mutex_);
         if (job_count_ == 0) break;
-        job = std::move(jobs_[job_head_]);
-        job_head_ = (job_head_ + 1) % kPending;
-        --job_count_;
+        job = std::move(jobs_[--job_count_]);
       }
-      if (live_.load(std::memory_order_acquire)) publish_job(job);
-    }
+      if (wanted(shm::Channel::fused)) {
+        std::lock_guard lock(fused_mutex_);
+        write_fused(job.id, job.a.meta(), job.a.data(), job.b.meta(), job.b.data());
+      }
+    }  // the job's buffers go back to the pool here
     wake_.wait(epoch, std::min<Nanos>(options_.retry_ns, 100'000'000));
   }
 }
 
 void IceoryxTapSink::on_roudi_shutdown() noexcept {
-  roudi_stopping_.store(true);
-  wake_.notify_all();
+  // The daemon is not registered with RouDi (its helper is): nothing to leave. RouDi SIGTERMs the helper.
 }
 
-void IceoryxTapSink::push_job(Job&& job) noexcept {
+void IceoryxTapSink::on_fused(std::uint64_t fused_id, const PooledBuffer& colour, const PooledBuffer& range) noexcept {
+  if (!wanted(shm::Channel::fused) || !colour || !range) return;
   std::unique_lock lock(jobs_mutex_, std::try_to_lock);
   if (!lock.owns_lock()) {
     dropped_.fetch_add(1, std::memory_order_relaxed);
-    return;  // the worker is taking jobs right now: drop rather than wait
+    return;  // the thread is taking the pending pair right now: drop rather than wait
   }
+  Job evicted;
   if (job_count_ == kPending) {
-    jobs_[job_head_] = Job{};  // evict the oldest (returns its buffers to the pool)
-    job_head_ = (job_head_ + 1) % kPending;
+    evicted = std::move(jobs_[kPending - 1]);  // the older pair; its buffers return to the pool below
     --job_count_;
     dropped_.fetch_add(1, std::memory_order_relaxed);
   }
-  jobs_[(job_head_ + job_count_) % kPending] = std::move(job);
-  ++job_count_;
+  jobs_[job_count_++] = Job{fused_id, colour.share(), range.share()};
   lock.unlock();
   wake_.notify();
 }
 
-void IceoryxTapSink::on_fused(std::uint64_t fused_id, const PooledBuffer& colour, const PooledBuffer& range) noexcept {
-  if (!live_.load(std::memory_order_acquire) || !colour || !range) return;
-  push_job(Job{WireKind::fused, fused_id, colour.share(), range.share()});
-}
-
 void IceoryxTapSink::on_raw(std::uint16_t stream_id, const PooledBuffer& frame) noexcept {
-  if (!live_.load(std::memory_order_acquire) || !frame) return;
-  push_job(Job{WireKind::raw, stream_id, frame.share(), PooledBuffer{}});
-}
-
-void IceoryxTapSink::publish_job(Job& job) noexcept {
-  if (job.kind == WireKind::fused) {
-    publish_fused(job.id, job.a.meta(), job.a.data(), job.b.meta(), job.b.data());
-  } else {
-    std::lock_guard lock(raw_mutex_);
-    publish_raw(static_cast<std::uint16_t>(job.id), job.a.meta(), job.a.data());
-  }
+  if (!wanted(shm::Channel::raw) || !frame) return;
+  auto f = frame.share();
+  on_raw_copy(stream_id, f.meta(), f.data());
 }
 
 void IceoryxTapSink::on_fused_copy(std::uint64_t fused_id, const FrameMeta& colour,
                                    std::span<const std::byte> colour_pixels, const FrameMeta& range,
                                    std::span<const std::byte> range_pixels) noexcept {
-  if (!live_.load(std::memory_order_acquire)) return;
-  publish_fused(fused_id, colour, colour_pixels, range, range_pixels);
+  if (!wanted(shm::Channel::fused)) return;
+  std::unique_lock lock(fused_mutex_, std::try_to_lock);
+  if (!lock.owns_lock()) {
+    dropped_.fetch_add(1, std::memory_order_relaxed);
+    return;
+  }
+  write_fused(fused_id, colour, colour_pixels, range, range_pixels);
 }
 
 void IceoryxTapSink::on_raw_copy(std::uint16_t stream_id, const FrameMeta& meta,
                                  std::span<const std::byte> pixels) noexcept {
-  if (!live_.load(std::memory_order_acquire)) return;
+  if (!wanted(shm::Channel::raw)) return;
   std::unique_lock lock(raw_mutex_, std::try_to_lock);
   if (!lock.owns_lock()) {
     dropped_.fetch_add(1, std::memory_order_relaxed);
     return;
   }
-  publish_raw(stream_id, meta, pixels);
+  write_raw(stream_id, meta, pixels);
 }
 
-void IceoryxTapSink::publish_fused(std::uint64_t fused_id, const FrameMeta& c, std::span<const std::byte> cpix,
-                                   const FrameMeta& r, std::span<const std::byte> rpix) noexcept {
+bool IceoryxTapSink::write_fused(std::uint64_t fused_id, const FrameMeta& c, std::span<const std::byte> cpix,
+                                 const FrameMeta& r, std::span<const std::byte> rpix) noexcept {
   const std::size_t c_off = align8(sizeof(WireFused));
   const std::size_t r_off = align8(c_off + packed_bytes(c));
   const std::size_t total = r_off + packed_bytes(r);
   if (total > max_payload_) {
     too_large_.fetch_add(1, std::memory_order_relaxed);
-    return;
+    return false;
   }
-  auto loan = pubs_->fused->loan(static_cast<std::uint32_t>(total), 8);
-  if (loan.has_error()) {
-    loan_failed_.fetch_add(1, std::memory_order_relaxed);
-    return;
+  auto* base = region_.try_begin(shm::Channel::fused, total);
+  if (base == nullptr) {
+    dropped_.fetch_add(1, std::memory_order_relaxed);  // the helper is behind
+    return false;
   }
-  auto* base = static_cast<std::byte*>(loan.value());
   WireFused head;
   head.header.kind = WireKind::fused;
   head.header.sequence = seq_fused_++;
   head.fused_id = fused_id;
   head.colour = wire_image(c, static_cast<std::uint32_t>(c_off));
   head.range = wire_image(r, static_cast<std::uint32_t>(r_off));
-  if (!pack_rows(base + c_off, c, cpix) || !pack_rows(base + r_off, r, rpix)) {
-    pubs_->fused->release(loan.value());
-    return;
-  }
+  if (!pack_rows(base + c_off, c, cpix) || !pack_rows(base + r_off, r, rpix)) return false;
   head.header.t_publish_ns = monotonic_ns();
   std::memcpy(base, &head, sizeof head);
-  pubs_->fused->publish(loan.value());
-  published_.fetch_add(1, std::memory_order_relaxed);
+  region_.commit(shm::Channel::fused, total);
+  return true;
 }
 
-void IceoryxTapSink::publish_raw(std::uint16_t stream_id, const FrameMeta& m, std::span<const std::byte> pix) noexcept {
+bool IceoryxTapSink::write_raw(std::uint16_t stream_id, const FrameMeta& m, std::span<const std::byte> pix) noexcept {
   const std::size_t off = align8(sizeof(WireRaw));
   const std::size_t total = off + packed_bytes(m);
   if (total > max_payload_) {
     too_large_.fetch_add(1, std::memory_order_relaxed);
-    return;
+    return false;
   }
-  auto loan = pubs_->raw->loan(static_cast<std::uint32_t>(total), 8);
-  if (loan.has_error()) {
-    loan_failed_.fetch_add(1, std::memory_order_relaxed);
-    return;
+  auto* base = region_.try_begin(shm::Channel::raw, total);
+  if (base == nullptr) {
+    dropped_.fetch_add(1, std::memory_order_relaxed);
+    return false;
   }
-  auto* base = static_cast<std::byte*>(loan.value());
   WireRaw head;
   head.header.kind = WireKind::raw;
   head.header.sequence = seq_raw_++;
   head.stream_id = stream_id;
   head.image = wire_image(m, static_cast<std::uint32_t>(off));
-  if (!pack_rows(base + off, m, pix)) {
-    pubs_->raw->release(loan.value());
-    return;
-  }
+  if (!pack_rows(base + off, m, pix)) return false;
   head.header.t_publish_ns = monotonic_ns();
   std::memcpy(base, &head, sizeof head);
-  pubs_->raw->publish(loan.value());
-  published_.fetch_add(1, std::memory_order_relaxed);
+  region_.commit(shm::Channel::raw, total);
+  return true;
 }
 
 void IceoryxTapSink::on_segment(const SegmentInfo& s) noexcept {
-  if (!live_.load(std::memory_order_acquire)) return;
+  if (!wanted(shm::Channel::segments)) return;
+  std::unique_lock lock(segment_mutex_, std::try_to_lock);
+  if (!lock.owns_lock()) {
+    dropped_.fetch_add(1, std::memory_order_relaxed);
+    return;
+  }
   const std::size_t off = align8(sizeof(WireSegment));
   const bool has_image = s.image.meta != nullptr && !s.image.pixels.empty();
   const std::size_t total = off + (has_image ? packed_bytes(*s.image.meta) : 0);
@@ -302,12 +376,11 @@ void IceoryxTapSink::on_segment(const SegmentInfo& s) noexcept {
     too_large_.fetch_add(1, std::memory_order_relaxed);
     return;
   }
-  auto loan = pubs_->segments->loan(static_cast<std::uint32_t>(total), 8);
-  if (loan.has_error()) {
-    loan_failed_.fetch_add(1, std::memory_order_relaxed);
+  auto* base = region_.try_begin(shm::Channel::segments, total);
+  if (base == nullptr) {
+    dropped_.fetch_add(1, std::memory_order_relaxed);
     return;
   }
-  auto* base = static_cast<std::byte*>(loan.value());
   WireSegment w;
   w.header.kind = WireKind::segment;
   w.header.sequence = seq_segment_++;
@@ -330,19 +403,23 @@ void IceoryxTapSink::on_segment(const SegmentInfo& s) noexcept {
   }
   w.header.t_publish_ns = monotonic_ns();
   std::memcpy(base, &w, sizeof w);
-  pubs_->segments->publish(loan.value());
-  published_.fetch_add(1, std::memory_order_relaxed);
+  region_.commit(shm::Channel::segments, total);
 }
 
 void IceoryxTapSink::on_result(const ResultInfo& r) noexcept {
-  if (!live_.load(std::memory_order_acquire)) return;
-  auto loan = pubs_->results->loan(sizeof(WireResult), 8);
-  if (loan.has_error()) {
-    loan_failed_.fetch_add(1, std::memory_order_relaxed);
+  if (!wanted(shm::Channel::results)) return;
+  std::unique_lock lock(result_mutex_, std::try_to_lock);
+  if (!lock.owns_lock()) {
+    dropped_.fetch_add(1, std::memory_order_relaxed);
     return;
   }
-  // Constructed in the chunk: WireResult is large (results + stage table), not worth a stack copy.
-  auto* w = new (loan.value()) WireResult{};
+  auto* slot = region_.try_begin(shm::Channel::results, sizeof(WireResult));
+  if (slot == nullptr) {
+    dropped_.fetch_add(1, std::memory_order_relaxed);
+    return;
+  }
+  // Constructed in the slot: WireResult is large (results + stage table), not worth a stack copy.
+  auto* w = new (slot) WireResult{};
   w->header.kind = WireKind::result;
   w->header.sequence = seq_result_++;
   w->fused_id = r.fused_id;
@@ -374,8 +451,7 @@ void IceoryxTapSink::on_result(const ResultInfo& r) noexcept {
     o.drops = st.perf.drops;
   }
   w->header.t_publish_ns = monotonic_ns();
-  pubs_->results->publish(loan.value());
-  published_.fetch_add(1, std::memory_order_relaxed);
+  region_.commit(shm::Channel::results, sizeof(WireResult));
 }
 
 std::unique_ptr<TapSink> make_tap_sink(const TapOptions& options, bool enabled) {

@@ -1,12 +1,16 @@
 #pragma once
-// The iceoryx implementation of TapSink: zero-copy publishers (loan -> fill -> publish) for the fused pairs,
-// raw frames, segments and results, each its own service ("rangesift", <instance>, "fused"|"raw"|"segments"|
-// "results"), subscribers get drop-oldest queues.
+// The iceoryx taps of the daemon: the fused pairs, raw frames, segments and results, each on its own service
+// ("rangesift", <instance>, "fused"|"raw"|"segments"|"results"), subscribers get drop-oldest queues.
 //
-// Never on the critical path: a background thread attaches to RouDi once it is present (polled, so the 60 s
-// blocking registration never happens), and copies fused/raw frames into loaned chunks off the stage threads.
-// If RouDi dies, publishing stops and the pipeline runs on. iceoryx 2.0 cannot register a process twice, so
-// after RouDi was restarted the taps come back with the next daemon start (said in the log).
+// The daemon process itself never registers with RouDi: a helper child process (rangesift-tap-publisher,
+// publisher_main.cpp) does, and publishes what this sink writes into a shared-memory region (shm_channel.hpp).
+// iceoryx 2.0 lets a process register once for its lifetime, so this is what lets the taps re-attach after RouDi
+// was killed and restarted: the helper exits when RouDi goes away, and the sink's own thread starts a new one
+// once RouDi answers again (polled, so the 60 s blocking registration never happens in the daemon). A loan
+// larger than every pool, or anything else going wrong inside iceoryx, ends the helper, not the daemon.
+//
+// Never on the critical path: on_fused() keeps a reference to the pooled pair and the sink's thread copies it
+// into the region (drop-oldest, at most two pairs held); nothing is copied while no subscriber listens.
 #include <array>
 #include <atomic>
 #include <memory>
@@ -17,6 +21,7 @@
 #include "base/error.hpp"
 #include "ipc/wake_signal.hpp"
 #include "tap/roudi.hpp"
+#include "tap/shm_channel.hpp"
 #include "tap/tap_sink.hpp"
 #include "tap/tap_wire.hpp"
 
@@ -29,13 +34,16 @@ struct TapOptions {
   std::uint64_t max_fused_image_bytes = 0;  // colour + range image bytes at the configured sizes (start-up check)
   std::uint64_t max_segment_image_bytes = 0;
   Nanos retry_ns = 1'000'000'000;  // RouDi presence poll
+  std::string helper_path;         // rangesift-tap-publisher; default: RANGESIFT_TAP_HELPER, install, build tree
+  Nanos helper_start_timeout_ns = 10'000'000'000;  // a helper not ready by then is killed and started again
 };
 
 struct TapStats {
   std::uint64_t published = 0;
-  std::uint64_t dropped = 0;      // pending pair replaced, or the hand-off was busy
-  std::uint64_t loan_failed = 0;  // pool exhausted (subscribers hold everything) or sample too large
+  std::uint64_t dropped = 0;      // pending pair replaced, the hand-off was busy, or the helper fell behind
+  std::uint64_t loan_failed = 0;  // pool exhausted (subscribers hold everything)
   std::uint64_t too_large = 0;
+  std::uint64_t helper_starts = 0;  // publisher helpers started (1 + re-attachments)
 };
 
 class IceoryxTapSink final : public TapSink {
@@ -57,44 +65,49 @@ class IceoryxTapSink final : public TapSink {
 
   [[nodiscard]] TapStats stats() const noexcept;
   [[nodiscard]] std::uint64_t max_payload() const noexcept { return max_payload_; }
+  [[nodiscard]] int helper_pid() const noexcept;  // the current publisher helper (tests), -1 if none
 
-  struct Publishers;  // iceoryx types stay in the .cpp
   class Key {
     friend class IceoryxTapSink;
     Key() = default;
   };
-  IceoryxTapSink(Key, const TapOptions& options, std::uint64_t max_payload);
+  IceoryxTapSink(Key, const TapOptions& options, std::uint64_t max_payload, shm::Region region);
 
  private:
   struct Job {
-    WireKind kind = WireKind::fused;
-    std::uint64_t id = 0;  // fused id or stream id
+    std::uint64_t id = 0;  // fused id
     PooledBuffer a, b;
   };
-  static constexpr std::size_t kPending = 4;
+  static constexpr std::size_t kPending = 1;  // pairs waiting for the thread (plus the one it copies)
 
   void run() noexcept;
-  void attach() noexcept;
-  void publish_job(Job& job) noexcept;
-  void publish_fused(std::uint64_t fused_id, const FrameMeta& c, std::span<const std::byte> cpix, const FrameMeta& r,
-                     std::span<const std::byte> rpix) noexcept;
-  void publish_raw(std::uint16_t stream_id, const FrameMeta& m, std::span<const std::byte> pix) noexcept;
-  void push_job(Job&& job) noexcept;
+  void supervise(Nanos now) noexcept;
+  void spawn_helper() noexcept;
+  void reap_helper(bool wait) noexcept;
+  [[nodiscard]] bool wanted(shm::Channel c) const noexcept;
+  bool write_fused(std::uint64_t fused_id, const FrameMeta& c, std::span<const std::byte> cpix, const FrameMeta& r,
+                   std::span<const std::byte> rpix) noexcept;
+  bool write_raw(std::uint16_t stream_id, const FrameMeta& m, std::span<const std::byte> pix) noexcept;
 
   TapOptions options_;
   std::uint64_t max_payload_;
-  std::unique_ptr<Publishers> pubs_;
+  shm::Region region_;
   std::atomic<bool> live_{false};
   std::atomic<bool> stop_{false};
-  std::atomic<bool> roudi_stopping_{false};
+  // One producer per ring at a time: pipeline threads try_lock (and drop), the sink's thread locks.
+  std::mutex fused_mutex_, raw_mutex_, segment_mutex_, result_mutex_;
   std::mutex jobs_mutex_;
-  std::mutex raw_mutex_;  // the raw publisher is shared by the capture threads (try_lock only)
   std::array<Job, kPending> jobs_;
-  std::size_t job_head_ = 0, job_count_ = 0;
+  std::size_t job_count_ = 0;
   ipc::WakeSignal wake_;
-  std::atomic<std::uint64_t> published_{0}, dropped_{0}, loan_failed_{0}, too_large_{0};
-  std::uint64_t seq_fused_ = 0, seq_raw_ = 0;       // worker thread
-  std::uint64_t seq_segment_ = 0, seq_result_ = 0;  // their stage threads
+  std::atomic<std::uint64_t> dropped_{0}, too_large_{0}, helper_starts_{0};
+  std::uint64_t seq_fused_ = 0, seq_raw_ = 0, seq_segment_ = 0, seq_result_ = 0;  // under their ring's mutex
+  // Sink thread only.
+  std::atomic<int> helper_pid_{-1};
+  Nanos helper_started_ = 0, next_spawn_ = 0;
+  bool said_absent_ = false;
+  std::uint32_t generation_ = 0;
+  std::string runtime_name_;
   std::thread worker_;
 };
 

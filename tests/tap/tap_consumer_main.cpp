@@ -1,5 +1,6 @@
 // Test helper process: subscribes to a tap service and reports what it gets on stdout, one line per sample:
 //   fused <fused_id> <colour crc32c> <range crc32c>
+// Gives up after --timeout S seconds (default 30) without the samples it wants, so a test never hangs on it.
 // With --hold N it keeps the first N samples (never releases them), prints "holding N" and sleeps until killed.
 #include <unistd.h>
 
@@ -9,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "base/clock.hpp"
 #include "record/crc32c.hpp"
 #include "tap/tap_subscriber.hpp"
 
@@ -17,10 +19,12 @@ int main(int argc, char** argv) {
   std::string instance = "tap-test";
   int hold = 0;
   int count = 1000000;
+  int timeout_s = 30;
   for (int i = 1; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--instance")) instance = argv[i + 1];
     if (!std::strcmp(argv[i], "--hold")) hold = std::atoi(argv[i + 1]);
     if (!std::strcmp(argv[i], "--count")) count = std::atoi(argv[i + 1]);
+    if (!std::strcmp(argv[i], "--timeout")) timeout_s = std::atoi(argv[i + 1]);
   }
   setvbuf(stdout, nullptr, _IOLBF, 0);
   tap::SubscribeOptions o;
@@ -35,7 +39,8 @@ int main(int argc, char** argv) {
   std::printf("subscribed\n");
   std::vector<tap::Sample> held;
   int got = 0;
-  while (got < count) {
+  const Nanos give_up = monotonic_ns() + static_cast<Nanos>(timeout_s) * 1'000'000'000;
+  while (got < count && monotonic_ns() < give_up) {
     (*sub)->wait(200'000'000);
     while (auto s = (*sub)->take(tap::WireKind::fused)) {
       auto f = tap::decode_fused(s->bytes());
@@ -55,5 +60,6 @@ int main(int argc, char** argv) {
       }
     }
   }
-  return 0;
+  if (got < count) std::printf("timeout\n");
+  return got < count ? 1 : 0;
 }

@@ -1,5 +1,6 @@
-// Taps with a real RouDi: attach when RouDi appears, survive RouDi's death and a consumer SIGKILLed while
-// holding samples, deliver the frames intact. Each test runs in its own process (one iceoryx runtime each).
+// Taps with a real RouDi: attach when RouDi appears, survive RouDi's death, re-attach when it is restarted
+// (a new publisher helper process; iceoryx 2.0 registers a process once), survive a consumer SIGKILLed while
+// holding samples, deliver the frames intact. Each test runs in its own process.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -104,7 +105,7 @@ TEST(Tap, StartsWithoutRoudiAndAttachesWhenItStarts) {
   auto roudi = start_roudi();
   ASSERT_TRUE(roudi_present());
   ASSERT_TRUE(eventually([&] { return (*sink)->attached(); })) << "did not attach after RouDi started";
-  Child consumer({kConsumer, "--instance", "tap-test", "--count", "3"}, true);
+  Child consumer({kConsumer, "--instance", "tap-test", "--count", "3", "--timeout", "20"}, true);
   EXPECT_EQ(consumer.line(), "subscribed");
   const auto l = consumer.line_starting("fused");
   ASSERT_FALSE(l.empty()) << "no sample reached the consumer";
@@ -119,7 +120,7 @@ TEST(Tap, SamplesArriveIntact) {
   auto sink = IceoryxTapSink::create(test_options());
   ASSERT_TRUE(sink);
   ASSERT_TRUE(eventually([&] { return (*sink)->attached(); }));
-  Child consumer({kConsumer, "--instance", "tap-test", "--count", "5"}, true);
+  Child consumer({kConsumer, "--instance", "tap-test", "--count", "5", "--timeout", "20"}, true);
   ASSERT_EQ(consumer.line(), "subscribed");
   Feeder feeder(**sink);
   for (int i = 0; i < 5; ++i) {
@@ -153,13 +154,14 @@ TEST(Tap, ConsumerKilledWhileHoldingSamplesDoesNotDisturbThePublisher) {
   ASSERT_TRUE(eventually([&] { return (*sink)->stats().loan_failed > 5; })) << "pool never ran dry";
   const auto calls_before = feeder.calls.load();
   consumer.kill_now(SIGKILL);
-  // RouDi notices the dead process (keep-alive timeout) and returns its chunks: loans succeed again.
+  // RouDi notices the dead process (keep-alive timeout) and returns its chunks: only then can a new consumer get
+  // samples from the 4-chunk pool (nothing is published while nobody subscribes, so that is the check).
   const auto published = (*sink)->stats().published;
-  ASSERT_TRUE(eventually([&] { return (*sink)->stats().published > published + 10; }, 20'000'000'000))
+  Child again({kConsumer, "--instance", "tap-test", "--count", "3", "--timeout", "25"}, true);
+  ASSERT_EQ(again.line(), "subscribed");
+  EXPECT_FALSE(again.line_starting("fused").empty())
       << "the pool did not return to its baseline after the consumer died";
-  // And a new consumer gets samples from the same publisher.
-  Child again({kConsumer, "--instance", "tap-test", "--count", "2"}, true);
-  EXPECT_FALSE(again.line_starting("fused").empty());
+  EXPECT_GT((*sink)->stats().published, published);
   EXPECT_GT(feeder.calls.load(), calls_before);
   EXPECT_LT(feeder.slowest.load(), 50'000'000);
 }
@@ -181,8 +183,38 @@ TEST(Tap, RoudiKilledMidRunLeavesTheProducerRunning) {
   EXPECT_LT(feeder.slowest.load(), 50'000'000);
 }
 
-// A graceful RouDi stop SIGTERMs every registered process: the daemon's handler asks is_roudi_process() about
-// the sender and calls on_roudi_shutdown(); the sink then leaves RouDi, so RouDi exits without killing us.
+TEST(Tap, RoudiRestartedTapsReattachWithoutRestartingTheProducer) {
+  skip_if_roudi_running();
+  if (::testing::Test::IsSkipped()) return;
+  auto roudi = start_roudi();
+  auto sink = IceoryxTapSink::create(test_options());
+  ASSERT_TRUE(sink);
+  ASSERT_TRUE(eventually([&] { return (*sink)->attached(); }));
+  const int first_helper = (*sink)->helper_pid();
+  EXPECT_GT(first_helper, 0);
+  Feeder feeder(**sink);
+  {
+    Child consumer({kConsumer, "--instance", "tap-test", "--count", "2", "--timeout", "20"}, true);
+    ASSERT_FALSE(consumer.line_starting("fused").empty()) << "no sample before the restart";
+  }
+  roudi.kill_now(SIGKILL);
+  ASSERT_TRUE(eventually([&] { return !(*sink)->attached(); })) << "did not notice RouDi's death";
+  const auto calls = feeder.calls.load();
+  sleep_until_ns(monotonic_ns() + 300'000'000);
+  EXPECT_GT(feeder.calls.load(), calls + 10) << "the producer stalled while RouDi was gone";
+  roudi = start_roudi();
+  ASSERT_TRUE(roudi_present());
+  ASSERT_TRUE(eventually([&] { return (*sink)->attached(); }, 20'000'000'000)) << "did not re-attach";
+  EXPECT_NE((*sink)->helper_pid(), first_helper);
+  EXPECT_EQ((*sink)->stats().helper_starts, 2u);
+  Child consumer({kConsumer, "--instance", "tap-test", "--count", "2", "--timeout", "20"}, true);
+  EXPECT_EQ(consumer.line(), "subscribed");
+  EXPECT_FALSE(consumer.line_starting("fused").empty()) << "no sample after the restart";
+  EXPECT_LT(feeder.slowest.load(), 50'000'000) << "on_fused blocked";
+}
+
+// A graceful RouDi stop SIGTERMs every registered process: that is the publisher helper, not this process
+// (is_roudi_process() still routes a stray one to on_roudi_shutdown()); the helper leaves and RouDi exits.
 TapSink* g_sink = nullptr;  // for the signal handler only
 std::atomic<int> g_foreign_sigterm{0};
 void on_sigterm(int, siginfo_t* info, void*) {
