@@ -1,5 +1,7 @@
 // Test helper process: subscribes to a tap service and reports what it gets on stdout, one line per sample:
 //   fused <fused_id> <colour crc32c> <range crc32c>
+// With --mempool N it instead prints RouDi's mempool usage N times (iceoryx introspection, about once a second):
+//   mempool <segment> <chunk size> <used chunks> <chunks>   ... then "end" after each snapshot.
 // Gives up after --timeout S seconds (default 30) without the samples it wants, so a test never hangs on it.
 // With --hold N it keeps the first N samples (never releases them), prints "holding N" and sleeps until killed.
 #include <unistd.h>
@@ -11,8 +13,41 @@
 #include <vector>
 
 #include "base/clock.hpp"
+#include "iceoryx_posh/popo/subscriber.hpp"
+#include "iceoryx_posh/roudi/introspection_types.hpp"
+#include "iceoryx_posh/runtime/posh_runtime.hpp"
 #include "record/crc32c.hpp"
+#include "tap/roudi.hpp"
 #include "tap/tap_subscriber.hpp"
+
+namespace {
+
+int print_mempools(int snapshots, int timeout_s) {
+  using namespace iox::roudi;
+  if (!rangesift::tap::roudi_present()) return 1;
+  const std::string name = "tap-consumer-mempool-" + std::to_string(::getpid());
+  iox::runtime::PoshRuntime::initRuntime(iox::RuntimeName_t(iox::cxx::TruncateToCapacity, name.c_str()));
+  iox::popo::Subscriber<MemPoolIntrospectionInfoContainer> sub(IntrospectionMempoolService);
+  std::printf("subscribed\n");
+  const rangesift::Nanos give_up = rangesift::monotonic_ns() + static_cast<rangesift::Nanos>(timeout_s) * 1'000'000'000;
+  int got = 0;
+  while (got < snapshots && rangesift::monotonic_ns() < give_up) {
+    sub.take().and_then([&](auto& sample) {
+      for (const auto& seg : *sample) {
+        for (const auto& mp : seg.m_mempoolInfo) {
+          std::printf("mempool %u %u %u %u\n", static_cast<unsigned>(seg.m_id), mp.m_chunkSize, mp.m_usedChunks,
+                      mp.m_numChunks);
+        }
+      }
+      std::printf("end\n");
+      ++got;
+    });
+    usleep(20'000);
+  }
+  return got < snapshots ? 1 : 0;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   using namespace rangesift;
@@ -20,13 +55,16 @@ int main(int argc, char** argv) {
   int hold = 0;
   int count = 1000000;
   int timeout_s = 30;
+  int mempool = 0;
   for (int i = 1; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--instance")) instance = argv[i + 1];
     if (!std::strcmp(argv[i], "--hold")) hold = std::atoi(argv[i + 1]);
     if (!std::strcmp(argv[i], "--count")) count = std::atoi(argv[i + 1]);
     if (!std::strcmp(argv[i], "--timeout")) timeout_s = std::atoi(argv[i + 1]);
+    if (!std::strcmp(argv[i], "--mempool")) mempool = std::atoi(argv[i + 1]);
   }
   setvbuf(stdout, nullptr, _IOLBF, 0);
+  if (mempool > 0) return print_mempools(mempool, timeout_s);
   tap::SubscribeOptions o;
   o.instance = instance;
   o.queue_depth = 2;
