@@ -178,6 +178,7 @@ struct Pipeline::Impl {
   std::vector<std::thread> threads;
 
   std::atomic<std::uint64_t> sequence{0}, segment_drops{0}, results{0};
+  std::atomic<std::uint64_t> pairs_done{0};  // pairs the segment stage finished or a queue dropped
   std::atomic<std::uint64_t> gt_segments{0}, gt_right{0}, gt_objects{0}, gt_objects_right{0};
   PerfCounter latency;  // work = capture -> publish
 
@@ -197,6 +198,7 @@ struct Pipeline::Impl {
   void release_pair(PairToken t) noexcept {
     colour.pool->release(t.colour);
     range.pool->release(t.range);
+    pairs_done.fetch_add(1, std::memory_order_release);  // segmented (jobs dispatched) or dropped
   }
 
   // ---- capture: one thread per camera ----
@@ -608,6 +610,10 @@ Result<std::unique_ptr<Pipeline>> Pipeline::create(const config::Config& cfg, Ta
   m.job_pool = std::make_unique<FramePool>("segments", static_cast<std::uint32_t>(cfg.daemon.segment_pool),
                                            static_cast<std::size_t>(job_px));
   m.jobs.resize(static_cast<std::size_t>(cfg.daemon.segment_pool));
+  // As-fast-as-possible playback replays losslessly: a new pair once the earlier ones are through (no job left).
+  m.playback.set_pacing([&m](std::uint64_t pairs) {
+    return m.pairs_done.load(std::memory_order_acquire) >= pairs && m.job_pool->available() == m.job_pool->capacity();
+  });
   for (auto& j : m.jobs) {  // sized once so the frame path does not grow them
     j.features.keypoints.reserve(4096);
     j.features.descriptors.reserve(4096 * sift::kDescriptorBytes);

@@ -33,6 +33,13 @@ void PlaybackSession::restart_clock() {
   base_ns_ = -1;
 }
 
+void PlaybackSession::set_pacing(std::function<bool(std::uint64_t)> done, Nanos give_up_ns) {
+  std::lock_guard lock(mutex_);
+  if (options_.real_time) return;
+  done_ = std::move(done);
+  pace_give_up_ns_ = give_up_ns;
+}
+
 bool PlaybackSession::finished() const {
   std::lock_guard lock(mutex_);
   return finished_;
@@ -87,6 +94,24 @@ Result<PooledBuffer> PlaybackSession::take(std::uint16_t stream, std::uint32_t c
     if (changed_.wait_for(lock, std::chrono::nanoseconds(deadline - monotonic_ns())) == std::cv_status::timeout) {
       return fail(Errc::timeout, "playback: waiting for another stream's record");
     }
+  }
+  if (done_) {
+    // Lossless fast replay: a new pair starts only once the pipeline has finished the pairs before it.
+    std::uint64_t lowest = ~0ull, mine = handed_[stream];
+    for (const auto s : claimed_) lowest = std::min(lowest, handed_[s]);
+    if (mine == lowest) {
+      if (pace_record_ != current_.index) {
+        pace_record_ = current_.index;
+        pace_since_ = monotonic_ns();
+      }
+      while (!done_(lowest) && monotonic_ns() - pace_since_ < pace_give_up_ns_) {
+        if (monotonic_ns() >= deadline) return fail(Errc::timeout, "playback: pipeline busy with the previous pair");
+        lock.unlock();
+        sleep_until_ns(monotonic_ns() + 200'000);
+        lock.lock();
+      }
+    }
+    ++handed_[stream];
   }
   const FrameRecord& rec = current_.meta;
   if (current_.index == 0 && loops_ == 0 && base_ns_ < 0) rec_t0_ = rec.t_capture_ns;
@@ -214,6 +239,10 @@ camera::Stats PlaybackCamera::stats() const { return stats_; }
 
 Status PlaybackCamera::set_parameter(std::string_view name, double) {
   return fail(Errc::unsupported, "playback camera '" + name_ + "': no parameter '" + std::string(name) + "'");
+}
+
+void PlaybackSessions::set_pacing(const std::function<bool(std::uint64_t)>& done) {
+  for (auto& [path, session] : sessions_) session->set_pacing(done);
 }
 
 Result<std::unique_ptr<PlaybackCamera>> PlaybackSessions::make_camera(const camera::CameraConfig& config,

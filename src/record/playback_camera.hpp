@@ -4,6 +4,7 @@
 // (a camera waits until the next record is its own), so colour/range interleaving — and with it the fuser's
 // pairing — is the recorded one in both real-time and as-fast-as-possible mode.
 #include <condition_variable>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -39,6 +40,12 @@ class PlaybackSession {
   Result<PooledBuffer> take(std::uint16_t stream, std::uint32_t camera_id, FramePool& pool, Nanos timeout_ns);
   // Restart timing at the current record (after a pause, e.g. stop/start).
   void restart_clock();
+  // Lossless fast replay. `done(n)` tells whether the pipeline has finished the first n pairs it got (segmented,
+  // every segment's result sent). With it set, as-fast-as-possible playback starts the next pair (a record of a
+  // stream no other stream is behind) only once done(pairs handed out so far): drop-oldest queues never drop and
+  // every recorded pair is processed once, in the recorded pairing. A wait longer than `give_up_ns` (a pair the
+  // fuser rejected, say) goes on regardless. Real-time playback ignores this (recorded timing paces it).
+  void set_pacing(std::function<bool(std::uint64_t)> done, Nanos give_up_ns = 5'000'000'000);
 
   [[nodiscard]] bool finished() const;
   // How the pass ended ("complete: N records", or the damage report naming the last good record).
@@ -72,6 +79,11 @@ class PlaybackSession {
   Nanos last_t_ = 0;
   Nanos last_gap_ = 0;
   std::uint64_t loops_ = 0;
+  std::function<bool(std::uint64_t)> done_;  // set_pacing(); empty = no pacing
+  Nanos pace_give_up_ns_ = 0;
+  std::map<std::uint16_t, std::uint64_t> handed_;  // records handed out per claimed stream (pacing)
+  std::uint64_t pace_record_ = ~0ull;              // the record whose pacing wait started at pace_since_
+  Nanos pace_since_ = 0;
 };
 
 class PlaybackCamera final : public camera::Camera {
@@ -107,6 +119,8 @@ class PlaybackSessions {
   // From a `[[camera]]` table with driver = "playback": device = recording path; options.stream = stream name
   // (default: the first stream of the camera's role); params.fast = 1 (as fast as possible), params.loop = 1.
   Result<std::unique_ptr<PlaybackCamera>> make_camera(const camera::CameraConfig& config, std::uint32_t camera_id);
+  // Paces every as-fast-as-possible session to the pipeline (PlaybackSession::set_pacing).
+  void set_pacing(const std::function<bool(std::uint64_t)>& done);
 
  private:
   std::map<std::string, std::shared_ptr<PlaybackSession>> sessions_;
