@@ -130,6 +130,8 @@ TEST(DaemonTapFaults, ConsumerSigkilledWhileHoldingSamples) {
   ASSERT_TRUE(d.results_rise(0, 30'000'000'000)) << d.err();
   ASSERT_TRUE(eventually([&] { return d.err().find("attached to RouDi") != std::string::npos; }, 20'000'000'000))
       << d.err();
+  // Baseline after a first consumer: the publisher keeps its last chunk for reuse (iceoryx ChunkSender).
+  ASSERT_TRUE(consumer_gets_samples(d.instance)) << d.err();
   const long baseline = fused_pool_used();
   ASSERT_GE(baseline, 0) << "no mempool introspection from RouDi";
   const long drops_before = d.capture_drops("colour");
