@@ -99,13 +99,17 @@ int consume(const std::string& instance, int count) {
   const Nanos give_up = monotonic_ns() + 60'000'000'000;
   std::printf("ready\n");
   std::fflush(stdout);
+  Nanos last = 0;
   while (static_cast<int>(hops.size()) < count && monotonic_ns() < give_up) {
     (*sub)->wait(50'000'000);
     while (auto s = (*sub)->take(tap::WireKind::fused)) {
       const Nanos now = monotonic_ns();
       auto f = tap::decode_fused(s->bytes());
       if (f) hops.push_back(now - f->wire->header.t_publish_ns);
+      last = now;
     }
+    // The publisher drops when its thread falls behind (counted there): stop once the stream has ended.
+    if (last != 0 && monotonic_ns() - last > 2'000'000'000) break;
   }
   const auto p = pct(hops);
   std::printf("hop %lld %lld %lld %zu\n", static_cast<long long>(p.p50), static_cast<long long>(p.p99),

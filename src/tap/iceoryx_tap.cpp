@@ -1,7 +1,9 @@
 #include "tap/iceoryx_tap.hpp"
 
+#include <sched.h>
 #include <signal.h>
 #include <spawn.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -240,6 +242,11 @@ void IceoryxTapSink::supervise(Nanos now) noexcept {
 }
 
 void IceoryxTapSink::run() noexcept {
+  // Below the pipeline: SCHED_BATCH never preempts on wake-up, so the stage that wakes this thread keeps its CPU
+  // (without it a 2-core machine ran the 6 MB copy inside the fusion thread's time slice); nice 5 on top.
+  const sched_param batch{};
+  (void)::sched_setscheduler(0, SCHED_BATCH, &batch);  // 0 = the calling thread on Linux
+  (void)::setpriority(PRIO_PROCESS, static_cast<id_t>(::gettid()), 5);
   while (!stop_.load()) {
     supervise(monotonic_ns());
     // Pairs handed over by the fusion thread: copy them into the region here, off the pipeline threads.

@@ -5,8 +5,10 @@
 // this process is what the daemon restarts to re-attach after a RouDi restart.
 //   rangesift-tap-publisher --fd N --instance NAME --name RUNTIME_NAME --parent PID
 // Exit status: 0 stopped (SIGTERM / daemon gone), 2 bad arguments or region, 3 RouDi went away.
+#include <sched.h>
 #include <signal.h>
 #include <sys/prctl.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -68,6 +70,10 @@ int main(int argc, char** argv) {
   // The daemon gone (even SIGKILLed): stop too. The parent check closes the race with an early death.
   ::prctl(PR_SET_PDEATHSIG, SIGTERM);
   if (::getppid() != parent) return 0;
+  // Below the daemon's pipeline, like the daemon's tap thread: no wake-up preemption, nice 5.
+  const sched_param batch{};
+  (void)::sched_setscheduler(0, SCHED_BATCH, &batch);
+  (void)::setpriority(PRIO_PROCESS, 0, 5);
   struct sigaction sa {};
   sa.sa_handler = on_stop;
   ::sigaction(SIGTERM, &sa, nullptr);
