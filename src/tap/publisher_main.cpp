@@ -135,10 +135,14 @@ int main(int argc, char** argv) {
     if (!any) region->wait(seen, 100'000'000);
   }
   header.ready.store(0, std::memory_order_release);
+  if (status == 0 && (roudi_socket_inode() != roudi || !roudi_present())) status = 3;  // nobody to say goodbye to
   if (status == 3) {
     // RouDi is gone: leaving it (PoshRuntime's destructor) would only wait for an answer. The kernel unmaps.
     std::_Exit(3);
   }
+  // Leaving RouDi waits for its answer: if RouDi dies meanwhile that could take forever, so it is bounded
+  // (SIGALRM's default action ends the process; RouDi's monitoring then cleans up after us).
+  ::alarm(3);
   for (auto& p : pubs) p.reset();
   return status;  // the runtime's destructor tells RouDi we leave
 }

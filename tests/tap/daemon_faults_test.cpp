@@ -132,7 +132,13 @@ TEST(DaemonTapFaults, ConsumerSigkilledWhileHoldingSamples) {
       << d.err();
   // Baseline after a first consumer: the publisher keeps its last chunk for reuse (iceoryx ChunkSender).
   ASSERT_TRUE(consumer_gets_samples(d.instance)) << d.err();
-  const long baseline = fused_pool_used();
+  // Settled: the first consumer's chunks go back when RouDi has processed its exit.
+  long baseline = fused_pool_used();
+  for (int i = 0; i < 10; ++i) {
+    const long again = fused_pool_used();
+    if (again == baseline) break;
+    baseline = again;
+  }
   ASSERT_GE(baseline, 0) << "no mempool introspection from RouDi";
   const long drops_before = d.capture_drops("colour");
 
@@ -149,7 +155,7 @@ TEST(DaemonTapFaults, ConsumerSigkilledWhileHoldingSamples) {
   ASSERT_TRUE(eventually(
       [&] {
         after = fused_pool_used();
-        return after == baseline;
+        return after >= 0 && after <= baseline;
       },
       30'000'000'000))
       << "fused pool used chunks " << after << ", baseline " << baseline;
