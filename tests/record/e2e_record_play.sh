@@ -92,8 +92,9 @@ if drops2 != 0: print("e2e: the paced replay dropped"); ok = False
 common = sorted(set(r) & set(o))
 lossless = s1 is not None and s1['segment_drops'] == 0
 differ = [f for f in common if (r[f] != o[f] if lossless else not o[f] <= r[f])]
-print("e2e: %d frames in both runs; the original run %s; %d frames differ%s"
-      % (len(common), "dropped no segment" if lossless else "dropped segments (loaded machine): checked original <= replay",
+exact = sum(1 for f in common if r[f] == o[f])
+print("e2e: %d frames in both runs, %d with identical result sets; the original run %s; %d frames differ%s"
+      % (len(common), exact, "dropped no segment" if lossless else "dropped %s segments (loaded machine): checked original <= replay" % (s1['segment_drops'] if s1 else '?'),
          len(differ), "" if not differ else ": frame %d original %s replay %s" % (differ[0], sorted(o[differ[0]]), sorted(r[differ[0]]))))
 if len(common) < 3 or differ: ok = False
 sys.exit(0 if ok else 1)
