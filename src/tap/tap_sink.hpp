@@ -80,7 +80,8 @@ class TapSink {
   virtual void on_result(const ResultInfo& /*result*/) noexcept {}
 
   // RouDi is stopping and has sent this process SIGTERM (see is_roudi_process()): the daemon calls this instead
-  // of shutting down. Async-signal-safe. The sink leaves RouDi so that RouDi does not SIGKILL the daemon later.
+  // of shutting down. Async-signal-safe. The iceoryx sink registers a helper process, not the daemon, so RouDi
+  // signals the helper and this is only a guard.
   virtual void on_roudi_shutdown() noexcept {}
 
   // Whether samples currently reach subscribers' shared memory.
