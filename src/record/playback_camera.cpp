@@ -104,7 +104,15 @@ Result<PooledBuffer> PlaybackSession::take(std::uint16_t stream, std::uint32_t c
         pace_record_ = current_.index;
         pace_since_ = monotonic_ns();
       }
-      while (!done_(lowest) && monotonic_ns() - pace_since_ < pace_give_up_ns_) {
+      // Pairs the pipeline never formed (the fuser rejected a gap) are written off, so one does not stall the rest.
+      const std::uint64_t expect = lowest - std::min(lowest, pace_missing_);
+      while (!done_(expect)) {
+        if (monotonic_ns() - pace_since_ >= pace_give_up_ns_) {
+          ++pace_missing_;
+          RS_LOG(notice, "playback", "pair %llu not through the pipeline after %.0f s: going on without it",
+                 static_cast<unsigned long long>(expect), static_cast<double>(pace_give_up_ns_) / 1e9);
+          break;
+        }
         if (monotonic_ns() >= deadline) return fail(Errc::timeout, "playback: pipeline busy with the previous pair");
         lock.unlock();
         sleep_until_ns(monotonic_ns() + 200'000);

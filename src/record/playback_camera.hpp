@@ -45,7 +45,7 @@ class PlaybackSession {
   // stream no other stream is behind) only once done(pairs handed out so far): drop-oldest queues never drop and
   // every recorded pair is processed once, in the recorded pairing. A wait longer than `give_up_ns` (a pair the
   // fuser rejected, say) goes on regardless. Real-time playback ignores this (recorded timing paces it).
-  void set_pacing(std::function<bool(std::uint64_t)> done, Nanos give_up_ns = 5'000'000'000);
+  void set_pacing(std::function<bool(std::uint64_t)> done, Nanos give_up_ns = 10'000'000'000);
 
   [[nodiscard]] bool finished() const;
   // How the pass ended ("complete: N records", or the damage report naming the last good record).
@@ -82,6 +82,7 @@ class PlaybackSession {
   std::function<bool(std::uint64_t)> done_;  // set_pacing(); empty = no pacing
   Nanos pace_give_up_ns_ = 0;
   std::map<std::uint16_t, std::uint64_t> handed_;  // records handed out per claimed stream (pacing)
+  std::uint64_t pace_missing_ = 0;                 // pairs given up on (never formed by the pipeline)
   std::uint64_t pace_record_ = ~0ull;              // the record whose pacing wait started at pace_since_
   Nanos pace_since_ = 0;
 };

@@ -2,7 +2,9 @@
 // generous bounds), looping, and a damaged file playing up to its last good record.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <map>
+#include <optional>
 #include <thread>
 
 #include "record/playback_camera.hpp"
@@ -86,6 +88,44 @@ TEST(Playback, FastModeKeepsFileOrderAcrossCameras) {
     }
   }
   EXPECT_LT(p.elapsed_ns, 1'000'000'000) << "as fast as possible took longer than the recorded 1.2 s";
+}
+
+TEST(Playback, PacedFastModeStartsAPairOnlyOnceThePipelineFinishedTheOnesBefore) {
+  const auto path = temp_path("play_paced.rsrec");
+  write_recording(path, 3, {}, 40'000'000);
+  auto session = PlaybackSession::open(path, {.real_time = false});
+  ASSERT_TRUE(session);
+  PlaybackCamera colour(*session, 0, "colour", 0);
+  PlaybackCamera range(*session, 1, "range", 1);
+  std::atomic<std::uint64_t> finished{0};  // what the pipeline says it has finished
+  std::uint64_t asked = 0;
+  (*session)->set_pacing(
+      [&](std::uint64_t pairs) {
+        asked = pairs;
+        return finished.load() >= pairs;
+      },
+      300'000'000);
+  FramePool pool("test", 8, 64 * 64 * 4);
+  ASSERT_TRUE(colour.start() && range.start());
+  ASSERT_TRUE(colour.dequeue(pool, 20'000'000));  // pair 0 needs nothing before it
+  ASSERT_TRUE(range.dequeue(pool, 20'000'000));   // completes pair 0: no wait
+  EXPECT_FALSE(colour.dequeue(pool, 20'000'000)) << "pair 1 started before pair 0 was through";
+  EXPECT_EQ(asked, 1u);
+  finished = 1;
+  auto c1 = colour.dequeue(pool, 20'000'000);
+  ASSERT_TRUE(c1);
+  EXPECT_EQ(c1->meta().frame_id, 1u);
+  ASSERT_TRUE(range.dequeue(pool, 20'000'000));
+  // A pair the pipeline never finishes (say the fuser rejected it) is given up after the limit, once.
+  const Nanos t0 = monotonic_ns();
+  std::optional<PooledBuffer> c2;
+  while (!c2 && monotonic_ns() - t0 < 2'000'000'000) {
+    auto f = colour.dequeue(pool, 50'000'000);
+    if (f) c2 = std::move(*f);
+  }
+  ASSERT_TRUE(c2) << "pacing never gave up";
+  EXPECT_GE(monotonic_ns() - t0, 250'000'000);
+  EXPECT_EQ(c2->meta().frame_id, 2u);
 }
 
 TEST(Playback, RealTimeHonoursRecordedTiming) {
