@@ -189,6 +189,7 @@ struct Pipeline::Impl {
   std::vector<std::thread> threads;
 
   std::atomic<std::uint64_t> sequence{0}, segment_drops{0}, results{0};
+  std::atomic<std::uint64_t> pairs_done{0};  // pairs the segment stage finished or a queue dropped
   std::atomic<std::uint64_t> gt_segments{0}, gt_right{0}, gt_objects{0}, gt_objects_right{0};
   PerfCounter latency;  // work = capture -> publish
 
@@ -208,6 +209,7 @@ struct Pipeline::Impl {
   void release_pair(PairToken t) noexcept {
     colour.pool->release(t.colour);
     range.pool->release(t.range);
+    pairs_done.fetch_add(1, std::memory_order_release);  // segmented (jobs dispatched) or dropped
   }
 
   // ---- capture: one thread per camera ----
@@ -303,7 +305,7 @@ struct Pipeline::Impl {
       const Nanos t_frame = src->pool->meta(tok.index).t_capture_ns;
       auto pair = fuser.process(stream, PooledBuffer(*src->pool, tok.index), t_frame);
       if (pair) {
-        tap->on_pair(pair->colour.meta(), pair->colour.data(), pair->range.meta(), pair->range.data());
+        tap->on_pair_buffers(pair->colour, pair->range);
         const PairToken pt{pair->colour.release(), pair->range.release()};
         if (auto back = pairs->push(pt)) release_pair(*back);
       }
@@ -663,6 +665,10 @@ Result<std::unique_ptr<Pipeline>> Pipeline::create(const config::Config& cfg, Ta
   m.job_pool = std::make_unique<FramePool>("segments", static_cast<std::uint32_t>(cfg.daemon.segment_pool),
                                            static_cast<std::size_t>(job_px));
   m.jobs.resize(static_cast<std::size_t>(cfg.daemon.segment_pool));
+  // As-fast-as-possible playback replays losslessly: a new pair once the earlier ones are through (no job left).
+  m.playback.set_pacing([&m](std::uint64_t pairs) {
+    return m.pairs_done.load(std::memory_order_acquire) >= pairs && m.job_pool->available() == m.job_pool->capacity();
+  });
   for (auto& j : m.jobs) {  // sized once so the frame path does not grow them
     j.features.keypoints.reserve(4096);
     j.features.descriptors.reserve(4096 * sift::kDescriptorBytes);

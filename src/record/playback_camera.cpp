@@ -33,6 +33,13 @@ void PlaybackSession::restart_clock() {
   base_ns_ = -1;
 }
 
+void PlaybackSession::set_pacing(std::function<bool(std::uint64_t)> done, Nanos give_up_ns) {
+  std::lock_guard lock(mutex_);
+  if (options_.real_time) return;
+  done_ = std::move(done);
+  pace_give_up_ns_ = give_up_ns;
+}
+
 bool PlaybackSession::finished() const {
   std::lock_guard lock(mutex_);
   return finished_;
@@ -87,6 +94,32 @@ Result<PooledBuffer> PlaybackSession::take(std::uint16_t stream, std::uint32_t c
     if (changed_.wait_for(lock, std::chrono::nanoseconds(deadline - monotonic_ns())) == std::cv_status::timeout) {
       return fail(Errc::timeout, "playback: waiting for another stream's record");
     }
+  }
+  if (done_) {
+    // Lossless fast replay: a new pair starts only once the pipeline has finished the pairs before it.
+    std::uint64_t lowest = ~0ull, mine = handed_[stream];
+    for (const auto s : claimed_) lowest = std::min(lowest, handed_[s]);
+    if (mine == lowest) {
+      if (pace_record_ != current_.index) {
+        pace_record_ = current_.index;
+        pace_since_ = monotonic_ns();
+      }
+      // Pairs the pipeline never formed (the fuser rejected a gap) are written off, so one does not stall the rest.
+      const std::uint64_t expect = lowest - std::min(lowest, pace_missing_);
+      while (!done_(expect)) {
+        if (monotonic_ns() - pace_since_ >= pace_give_up_ns_) {
+          ++pace_missing_;
+          RS_LOG(notice, "playback", "pair %llu not through the pipeline after %.0f s: going on without it",
+                 static_cast<unsigned long long>(expect), static_cast<double>(pace_give_up_ns_) / 1e9);
+          break;
+        }
+        if (monotonic_ns() >= deadline) return fail(Errc::timeout, "playback: pipeline busy with the previous pair");
+        lock.unlock();
+        sleep_until_ns(monotonic_ns() + 200'000);
+        lock.lock();
+      }
+    }
+    ++handed_[stream];
   }
   const FrameRecord& rec = current_.meta;
   if (current_.index == 0 && loops_ == 0 && base_ns_ < 0) rec_t0_ = rec.t_capture_ns;
@@ -214,6 +247,10 @@ camera::Stats PlaybackCamera::stats() const { return stats_; }
 
 Status PlaybackCamera::set_parameter(std::string_view name, double) {
   return fail(Errc::unsupported, "playback camera '" + name_ + "': no parameter '" + std::string(name) + "'");
+}
+
+void PlaybackSessions::set_pacing(const std::function<bool(std::uint64_t)>& done) {
+  for (auto& [path, session] : sessions_) session->set_pacing(done);
 }
 
 Result<std::unique_ptr<PlaybackCamera>> PlaybackSessions::make_camera(const camera::CameraConfig& config,
