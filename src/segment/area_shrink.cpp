@@ -4,6 +4,8 @@
 #include <cfloat>
 #include <cmath>
 
+#include "segment/grey_simd.hpp"
+
 namespace rangesift::segment {
 namespace {
 
@@ -15,13 +17,8 @@ inline std::uint8_t saturate_u8(float v) noexcept {  // cv::saturate_cast<uchar>
 }  // namespace
 
 void AreaShrink::bgr_to_grey(const cv::Mat& bgr, cv::Mat& grey) {
-  constexpr int kB = 3735, kG = 19235, kR = 9798, kShift = 15;  // OpenCV 4.x RY15/GY15/BY15
   for (int y = 0; y < bgr.rows; ++y) {
-    const std::uint8_t* s = bgr.ptr<std::uint8_t>(y);
-    std::uint8_t* d = grey.ptr<std::uint8_t>(y);
-    for (int x = 0; x < bgr.cols; ++x, s += 3) {
-      d[x] = static_cast<std::uint8_t>((s[0] * kB + s[1] * kG + s[2] * kR + (1 << (kShift - 1))) >> kShift);
-    }
+    bgr_to_grey_row(bgr.ptr<std::uint8_t>(y), grey.ptr<std::uint8_t>(y), static_cast<std::size_t>(bgr.cols));
   }
 }
 
@@ -113,11 +110,20 @@ void AreaShrink::shrink(const cv::Mat& src, cv::Mat& dst) {
     const float beta = ytab_[static_cast<std::size_t>(j)].alpha;
     const int dy = ytab_[static_cast<std::size_t>(j)].di;
     const std::uint8_t* s = src.ptr<std::uint8_t>(ytab_[static_cast<std::size_t>(j)].si);
-    std::fill(buf, buf + w, 0.f);
+    // A destination cell's entries are contiguous in the table: sum them in a register (same order from 0.f as
+    // OpenCV's buf[di] += ..., so the same float result) instead of through memory, a store-to-load chain per add.
+    float acc = 0.f;
+    int cell = xtab_[0].di;
     for (int k = 0; k < xn; ++k) {
       const Alpha& a = xtab_[static_cast<std::size_t>(k)];
-      buf[a.di] += static_cast<float>(s[a.si]) * a.alpha;
+      if (a.di != cell) {
+        buf[cell] = acc;
+        acc = 0.f;
+        cell = a.di;
+      }
+      acc += static_cast<float>(s[a.si]) * a.alpha;
     }
+    buf[cell] = acc;
     if (dy != prev_dy) {
       std::uint8_t* d = dst.ptr<std::uint8_t>(prev_dy);
       for (std::size_t x = 0; x < w; ++x) {
