@@ -298,7 +298,8 @@ void read_camera(const toml::table& t, std::size_t index, Config& c, Diagnostics
   r.integer("range_invalid_high", cam.range_invalid_high, 1, 65535);
   if (const toml::table* p = r.subtable("params")) {
     for (auto&& [k, v] : *p) {
-      const std::string key = r.key("params." + std::string(k.str()));
+      const std::string_view name = k.str();  // clang 14 cannot capture a structured binding in a lambda
+      const std::string key = r.key("params." + std::string(name));
       std::optional<double> val;
       if (auto i = v.value_exact<std::int64_t>()) val = static_cast<double>(*i);
       if (auto f = v.value_exact<double>()) val = *f;
@@ -308,7 +309,7 @@ void read_camera(const toml::table& t, std::size_t index, Config& c, Diagnostics
       }
       if (cam.driver == camera::Driver::synthetic) {
         const auto* range = std::find_if(std::begin(kSyntheticParams), std::end(kSyntheticParams),
-                                         [&](const ParamRange& pr) { return pr.name == k.str(); });
+                                         [&](const ParamRange& pr) { return pr.name == name; });
         if (range == std::end(kSyntheticParams)) {
           std::string known;
           for (auto& pr : kSyntheticParams) known += (known.empty() ? "" : ", ") + std::string(pr.name);
