@@ -287,8 +287,16 @@ struct Pipeline::Impl {
     setup_thread("fusion", cfg.threads.fusion);
     fusion::Fuser<PooledBuffer> fuser(make_fuser_options(cfg));
     ipc::ArrivalAnticipator input_anticipator(static_cast<Nanos>(cfg.threads.capture.spin_us) * 1000);
+    std::uint64_t unpaired_seen = 0;
     while (!stopping.load(std::memory_order_relaxed)) {
       fusion_rec->perf.beat(monotonic_ns());
+      // Frames the fuser let go without ever pairing them (e.g. colour frames while the range camera stalls) are
+      // this stage's drops: without them a stalled partner would lose frames silently.
+      const std::uint64_t unpaired = fuser.stats().colour_unpaired + fuser.stats().range_unpaired;
+      if (unpaired != unpaired_seen) {
+        fusion_rec->perf.add_drops(unpaired - unpaired_seen);
+        unpaired_seen = unpaired;
+      }
       auto next = ipc::pop_wait(fusion_input, input_anticipator, kPollNs, 0,
                                 [this]() -> std::optional<std::pair<fusion::Stream, FrameToken>> {
                                   if (auto c = colour.out->try_pop()) return std::pair{fusion::Stream::colour, *c};
