@@ -1,7 +1,11 @@
 #include "daemon/daemon.hpp"
 
 #include <signal.h>
+#include <sys/syscall.h>
+#include <unistd.h>
 
+#include <atomic>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -25,12 +29,39 @@ extern char** environ;
 namespace rangesift::daemon {
 namespace {
 
-// Waits for SIGTERM/SIGINT/SIGHUP up to timeout_ns; 0 when none arrived. The signals are blocked in every thread
-// (set before any thread starts), so they are only ever taken here, synchronously: no async handler at all.
+// Threads that libraries start before main() do not inherit that mask: OpenBLAS (loaded with OpenCV) starts one that
+// blocks nothing. The kernel may hand a process-directed SIGTERM to it, and with the default action that ends the
+// whole daemon by signal (no STOPPING=1, no clean stop) whenever the main thread is not inside sigtimedwait: during
+// start-up, or while a reload is applied. So a handler is installed that only ever runs on such a foreign thread (the
+// main thread blocks these signals, and sigtimedwait takes them without a handler): it sends the signal on to the
+// main thread (tid == pid), where it stays pending until wait_signal() takes it.
+// The original sender, which the forwarding replaces by ourselves (the RouDi check below needs it). A global
+// because a signal handler can reach nothing else; lock-free, so async-signal-safe.
+std::atomic<pid_t> forwarded_sender{0};
+
+void forward_to_main_thread(int sig, siginfo_t* info, void*) {
+  const int saved_errno = errno;
+  forwarded_sender.store(info != nullptr ? info->si_pid : 0, std::memory_order_relaxed);
+  ::syscall(SYS_tgkill, ::getpid(), ::getpid(), sig);
+  errno = saved_errno;
+}
+
+void install_forwarding(const sigset_t& set) {
+  struct sigaction sa {};
+  sa.sa_sigaction = forward_to_main_thread;
+  sa.sa_flags = SA_SIGINFO | SA_RESTART;
+  sa.sa_mask = set;
+  for (int sig : {SIGTERM, SIGINT, SIGHUP}) ::sigaction(sig, &sa, nullptr);
+}
+
+// Waits for SIGTERM/SIGINT/SIGHUP up to timeout_ns; 0 when none arrived. The signals are blocked in every thread of
+// ours (set before any of them starts), so they are only ever taken here, synchronously.
 int wait_signal(const sigset_t& set, Nanos timeout_ns, TapBridge* taps = nullptr) {
   const timespec ts{static_cast<time_t>(timeout_ns / 1'000'000'000), static_cast<long>(timeout_ns % 1'000'000'000)};
   siginfo_t info{};
   const int s = sigtimedwait(&set, &info, &ts);
+  if (s > 0 && info.si_code == SI_TKILL && info.si_pid == ::getpid())
+    info.si_pid = forwarded_sender.load(std::memory_order_relaxed);
   // A stopping RouDi SIGTERMs every process registered with it: that only ends the taps, not the daemon.
   if (s == SIGTERM && taps != nullptr && tap::is_roudi_process(info.si_pid)) {
     taps->sink().on_roudi_shutdown();
@@ -132,6 +163,7 @@ int run(const std::string& config_path) {
   sigaddset(&set, SIGINT);
   sigaddset(&set, SIGHUP);
   pthread_sigmask(SIG_BLOCK, &set, nullptr);
+  install_forwarding(set);
 
   auto cfg = config::load_file(config_path, environ);
   if (!cfg) {

@@ -176,7 +176,7 @@ Result<Receiver> Receiver::open(const Endpoint& ep) {
   return r;
 }
 
-Result<std::size_t> Receiver::receive(std::span<std::uint8_t> buffer, int timeout_ms) {
+Result<std::size_t> Receiver::receive(std::span<std::uint8_t> buffer, int timeout_ms, std::string* from) {
   pollfd p{fd_.get(), POLLIN, 0};
   const int n = ::poll(&p, 1, timeout_ms);
   if (n < 0) {
@@ -184,8 +184,17 @@ Result<std::size_t> Receiver::receive(std::span<std::uint8_t> buffer, int timeou
     return fail(Errc::io, "poll(UDP)", errno);
   }
   if (n == 0) return std::size_t{0};
-  auto got = posix_call("recv(UDP)", [&] { return ::recv(fd_.get(), buffer.data(), buffer.size(), 0); });
+  sockaddr_in sender{};
+  socklen_t sender_len = sizeof sender;
+  auto got = posix_call("recv(UDP)", [&] {
+    return ::recvfrom(fd_.get(), buffer.data(), buffer.size(), 0, reinterpret_cast<sockaddr*>(&sender), &sender_len);
+  });
   if (!got) return std::unexpected(got.error());
+  if (from != nullptr) {
+    char text[INET_ADDRSTRLEN] = "?";
+    ::inet_ntop(AF_INET, &sender.sin_addr, text, sizeof text);
+    *from = std::string(text) + ":" + std::to_string(ntohs(sender.sin_port));
+  }
   return static_cast<std::size_t>(*got);
 }
 

@@ -74,8 +74,9 @@ class Receiver {
   // Binds the endpoint's port on all addresses (SO_REUSEADDR, so several listeners on one host each get a copy of
   // broadcast/multicast datagrams) and joins the multicast group if the mode is multicast.
   static Result<Receiver> open(const Endpoint& ep);
-  // Waits up to timeout_ms; returns the datagram size, 0 on timeout.
-  Result<std::size_t> receive(std::span<std::uint8_t> buffer, int timeout_ms);
+  // Waits up to timeout_ms; returns the datagram size, 0 on timeout. `from`, if given, gets the sender as
+  // "address:port" (so a bad datagram can be reported with where it came from).
+  Result<std::size_t> receive(std::span<std::uint8_t> buffer, int timeout_ms, std::string* from = nullptr);
 
  private:
   Fd fd_;

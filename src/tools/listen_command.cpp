@@ -63,10 +63,11 @@ void register_listen(CLI::App& app, int& exit_code) {
     }
     const Nanos end = a->seconds > 0 ? monotonic_ns() + static_cast<Nanos>(a->seconds * 1e9) : 0;
     std::uint8_t buf[2048];
+    std::string from;
     long got = 0;
     exit_code = 0;
     while ((a->count == 0 || got < a->count) && (end == 0 || monotonic_ns() < end)) {
-      auto n = rx->receive(buf, 100);
+      auto n = rx->receive(buf, 100, &from);
       if (!n) {
         std::fprintf(stderr, "rangesift listen: %s\n", n.error().message().c_str());
         exit_code = 1;
@@ -75,7 +76,9 @@ void register_listen(CLI::App& app, int& exit_code) {
       if (*n == 0) continue;
       auto d = net::decode(std::span<const std::uint8_t>(buf, *n));
       if (!d) {
-        std::fprintf(stderr, "rangesift listen: %s\n", d.error().message().c_str());
+        // Reported and skipped: a stray or malformed datagram never ends listening.
+        std::fprintf(stderr, "rangesift listen: datagram from %s ignored: %s\n", from.c_str(),
+                     d.error().message().c_str());
         continue;
       }
       ++got;

@@ -16,12 +16,24 @@ namespace rangesift::test {
 namespace {
 
 std::string fmt(const char* f, auto... args) {
-  char buf[512];
-  std::snprintf(buf, sizeof buf, f, args...);
-  return buf;
+  std::string out(std::snprintf(nullptr, 0, f, args...), '\0');
+  std::snprintf(out.data(), out.size() + 1, f, args...);
+  return out;
 }
 
 double seconds(Nanos ns) { return static_cast<double>(ns) / 1e9; }
+
+// Whether the daemon has entered run(): it blocks SIGTERM and catches it (to forward it from library threads).
+// Neither alone will do: a library constructor blocks every signal for a moment before main().
+bool sigterm_blocked(pid_t pid) {
+  const std::string st = read_file("/proc/" + std::to_string(pid) + "/status");
+  auto mask = [&](const char* field) {
+    const auto p = st.find(field);
+    return p == std::string::npos ? 0ull : std::strtoull(st.c_str() + p + std::strlen(field), nullptr, 16);
+  };
+  const unsigned long long bit = 1ull << (SIGTERM - 1);
+  return (mask("SigBlk:") & bit) != 0 && (mask("SigCgt:") & bit) != 0;
+}
 
 // (a) The range camera stops delivering for 2 s, then resumes (synthetic stall: only a reopen after it recovers).
 TEST(FaultMatrix, RangeCameraStallsTwoSecondsThenResumes) {
@@ -192,18 +204,23 @@ TEST(FaultMatrix, UdpDestinationUnreachable) {
 TEST(FaultMatrix, SigtermDuringStartupAndDuringReopen) {
   Row row{"SIGTERM during start-up / during a camera reopen", "exit status 0 within 1.5 s", ""};
   std::string observed;
-  for (int delay_ms : {20, 80, 250, 600}) {
+  // Delays count from the moment the daemon took SIGTERM over (its first act in run()): before that, in the dynamic
+  // loader and library constructors, the default action ends it, which systemd also counts as a clean stop.
+  for (int delay_ms : {0, 50, 200, 500}) {
     DaemonRun run("term" + std::to_string(delay_ms), 3);
     NotifySocket notify(run.dir + "/notify.sock");
     run.env["NOTIFY_SOCKET"] = notify.path();
     Subprocess d({kDaemon, "--config", kDemoConfig}, run.env, run.dir + "/out", run.dir + "/err");
+    const Nanos blocked_by = monotonic_ns() + 10'000'000'000;
+    while (!sigterm_blocked(d.pid()) && monotonic_ns() < blocked_by)
+      std::this_thread::sleep_for(std::chrono::microseconds(200));
     std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
     const bool ready = !notify.times("READY=1").empty();
     const Nanos t = monotonic_ns();
     d.signal(SIGTERM);
     const int rc = d.wait(5000);
     const double took = seconds(monotonic_ns() - t);
-    observed += fmt("%s%d ms%s: rc %d in %.2f s", observed.empty() ? "" : "; ", delay_ms,
+    observed += fmt("%s+%d ms%s: rc %d in %.2f s", observed.empty() ? "" : "; ", delay_ms,
                     ready ? " (after READY)" : " (before READY)", rc, took);
     row.check(rc == 0, fmt("SIGTERM %d ms after spawn: exit status %d (-2: killed by a signal)", delay_ms, rc) + "\n" +
                            run.err());
@@ -353,12 +370,15 @@ TEST(FaultMatrix, GarbageDatagramsToListen) {
   const bool msg_magic = err.find("bad magic") != std::string::npos;
   const bool msg_version = err.find("protocol version") != std::string::npos;
   const bool msg_length = err.find("length") != std::string::npos;
-  row.observed = fmt("rc %d; valid datagram printed: %s; messages: short %s, magic %s, version %s, length %s", rc,
-                     printed ? "yes" : "no", msg_short ? "yes" : "no", msg_magic ? "yes" : "no",
-                     msg_version ? "yes" : "no", msg_length ? "yes" : "no");
+  const bool msg_where = err.find("datagram from 127.0.0.1:") != std::string::npos;
+  row.observed =
+      fmt("rc %d; valid datagram printed: %s; messages: short %s, magic %s, version %s, length %s, sender named %s", rc,
+          printed ? "yes" : "no", msg_short ? "yes" : "no", msg_magic ? "yes" : "no", msg_version ? "yes" : "no",
+          msg_length ? "yes" : "no", msg_where ? "yes" : "no");
   row.check(rc == 0, "listen exit status " + std::to_string(rc) + "\n" + err);
   row.check(printed, "the valid datagram after the garbage was not printed");
-  row.check(msg_short && msg_magic && msg_version && msg_length, "each kind of garbage should be named:\n" + err);
+  row.check(msg_short && msg_magic && msg_version && msg_length && msg_where,
+            "each kind of garbage should be named:\n" + err);
   std::printf("[ listen stderr ] %s\n", err.substr(0, std::min<std::size_t>(err.size(), 600)).c_str());
   table().push_back(row);
 }
