@@ -3,7 +3,7 @@
 // counters. After the warm-up, RSS may grow by less than 1 MiB, fds and threads stay constant, and only freshest-frame
 // edges drop (the lossless search and broadcast inputs never do).
 //
-// CI: RANGESIFT_SOAK_SECONDS (default 25) of wall-clock time.
+// CI: RANGESIFT_SOAK_SECONDS (default 32) of wall-clock time, the first RANGESIFT_SOAK_WARMUP_SECONDS (22) not judged.
 // The long run (>= 10^6 frames through the whole pipeline; hours on a small machine):
 //   RANGESIFT_SOAK_FRAMES=1000000 build/release/tests/reliability/test_reliability_soak
 #include <algorithm>
@@ -28,9 +28,11 @@ struct Sample {
 };
 
 TEST(Soak, MemoryFdsAndThreadsStayFlat) {
-  const long seconds = env_long("RANGESIFT_SOAK_SECONDS", 25);
+  const long seconds = env_long("RANGESIFT_SOAK_SECONDS", 32);
   const long frames_goal = env_long("RANGESIFT_SOAK_FRAMES", 0);
-  const double warmup_s = std::min(8.0, std::max(4.0, 0.25 * static_cast<double>(seconds)));
+  // One period of the slowest poster (20 s in the demo scene, plus start-up): by then every segment size the scene
+  // makes has been seen, so the SIFT workers' buffers have reached their largest size and later growth is not warm-up.
+  const double warmup_s = static_cast<double>(env_long("RANGESIFT_SOAK_WARMUP_SECONDS", 22));
 
   DaemonRun run("soak", 7);
   run.env["RANGESIFT_LOG"] = "notice";
