@@ -13,5 +13,5 @@ foreach(t fault_matrix soak)
 endforeach()
 # Serial: they measure rates, RSS and timings of a daemon, and a parallel run skews that.
 set_tests_properties(reliability_fault_matrix PROPERTIES LABELS functional TIMEOUT 240 RUN_SERIAL TRUE)
-# CI: RANGESIFT_SOAK_SECONDS (default 30). The long run: RANGESIFT_SOAK_FRAMES=1000000 (see soak_test.cpp).
+# CI: RANGESIFT_SOAK_SECONDS (default 32). The long run: RANGESIFT_SOAK_FRAMES=1000000 (see soak_test.cpp).
 set_tests_properties(reliability_soak PROPERTIES LABELS functional TIMEOUT 180 RUN_SERIAL TRUE)
