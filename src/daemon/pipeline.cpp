@@ -1,10 +1,12 @@
 #include "daemon/pipeline.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 #include <optional>
+#include <thread>
 #include <variant>
 
 #include "base/log.hpp"
@@ -29,6 +31,7 @@ namespace rangesift::daemon {
 namespace {
 
 constexpr Nanos kPollNs = 5'000'000;  // every blocking wait is bounded: a stage beats and sees stop within 5 ms
+constexpr Nanos kLosslessWaitNs = 20'000'000;  // how long a full lossless edge holds its producer before it drops
 
 // 8-byte ring tokens (FreshestRing needs lock-free atomics).
 struct FrameToken {
@@ -62,6 +65,24 @@ class Edge {
     if (s.try_push(item)) return std::nullopt;
     refused_.fetch_add(1, std::memory_order_relaxed);
     return item;
+  }
+  // As push, but a full lossless ring is retried for up to max_wait (calling beat() between tries, so the stage's
+  // heartbeat stays fresh): a consumer descheduled for a moment on a busy machine then slows the producer, whose own
+  // freshest input drops instead (the policy), rather than losing work already done.
+  template <class Beat>
+  std::optional<T> push_patiently(T item, Nanos max_wait, Beat&& beat) noexcept {
+    if (std::holds_alternative<ipc::FreshestRing<T>>(ring_)) return push(item);
+    auto& s = std::get<2>(ring_);
+    const Nanos end = monotonic_ns() + max_wait;
+    while (!s.try_push(item)) {
+      if (monotonic_ns() >= end) {
+        refused_.fetch_add(1, std::memory_order_relaxed);
+        return item;
+      }
+      beat();
+      std::this_thread::sleep_for(std::chrono::microseconds(100));
+    }
+    return std::nullopt;
   }
   std::optional<T> pop_wait(Nanos timeout) noexcept {
     if (auto* f = std::get_if<1>(&ring_)) return f->pop_wait(timeout);
@@ -464,7 +485,7 @@ struct Pipeline::Impl {
       if (cfg.sift.max_keypoints > 0 && job.features.size() >= static_cast<std::size_t>(cfg.sift.max_keypoints)) {
         job.flags |= net::kKeypointsCapped;
       }
-      if (auto back = from_sift[w]->push(*tok)) {
+      if (auto back = from_sift[w]->push_patiently(*tok, kLosslessWaitNs, [&] { rec.perf.beat(monotonic_ns()); })) {
         job_pool->release(*back);
         segment_drops.fetch_add(1, std::memory_order_relaxed);
         rec.perf.add_drops(1);
@@ -507,7 +528,8 @@ struct Pipeline::Impl {
         job.object_id = job.runner_up_id = -1;
         job.votes = job.runner_up_votes = 0;
       }
-      if (auto back = to_broadcast->push(*tok)) {
+      if (auto back =
+              to_broadcast->push_patiently(*tok, kLosslessWaitNs, [&] { search_rec->perf.beat(monotonic_ns()); })) {
         job_pool->release(*back);
         segment_drops.fetch_add(1, std::memory_order_relaxed);
         search_rec->perf.add_drops(1);
