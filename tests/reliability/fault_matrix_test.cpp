@@ -23,8 +23,9 @@ std::string fmt(const char* f, auto... args) {
 
 double seconds(Nanos ns) { return static_cast<double>(ns) / 1e9; }
 
-// Whether the daemon has entered run(): it blocks SIGTERM and catches it (to forward it from library threads).
-// Neither alone will do: a library constructor blocks every signal for a moment before main().
+// Whether the daemon has entered run(): it blocks SIGTERM, SIGINT and SIGHUP only (a library constructor blocks
+// every signal for a moment before main(), so SIGUSR1 must not be blocked). Not the handler (SigCgt): the test must
+// also catch a daemon that has none.
 bool sigterm_blocked(pid_t pid) {
   const std::string st = read_file("/proc/" + std::to_string(pid) + "/status");
   auto mask = [&](const char* field) {
@@ -32,7 +33,8 @@ bool sigterm_blocked(pid_t pid) {
     return p == std::string::npos ? 0ull : std::strtoull(st.c_str() + p + std::strlen(field), nullptr, 16);
   };
   const unsigned long long bit = 1ull << (SIGTERM - 1);
-  return (mask("SigBlk:") & bit) != 0 && (mask("SigCgt:") & bit) != 0;
+  const unsigned long long blocked = mask("SigBlk:");
+  return (blocked & bit) != 0 && (blocked & (1ull << (SIGUSR1 - 1))) == 0;
 }
 
 // (a) The range camera stops delivering for 2 s, then resumes (synthetic stall: only a reopen after it recovers).
