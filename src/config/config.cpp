@@ -12,6 +12,8 @@
 #include <span>
 #include <sstream>
 
+#include "config/toml_guard.hpp"
+
 namespace rangesift::config {
 namespace {
 
@@ -681,7 +683,8 @@ void apply_env(toml::table& root, char** env, Diagnostics& d) {
     // The value is TOML (12, 1.5, true, "text", [0, 1]); anything that does not parse is taken as a bare string.
     std::optional<toml::table> holder;
     try {
-      holder = toml::parse("v = " + value);
+      const std::string doc = "v = " + value;
+      if (check_toml_text(doc, var)) holder = toml::parse(doc);
     } catch (const toml::parse_error&) {
       holder.reset();
     }
@@ -774,6 +777,7 @@ RuntimeParams runtime_params(const Config& c) noexcept {
 }
 
 Result<Config> load_text(std::string_view text, const std::string& name, const std::string& dir, char** env) {
+  if (auto guard = check_toml_text(text, name); !guard) return std::unexpected(guard.error());
   toml::table table;
   try {
     table = toml::parse(text, name);

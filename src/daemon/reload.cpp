@@ -4,12 +4,15 @@
 
 #include <algorithm>
 #include <array>
+#include <cerrno>
 #include <charconv>
+#include <fstream>
 #include <optional>
 #include <set>
 #include <sstream>
 #include <string_view>
 
+#include "config/toml_guard.hpp"
 #include "daemon/pipeline.hpp"
 
 namespace rangesift::daemon {
@@ -61,6 +64,7 @@ std::string join(const std::vector<std::string>& v) {
 }  // namespace
 
 Result<FlatToml> flatten_toml_text(std::string_view text, const std::string& name) {
+  if (auto guard = config::check_toml_text(text, name); !guard) return std::unexpected(guard.error());
   try {
     const toml::table t = toml::parse(text, name);
     FlatToml out;
@@ -72,14 +76,11 @@ Result<FlatToml> flatten_toml_text(std::string_view text, const std::string& nam
 }
 
 Result<FlatToml> flatten_toml_file(const std::string& path) {
-  try {
-    const toml::table t = toml::parse_file(path);
-    FlatToml out;
-    flatten(t, "", out);
-    return out;
-  } catch (const toml::parse_error& e) {
-    return fail(Errc::bad_input, path + ": " + std::string(e.description()));
-  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return fail(Errc::not_found, path + ": cannot read the config file", errno);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return flatten_toml_text(text.str(), path);
 }
 
 ReloadPlan plan_reload(const FlatToml& before, const FlatToml& after, const config::Config& fresh) {

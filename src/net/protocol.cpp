@@ -1,6 +1,7 @@
 #include "net/protocol.hpp"
 
 #include <bit>
+#include <cmath>
 #include <cstring>
 #include <string>
 
@@ -82,6 +83,10 @@ Result<ResultDatagram> decode(std::span<const std::uint8_t> in) {
   d.box_h = get<std::int32_t>(p + 64);
   d.range_mm = get_f32(p + 68);
   d.scale = get_f32(p + 72);
+  // A sender never puts NaN or infinity here; a datagram that does is damaged (and would print as "nan").
+  if (!std::isfinite(d.range_mm) || !std::isfinite(d.scale)) {
+    return fail(Errc::bad_input, "datagram: range_mm or scale is not a finite number");
+  }
   d.t_capture_ns = get<std::int64_t>(p + 76);
   d.t_publish_ns = get<std::int64_t>(p + 84);
   d.flags = get<std::uint32_t>(p + 92);

@@ -2,12 +2,17 @@
 
 #include <toml++/toml.h>
 
+#include <cerrno>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #if RANGESIFT_WITH_IMGCODECS
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #endif
+
+#include "config/toml_guard.hpp"
 
 namespace rangesift::tools {
 
@@ -50,9 +55,14 @@ double rescale_factor(float image_mm, float reference_mm, bool allow_upscale) {
 }
 
 Result<Manifest> read_manifest(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return fail(Errc::not_found, path + ": cannot read the manifest", errno);
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (auto guard = config::check_toml_text(text.str(), path); !guard) return std::unexpected(guard.error());
   toml::table root;
   try {
-    root = toml::parse_file(path);
+    root = toml::parse(text.str(), path);
   } catch (const toml::parse_error& e) {
     return fail(Errc::bad_input,
                 path + ":" + std::to_string(e.source().begin.line) + ": " + std::string(e.description()));

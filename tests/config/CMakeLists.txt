@@ -1,1 +1,1 @@
-rangesift_test(test_config SOURCES config_test.cpp calibration_config_test.cpp LIBS rangesift_config)
+rangesift_test(test_config SOURCES config_test.cpp calibration_config_test.cpp toml_guard_test.cpp LIBS rangesift_config)

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <limits>
 
 #include "net/udp.hpp"
 
@@ -64,6 +65,21 @@ TEST(Protocol, RejectsShortWrongMagicAndVersion) {
   bad = b;
   bad[6] = 200;  // length beyond what was received
   EXPECT_FALSE(decode(bad));
+}
+
+// Found by the datagram fuzzer: a NaN range decoded, then compared unequal to itself after re-encoding.
+TEST(Protocol, RejectsNonFiniteRangeOrScale) {
+  for (const float bad_value : {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity()}) {
+    for (const bool in_range : {true, false}) {
+      ResultDatagram r = sample();
+      (in_range ? r.range_mm : r.scale) = bad_value;
+      std::array<std::uint8_t, kDatagramBytes> b{};
+      encode(r, b);
+      auto d = decode(b);
+      ASSERT_FALSE(d);
+      EXPECT_NE(d.error().message().find("not a finite number"), std::string::npos) << d.error().message();
+    }
+  }
 }
 
 TEST(Protocol, AcceptsALongerFutureLayout) {

@@ -1,0 +1,110 @@
+#include "config/toml_guard.hpp"
+
+#include <cstdint>
+#include <cstdio>
+
+namespace rangesift::config {
+namespace {
+
+enum class Where : std::uint8_t { bare, comment, basic, literal, ml_basic, ml_literal };
+
+// The code point starting at text[i] (0xFFFD for a broken sequence; toml++ reports those itself) and its length.
+char32_t code_point(std::string_view text, std::size_t i, std::size_t& len) noexcept {
+  const auto b0 = static_cast<unsigned char>(text[i]);
+  const int n = b0 >= 0xF0 ? 4 : b0 >= 0xE0 ? 3 : b0 >= 0xC0 ? 2 : 1;
+  len = 1;
+  if (n == 1 || i + static_cast<std::size_t>(n) > text.size()) return 0xFFFD;
+  char32_t c = b0 & (0x7F >> n);
+  for (int k = 1; k < n; ++k) {
+    const auto b = static_cast<unsigned char>(text[i + static_cast<std::size_t>(k)]);
+    if ((b & 0xC0) != 0x80) return 0xFFFD;
+    c = (c << 6) | (b & 0x3F);
+  }
+  len = static_cast<std::size_t>(n);
+  return c;
+}
+
+bool starts(std::string_view text, std::size_t i, std::string_view what) noexcept {
+  return text.substr(i, what.size()) == what;
+}
+
+}  // namespace
+
+Status check_toml_text(std::string_view text, const std::string& name) {
+  Where where = Where::bare;
+  bool trimming = false;  // after a line-ending backslash in a multi-line basic string: toml++ skips whitespace
+  int line = 1, column = 1;
+  for (std::size_t i = 0; i < text.size();) {
+    const char ch = text[i];
+    std::size_t len = 1;
+    if (static_cast<unsigned char>(ch) >= 0x80) {
+      const char32_t c = code_point(text, i, len);
+      if ((where == Where::bare || trimming) && c >= 0xA1 && c <= 0x499) {
+        char cp[16];
+        std::snprintf(cp, sizeof cp, "U+%04X", static_cast<unsigned>(c));
+        return fail(Errc::bad_input, name + ":" + std::to_string(line) + ":" + std::to_string(column) + ": character " +
+                                         cp + " outside a string or comment");
+      }
+      trimming = false;
+    } else {
+      const bool space = ch == ' ' || ch == '\t' || ch == '\r' || ch == '\n';
+      if (trimming && !space) trimming = false;
+      switch (where) {
+        case Where::bare:
+          if (ch == '#') {
+            where = Where::comment;
+          } else if (starts(text, i, R"(""")")) {
+            where = Where::ml_basic, len = 3;
+          } else if (starts(text, i, "'''")) {
+            where = Where::ml_literal, len = 3;
+          } else if (ch == '"') {
+            where = Where::basic;
+          } else if (ch == '\'') {
+            where = Where::literal;
+          }
+          break;
+        case Where::comment:
+          if (ch == '\n') where = Where::bare;
+          break;
+        case Where::basic:
+          if (ch == '\\' && i + 1 < text.size() && text[i + 1] != '\n') {
+            len = 2;
+          } else if (ch == '"' || ch == '\n') {
+            where = Where::bare;
+          }
+          break;
+        case Where::literal:
+          if (ch == '\'' || ch == '\n') where = Where::bare;
+          break;
+        case Where::ml_basic:
+          if (ch == '\\') {
+            std::size_t j = i + 1;
+            while (j < text.size() && (text[j] == ' ' || text[j] == '\t' || text[j] == '\r')) ++j;
+            if (j < text.size() && text[j] == '\n') {
+              trimming = true;
+            } else if (i + 1 < text.size() && text[i + 1] != '\n') {
+              len = 2;  // an escape: the next character is not a string end
+            }
+          } else if (starts(text, i, R"(""")")) {
+            where = Where::bare, len = 3;
+          }
+          break;
+        case Where::ml_literal:
+          if (starts(text, i, "'''")) where = Where::bare, len = 3;
+          break;
+      }
+    }
+    for (std::size_t k = 0; k < len && i + k < text.size(); ++k) {
+      if (text[i + k] == '\n') {
+        ++line;
+        column = 1;
+      } else if ((static_cast<unsigned char>(text[i + k]) & 0xC0) != 0x80) {
+        ++column;
+      }
+    }
+    i += len;
+  }
+  return {};
+}
+
+}  // namespace rangesift::config

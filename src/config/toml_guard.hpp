@@ -1,0 +1,16 @@
+#pragma once
+// A pre-check every TOML text passes before toml++ parses it. toml++ 3.3.0 (Debian 12) reaches
+// __builtin_unreachable() in is_non_ascii_horizontal_whitespace() for U+00A1..U+0499 where it expects whitespace
+// (outside strings and comments, or after a line-ending backslash in a multi-line string): undefined behaviour,
+// found by the config fuzzer. TOML allows non-ASCII only inside strings and comments, so refusing those code points
+// elsewhere loses nothing and names where they are.
+#include <string>
+#include <string_view>
+
+#include "base/error.hpp"
+
+namespace rangesift::config {
+
+Status check_toml_text(std::string_view text, const std::string& name);
+
+}  // namespace rangesift::config

@@ -1,0 +1,36 @@
+#include "config/toml_guard.hpp"
+
+#include <gtest/gtest.h>
+
+#include "config/config.hpp"
+
+namespace rangesift::config {
+namespace {
+
+// U+03D9 (Greek koppa) where toml++ 3.3.0 expects whitespace: its whitespace table reaches __builtin_unreachable().
+constexpr std::string_view kFuzzerFind = "unown_key = \xcf\x99\xdf\xbd -r\ncutoff1y0\n";
+
+TEST(TomlGuard, RefusesTheFuzzerInputWithWhereItIs) {
+  auto st = check_toml_text(kFuzzerFind, "f.toml");
+  ASSERT_FALSE(st);
+  EXPECT_EQ(st.error().message(), "f.toml:1:13: character U+03D9 outside a string or comment");
+  auto c = load_text(kFuzzerFind, "f.toml", ".", nullptr);
+  ASSERT_FALSE(c);
+  EXPECT_NE(c.error().message().find("U+03D9"), std::string::npos) << c.error().message();
+}
+
+TEST(TomlGuard, NonAsciiInStringsAndCommentsIsFine) {
+  EXPECT_TRUE(check_toml_text("# Привет, ϙ\nname = \"Ελληνικά ϙ\"\nlit = 'ПРОБА'\n", "f.toml"));
+  EXPECT_TRUE(check_toml_text("ml = \"\"\"\nà \\\" ϙ\n\"\"\"\nml2 = '''ϙ'''\nesc = \"\\\"ϙ\"\n", "f.toml"));
+  EXPECT_TRUE(check_toml_text("k = 1\n\xc2\xa0", "f.toml"));  // U+00A0 itself is whitespace toml++ knows
+}
+
+TEST(TomlGuard, ALineEndingBackslashSkipsWhitespaceUpToTheNextCharacter) {
+  auto st = check_toml_text("a = 1\nml = \"\"\"x \\\n   \xd0\x96\"\"\"\n", "f.toml");
+  ASSERT_FALSE(st);
+  EXPECT_NE(st.error().message().find("f.toml:3:4: character U+0416"), std::string::npos) << st.error().message();
+  EXPECT_TRUE(check_toml_text("ml = \"\"\"x \\\n   y\xd0\x96\"\"\"\n", "f.toml"));
+}
+
+}  // namespace
+}  // namespace rangesift::config
