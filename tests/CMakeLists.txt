@@ -28,8 +28,9 @@ function(rangesift_fuzzer name)
     add_dependencies(fuzzers fuzz_${name})
     set(_work ${CMAKE_BINARY_DIR}/fuzz-corpus/${name})
     file(MAKE_DIRECTORY ${_work})
+    # A fixed seed: a CI run from the committed corpus is repeatable (run the binary by hand for random seeds).
     add_test(NAME fuzz_${name}
-             COMMAND fuzz_${name} -max_total_time=${RANGESIFT_FUZZ_SECONDS} -rss_limit_mb=2048 -timeout=10
+             COMMAND fuzz_${name} -seed=1 -max_total_time=${RANGESIFT_FUZZ_SECONDS} -rss_limit_mb=2048 -timeout=10
                      ${_work} ${F_CORPUS})
     set_tests_properties(fuzz_${name} PROPERTIES LABELS fuzz)
   else()

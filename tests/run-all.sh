@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # Sets up a fresh Debian 12 machine (as root), builds every configuration and runs every test:
 #   host Release (-Werror) + all tests + benchmark smoke runs, clang-format/clang-tidy checks,
-#   TSan on the concurrency tests, the aarch64 cross build with its unit tests under qemu.
+#   TSan on the concurrency tests, the aarch64 cross build with its unit tests under qemu, the libFuzzer targets.
 # This is the README's test command and exactly what .ci/run calls. Exits non-zero if anything fails.
-#   RANGESIFT_SKIP="tsan aarch64 lint"   skip phases (developer convenience; CI skips nothing)
-#   RANGESIFT_EXTRA="asan fuzz"          also run ASan+UBSan on every test and the libFuzzer targets
+#   RANGESIFT_SKIP="tsan aarch64 lint fuzz"   skip phases (developer convenience; CI skips nothing)
+#   RANGESIFT_EXTRA="asan"                    also run ASan+UBSan on every test
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$PWD
@@ -63,10 +63,11 @@ tsan() {
 }
 
 fuzz() {
-  # libFuzzer targets (clang): each runs for RANGESIFT_FUZZ_SECONDS from its committed seed corpus.
+  # libFuzzer targets (clang, ASan+UBSan): each runs for RANGESIFT_FUZZ_SECONDS (preset: 45) from its committed
+  # seed corpus; a crash leaves its input in build/fuzz/tests/fuzz/crash-* (add it to the corpus as a regression seed).
   cmake --preset fuzz
-  cmake --build --preset fuzz -j"$jobs"
-  ctest --preset fuzz -j"$jobs" --timeout 600
+  cmake --build --preset fuzz -j"$jobs" --target fuzzers
+  ctest --preset fuzz -j"$jobs" -R "^fuzz_" --timeout 600
 }
 
 aarch64() {
@@ -83,11 +84,12 @@ phase host host
 phase lint lint
 phase tsan tsan
 phase aarch64 aarch64
-# Not yet part of the default run (not yet clean on the whole tree): RANGESIFT_EXTRA="asan fuzz".
+phase fuzz fuzz
+# Not yet part of the default run (a whole-tree ASan build + run does not fit CI's budget beside the others yet).
 for extra in ${RANGESIFT_EXTRA:-}; do
   case $extra in
-    asan | fuzz) phase "$extra" "$extra" ;;
-    *) echo "unknown RANGESIFT_EXTRA phase '$extra' (asan, fuzz)" >&2; exit 2 ;;
+    asan) phase "$extra" "$extra" ;;
+    *) echo "unknown RANGESIFT_EXTRA phase '$extra' (asan)" >&2; exit 2 ;;
   esac
 done
 

@@ -24,6 +24,17 @@ char32_t code_point(std::string_view text, std::size_t i, std::size_t& len) noex
   return c;
 }
 
+// Exactly the inputs on which toml++ 3.3.0's is_non_ascii_horizontal_whitespace() falls through its switch: the
+// same block arithmetic as its generated table (blocks of 0x3FA code points from U+00A0; blocks 0, 11 and 63 have
+// a clear bit but no case).
+constexpr bool unreachable_in_toml(char32_t c) noexcept {
+  if (c < 0xA0 || c > 0xFEFF || c == 0xA0 || c == 0x3000 || c == 0xFEFF) return false;
+  const auto block = (static_cast<std::uint64_t>(c) - 0xA0) / 0x3FA;
+  return ((1ull << block) & 0x7FFFFFFFFFFFF75Eull) == 0 && block != 5 && block != 7;
+}
+static_assert(unreachable_in_toml(0x3D9) && unreachable_in_toml(0x2C5E) && unreachable_in_toml(0xFB7F));
+static_assert(!unreachable_in_toml(0x3000) && !unreachable_in_toml(0x2000) && !unreachable_in_toml(0xFEFF));
+
 bool starts(std::string_view text, std::size_t i, std::string_view what) noexcept {
   return text.substr(i, what.size()) == what;
 }
@@ -39,7 +50,7 @@ Status check_toml_text(std::string_view text, const std::string& name) {
     std::size_t len = 1;
     if (static_cast<unsigned char>(ch) >= 0x80) {
       const char32_t c = code_point(text, i, len);
-      if ((where == Where::bare || trimming) && c >= 0xA1 && c <= 0x499) {
+      if ((where == Where::bare || trimming) && unreachable_in_toml(c)) {
         char cp[16];
         std::snprintf(cp, sizeof cp, "U+%04X", static_cast<unsigned>(c));
         return fail(Errc::bad_input, name + ":" + std::to_string(line) + ":" + std::to_string(column) + ": character " +

@@ -1,9 +1,9 @@
 #pragma once
 // A pre-check every TOML text passes before toml++ parses it. toml++ 3.3.0 (Debian 12) reaches
-// __builtin_unreachable() in is_non_ascii_horizontal_whitespace() for U+00A1..U+0499 where it expects whitespace
-// (outside strings and comments, or after a line-ending backslash in a multi-line string): undefined behaviour,
-// found by the config fuzzer. TOML allows non-ASCII only inside strings and comments, so refusing those code points
-// elsewhere loses nothing and names where they are.
+// __builtin_unreachable() in is_non_ascii_horizontal_whitespace() for U+00A1..U+0499, U+2C5E..U+3057 and
+// U+FB26..U+FEFE (bar U+3000) where it expects whitespace (outside strings and comments, or after a line-ending
+// backslash in a multi-line string): undefined behaviour, found by the config fuzzer. TOML allows non-ASCII only inside
+// strings and comments, so refusing those code points elsewhere loses nothing and names where they are.
 #include <string>
 #include <string_view>
 

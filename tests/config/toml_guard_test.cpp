@@ -19,6 +19,16 @@ TEST(TomlGuard, RefusesTheFuzzerInputWithWhereItIs) {
   EXPECT_NE(c.error().message().find("U+03D9"), std::string::npos) << c.error().message();
 }
 
+TEST(TomlGuard, TheUpperBlockToo) {
+  auto st = check_toml_text("\xef\xba\xbf", "f.toml");  // U+FEBF, the fuzzer's second find
+  ASSERT_FALSE(st);
+  EXPECT_EQ(st.error().message(), "f.toml:1:1: character U+FEBF outside a string or comment");
+  EXPECT_FALSE(check_toml_text("k = 1 \xef\xad\xbf", "f.toml"));  // U+FB7F, the third
+  EXPECT_FALSE(check_toml_text("k = 1 \xe2\xb1\x9e", "f.toml"));  // U+2C5E, the block in between
+  EXPECT_TRUE(check_toml_text("k = 1\xe3\x80\x80\n", "f.toml"));  // U+3000 is whitespace toml++ knows
+  EXPECT_TRUE(check_toml_text("\xef\xbb\xbfk = 1\n", "f.toml"));  // a UTF-8 byte-order mark (U+FEFF) is fine
+}
+
 TEST(TomlGuard, NonAsciiInStringsAndCommentsIsFine) {
   EXPECT_TRUE(check_toml_text("# Привет, ϙ\nname = \"Ελληνικά ϙ\"\nlit = 'ПРОБА'\n", "f.toml"));
   EXPECT_TRUE(check_toml_text("ml = \"\"\"\nà \\\" ϙ\n\"\"\"\nml2 = '''ϙ'''\nesc = \"\\\"ϙ\"\n", "f.toml"));
