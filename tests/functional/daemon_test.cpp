@@ -8,57 +8,12 @@
 #include <regex>
 #include <set>
 
-#include "daemon/status_server.hpp"
-#include "subprocess.hpp"
+#include "daemon_harness.hpp"
 
 namespace rangesift::test {
 namespace {
 
-const std::string kDaemon = RANGESIFTD_PATH;
-const std::string kCli = RANGESIFT_CLI_PATH;
-const std::string kDemoConfig = RANGESIFT_DEMO_CONFIG_PATH;
 const std::string kDecoder = RANGESIFT_DECODER_PATH;
-
-int unique_port(int offset) { return 20000 + static_cast<int>(::getpid() % 2000) * 10 + offset; }
-
-double json_number(const std::string& json, const std::string& key) {
-  const auto pos = json.find("\"" + key + "\":");
-  if (pos == std::string::npos) return -1;
-  return std::atof(json.c_str() + pos + key.size() + 3);
-}
-
-// The demo config with its relative paths made absolute, so a copy can live in a test's own directory.
-std::string demo_text() {
-  const std::string dir = std::filesystem::path(kDemoConfig).parent_path().string();
-  return std::regex_replace(read_file(kDemoConfig), std::regex("\"demo/"), "\"" + dir + "/demo/");
-}
-
-std::string status(const std::string& socket, const std::string& request = "json") {
-  auto r = daemon::status_request(socket, request, 2000);
-  return r ? *r : std::string();
-}
-
-// Waits until the daemon answers on its status socket with every stage running.
-bool wait_running(const std::string& socket, int timeout_ms) {
-  const Nanos end = monotonic_ns() + static_cast<Nanos>(timeout_ms) * 1'000'000;
-  while (monotonic_ns() < end) {
-    const std::string j = status(socket);
-    if (!j.empty() && json_number(j, "results") > 0) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  return false;
-}
-
-struct DaemonRun {
-  std::string dir;
-  std::string socket;
-  std::map<std::string, std::string> env;
-  explicit DaemonRun(const std::string& name, int port_offset) : dir(temp_dir(name)), socket(dir + "/status.sock") {
-    env["RANGESIFT__DAEMON__STATUS_SOCKET"] = "\"" + socket + "\"";
-    env["RANGESIFT__OUTPUT__PORT"] = std::to_string(unique_port(port_offset));
-    env["RANGESIFT_LOG"] = "info";
-  }
-};
 
 TEST(Daemon, NotifyReadyWatchdogStallRecoveryAndSigterm) {
   DaemonRun run("notify", 0);
@@ -73,7 +28,7 @@ TEST(Daemon, NotifyReadyWatchdogStallRecoveryAndSigterm) {
   std::this_thread::sleep_for(std::chrono::milliseconds(600));
   EXPECT_GE(notify.times("WATCHDOG=1").size(), 3u) << "periodic WATCHDOG=1 expected while every stage is fresh";
   // READY only after every stage ran: the status socket must already show results flowing soon after.
-  ASSERT_TRUE(wait_running(run.socket, 5000));
+  ASSERT_TRUE(wait_results(run.socket, 5000));
 
   // Stall the colour camera for 2.5 s: it can only be reopened after that. Pings must stop within the limit
   // (0.7 s + one period) and resume after the recovery.
@@ -120,7 +75,7 @@ TEST(Daemon, SighupReloadsRuntimeParamsAndRejectsABadFile) {
   const std::string file = run.dir + "/rangesift.toml";
   write_file(file, demo_text());
   Subprocess d({kDaemon, "--config", file}, run.env, run.dir + "/out", run.dir + "/err");
-  ASSERT_TRUE(wait_running(run.socket, 15000)) << read_file(run.dir + "/err");
+  ASSERT_TRUE(wait_results(run.socket, 15000)) << read_file(run.dir + "/err");
 
   // A good change: bins 9 -> 12 and min votes 3 -> 4, without a restart.
   std::string text = demo_text();
@@ -211,7 +166,7 @@ TEST(Daemon, BadConfigFilesAreRejectedWithTheirMessage) {
 TEST(Daemon, IndependentPythonClientDecodesWhatListenPrints) {
   DaemonRun run("udp", 2);
   Subprocess d({kDaemon, "--config", kDemoConfig}, run.env, run.dir + "/d.out", run.dir + "/d.err");
-  ASSERT_TRUE(wait_running(run.socket, 15000)) << read_file(run.dir + "/d.err");
+  ASSERT_TRUE(wait_results(run.socket, 15000)) << read_file(run.dir + "/d.err");
   const std::string port = run.env["RANGESIFT__OUTPUT__PORT"];
   // listen first (it loads the database), the independent client once listen prints: both then see the same datagrams.
   Subprocess listen({kCli, "listen", "--config", kDemoConfig, "--json", "--count", "300"}, run.env, run.dir + "/l.out",
@@ -276,7 +231,7 @@ void expect_accuracy(const char* name, int port_offset, const std::map<std::stri
   DaemonRun run(name, port_offset);
   for (auto& [k, v] : overrides) run.env[k] = v;
   Subprocess d({kDaemon, "--config", kDemoConfig}, run.env, run.dir + "/out", run.dir + "/err");
-  ASSERT_TRUE(wait_running(run.socket, 15000)) << read_file(run.dir + "/err");
+  ASSERT_TRUE(wait_results(run.socket, 15000)) << read_file(run.dir + "/err");
   std::this_thread::sleep_for(std::chrono::seconds(6));
   const std::string j = status(run.socket);
   d.signal(SIGTERM);
