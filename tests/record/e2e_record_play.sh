@@ -83,9 +83,12 @@ o, r = load(w + '/orig.txt'), load(w + '/replay.txt')
 s1, s2 = status(w + '/d1-status.json'), status(w + '/d2-status.json')
 if s2 is None: print("e2e: no status from the replay daemon"); sys.exit(1)
 seg2 = next(s for s in s2['stages'] if s['name'] == 'segment')
-drops2 = s2['segment_drops'] + sum(s['drops'] for s in s2['stages'])
-print("e2e: replay: %d pairs segmented of %d recorded, %d drops, %d results on %d frames"
-      % (seg2['cycles'], pairs, drops2, sum(len(v) for v in r.values()), len(r)))
+# The fuser counts frames it let go unpaired as its drops (a frame rate or pairing statistic, not lost work): every
+# recorded pair reaching segmentation once, with no drop from there on, is what lossless replay means.
+drops2 = s2['segment_drops'] + sum(s['drops'] for s in s2['stages'] if s['name'] != 'fusion')
+print("e2e: replay: %d pairs segmented of %d recorded, %d drops after fusion (all stages: %s), %d results on %d frames"
+      % (seg2['cycles'], pairs, drops2, ", ".join("%s %d" % (s['name'], s['drops']) for s in s2['stages'] if s['drops']) or "none",
+         sum(len(v) for v in r.values()), len(r)))
 ok = True
 if seg2['cycles'] != pairs: print("e2e: the replay did not process every recorded pair exactly once"); ok = False
 if drops2 != 0: print("e2e: the paced replay dropped"); ok = False
