@@ -143,7 +143,8 @@ std::string ReloadReport::line() const {
 ReloadReport apply_reload(Pipeline& pipeline, const ReloadPlan& plan, const config::Config& fresh,
                           std::int64_t camera_timeout_ns) {
   ReloadReport r;
-  r.restart = plan.restart;
+  // insert, not operator=: GCC 12 -O3 on aarch64 sees a null dereference in the (empty) old elements' destruction.
+  r.restart.insert(r.restart.end(), plan.restart.begin(), plan.restart.end());
   if (!plan.runtime.empty()) {
     if (auto st = pipeline.apply(config::runtime_params(fresh)); st) {
       r.applied.insert(r.applied.end(), plan.runtime.begin(), plan.runtime.end());
