@@ -75,8 +75,10 @@ aarch64() {
   cmake --build --preset aarch64 -j"$jobs"
   # Pure-computation unit tests under qemu user emulation (CMAKE_CROSSCOMPILING_EMULATOR). qemu timings are
   # not benchmarks; functional tests need the host's services and are run natively above.
-  # The GigE tests need a network namespace and a packet socket, which qemu user emulation does not give.
-  RANGESIFT_FUZZ_ITEMS=100000 ctest --preset aarch64 -j"$jobs" -L "unit|concurrency" -E "^AravisGige" --timeout 900
+  # The GigE tests need a network namespace and a packet socket, which qemu user emulation does not give; qemu user
+  # also refuses setsockopt(IP_MULTICAST_IF) ("Protocol not available"), so the multicast socket test runs natively only.
+  RANGESIFT_FUZZ_ITEMS=100000 ctest --preset aarch64 -j"$jobs" -L "unit|concurrency" \
+    -E "^AravisGige|^UdpSender\.MulticastTtlLoopAndInterfaceAreSetAsConfigured" --timeout 900
 }
 
 phase deps deps
