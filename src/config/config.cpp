@@ -6,7 +6,6 @@
 #include <cctype>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <set>
 #include <span>
@@ -777,25 +776,16 @@ RuntimeParams runtime_params(const Config& c) noexcept {
 }
 
 Result<Config> load_text(std::string_view text, const std::string& name, const std::string& dir, char** env) {
-  if (auto guard = check_toml_text(text, name); !guard) return std::unexpected(guard.error());
-  toml::table table;
-  try {
-    table = toml::parse(text, name);
-  } catch (const toml::parse_error& e) {
-    std::ostringstream s;
-    s << name << ':' << e.source().begin.line << ':' << e.source().begin.column << ": " << e.description();
-    return fail(Errc::bad_input, s.str());
-  }
-  return finish_load(table, name, dir, env);
+  auto table = parse_toml_text(text, name);
+  if (!table) return std::unexpected(table.error());
+  return finish_load(*table, name, dir, env);
 }
 
 Result<Config> load_file(const std::string& path, char** env) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return fail(Errc::not_found, path + ": cannot read the config file", errno);
-  std::ostringstream buf;
-  buf << in.rdbuf();
+  auto text = read_text_file(path, "config file");
+  if (!text) return std::unexpected(text.error());
   const std::string dir = std::filesystem::path(path).parent_path().string();
-  return load_text(buf.str(), path, dir.empty() ? "." : dir, env);
+  return load_text(*text, path, dir.empty() ? "." : dir, env);
 }
 
 }  // namespace rangesift::config

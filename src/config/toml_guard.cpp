@@ -1,7 +1,10 @@
 #include "config/toml_guard.hpp"
 
+#include <cerrno>
 #include <cstdint>
 #include <cstdio>
+#include <fstream>
+#include <sstream>
 
 namespace rangesift::config {
 namespace {
@@ -116,6 +119,25 @@ Status check_toml_text(std::string_view text, const std::string& name) {
     i += len;
   }
   return {};
+}
+
+Result<toml::table> parse_toml_text(std::string_view text, const std::string& name) {
+  if (auto guard = check_toml_text(text, name); !guard) return std::unexpected(guard.error());
+  try {
+    return toml::parse(text, name);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream s;
+    s << name << ':' << e.source().begin.line << ':' << e.source().begin.column << ": " << e.description();
+    return fail(Errc::bad_input, s.str());
+  }
+}
+
+Result<std::string> read_text_file(const std::string& path, std::string_view what) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return fail(Errc::not_found, path + ": cannot read the " + std::string(what), errno);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return std::move(text).str();
 }
 
 }  // namespace rangesift::config

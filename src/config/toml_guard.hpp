@@ -4,6 +4,8 @@
 // U+FB26..U+FEFE (bar U+3000) where it expects whitespace (outside strings and comments, or after a line-ending
 // backslash in a multi-line string): undefined behaviour, found by the config fuzzer. TOML allows non-ASCII only inside
 // strings and comments, so refusing those code points elsewhere loses nothing and names where they are.
+#include <toml++/toml.h>
+
 #include <string>
 #include <string_view>
 
@@ -12,5 +14,11 @@
 namespace rangesift::config {
 
 Status check_toml_text(std::string_view text, const std::string& name);
+
+// Every TOML text the product reads goes through here: the check above, then toml++, whose errors come back as
+// "name:line:column: description".
+Result<toml::table> parse_toml_text(std::string_view text, const std::string& name);
+// A whole text file; "PATH: cannot read the WHAT" (with errno) when it cannot be opened.
+Result<std::string> read_text_file(const std::string& path, std::string_view what);
 
 }  // namespace rangesift::config

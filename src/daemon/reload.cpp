@@ -4,9 +4,7 @@
 
 #include <algorithm>
 #include <array>
-#include <cerrno>
 #include <charconv>
-#include <fstream>
 #include <optional>
 #include <set>
 #include <sstream>
@@ -64,23 +62,17 @@ std::string join(const std::vector<std::string>& v) {
 }  // namespace
 
 Result<FlatToml> flatten_toml_text(std::string_view text, const std::string& name) {
-  if (auto guard = config::check_toml_text(text, name); !guard) return std::unexpected(guard.error());
-  try {
-    const toml::table t = toml::parse(text, name);
-    FlatToml out;
-    flatten(t, "", out);
-    return out;
-  } catch (const toml::parse_error& e) {
-    return fail(Errc::bad_input, name + ": " + std::string(e.description()));
-  }
+  auto t = config::parse_toml_text(text, name);
+  if (!t) return std::unexpected(t.error());
+  FlatToml out;
+  flatten(*t, "", out);
+  return out;
 }
 
 Result<FlatToml> flatten_toml_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return fail(Errc::not_found, path + ": cannot read the config file", errno);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return flatten_toml_text(text.str(), path);
+  auto text = config::read_text_file(path, "config file");
+  if (!text) return std::unexpected(text.error());
+  return flatten_toml_text(*text, path);
 }
 
 ReloadPlan plan_reload(const FlatToml& before, const FlatToml& after, const config::Config& fresh) {

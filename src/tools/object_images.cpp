@@ -2,10 +2,7 @@
 
 #include <toml++/toml.h>
 
-#include <cerrno>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
 #if RANGESIFT_WITH_IMGCODECS
 #include <opencv2/imgcodecs.hpp>
@@ -55,18 +52,11 @@ double rescale_factor(float image_mm, float reference_mm, bool allow_upscale) {
 }
 
 Result<Manifest> read_manifest(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return fail(Errc::not_found, path + ": cannot read the manifest", errno);
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (auto guard = config::check_toml_text(text.str(), path); !guard) return std::unexpected(guard.error());
-  toml::table root;
-  try {
-    root = toml::parse(text.str(), path);
-  } catch (const toml::parse_error& e) {
-    return fail(Errc::bad_input,
-                path + ":" + std::to_string(e.source().begin.line) + ": " + std::string(e.description()));
-  }
+  auto text = config::read_text_file(path, "manifest");
+  if (!text) return std::unexpected(text.error());
+  auto parsed = config::parse_toml_text(*text, path);
+  if (!parsed) return std::unexpected(parsed.error());
+  const toml::table& root = *parsed;
   const fs::path base = fs::path(path).parent_path();
   auto where = [&](const toml::node& n) { return path + ":" + std::to_string(n.source().begin.line); };
   Manifest m;
