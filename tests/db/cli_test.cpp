@@ -122,4 +122,60 @@ TEST_F(Cli, ManifestErrorsNameFileLineAndField) {
   EXPECT_FALSE(fs::exists(*dir_ / "bad.rsdb"));
 }
 
+// The thesis' setup (sections 9.2, 10.1): one database per reference distance 2, 3, 4, 5 m, each in multi- and
+// single-octave mode, built by `rangesift db build` from photographs taken at a known distance (here: 1.5 m), each
+// image rescaled to the reference distance by similar triangles. A view of the object taken at the same 1.5 m is
+// rescaled the same way by `match --distance-mm` and must be recognised by every database.
+TEST_F(Cli, ThesisSetupDatabasesAt2To5MetresMultiAndSingleOctave) {
+  const fs::path manifest = *dir_ / "thesis.toml";
+  {
+    std::ofstream m(manifest);
+    m << "[[object]]\nname = \"boat\"\nimage = \"" << kData << "/oxford_affine/boat/img1.png\"\ndistance_mm = 1500\n"
+      << "[[object]]\nname = \"graf\"\nimage = \"" << kData << "/oxford_affine/graf/img1.png\"\ndistance_mm = 1500\n"
+      << "[[object]]\nname = \"ace\"\nimage = \"" << kData
+      << "/recognition_pairs/stanford_mvs_ace/Ace_0.png\"\ndistance_mm = 1500\n";
+  }
+  struct Query {
+    const char* path;
+    const char* object;
+  };
+  const Query queries[] = {{"/oxford_affine/boat/img2.png", "boat"},
+                           {"/recognition_pairs/stanford_mvs_ace/Ace_1.png", "ace"}};
+  for (const char* octaves : {"all", "1"}) {
+    const bool single = std::string(octaves) == "1";
+    long previous_descriptors = -1;
+    for (int d : {2000, 3000, 4000, 5000}) {
+      SCOPED_TRACE(std::string("octaves ") + octaves + ", " + std::to_string(d) + " mm");
+      const std::string out = (*dir_ / ("thesis_" + std::to_string(d) + "_" + octaves + ".rsdb")).string();
+      auto b = run("db build --manifest " + manifest.string() + " --out " + out + " --octaves " + octaves +
+                   " --ref-distance " + std::to_string(d));
+      ASSERT_EQ(b.status, 0) << b.out;
+      auto inspect = run("db inspect " + out);
+      ASSERT_EQ(inspect.status, 0) << inspect.out;
+      EXPECT_NE(inspect.out.find("reference distance: " + std::to_string(d) + " mm"), std::string::npos)
+          << inspect.out;
+      EXPECT_NE(inspect.out.find(single ? "octave mode:        single" : "octave mode:        multi"),
+                std::string::npos)
+          << inspect.out;
+      // boat img1 is 850x680; seen from d instead of 1.5 m it shrinks by 1500/d (rounded).
+      const int w = static_cast<int>(850.0 * 1500 / d + 0.5), h = static_cast<int>(680.0 * 1500 / d + 0.5);
+      auto list = run("db list " + out);
+      EXPECT_NE(list.out.find(std::to_string(w) + "x" + std::to_string(h)), std::string::npos) << list.out;
+      // Fewer pixels, fewer descriptors: the database shrinks monotonically with the reference distance.
+      const auto at = inspect.out.find("descriptors:");
+      ASSERT_NE(at, std::string::npos) << inspect.out;
+      const long descriptors = std::stol(inspect.out.substr(at + 12));
+      if (previous_descriptors >= 0) {
+        EXPECT_LT(descriptors, previous_descriptors);
+      }
+      previous_descriptors = descriptors;
+      for (const Query& q : queries) {
+        auto r = run("match --db " + out + " --cutoff 150 --distance-mm 1500 --json " + kData + q.path);
+        ASSERT_EQ(r.status, 0) << r.out;
+        EXPECT_NE(r.out.find(std::string("\"object\":\"") + q.object + "\""), std::string::npos) << q.path << r.out;
+      }
+    }
+  }
+}
+
 }  // namespace
