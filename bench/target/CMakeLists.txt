@@ -18,3 +18,10 @@ if(TARGET rangesift_daemon)
   set_tests_properties(bench_target_budget_gate PROPERTIES LABELS bench-smoke TIMEOUT 300
                        PASS_REGULAR_EXPRESSION "BUDGET EXCEEDED: end_to_end p50_ms")
 endif()
+if(TARGET rangesift-bench AND TARGET rangesift)
+  add_test(NAME bench_target_recording_smoke
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/recording_smoke.sh $<TARGET_FILE:rangesift> $<TARGET_FILE:rangesift-bench>
+                   ${PROJECT_SOURCE_DIR}/../shared/data ${PROJECT_SOURCE_DIR}/config/demo.toml
+                   ${CMAKE_CURRENT_BINARY_DIR}/recording_smoke)
+  set_tests_properties(bench_target_recording_smoke PROPERTIES LABELS bench-smoke TIMEOUT 300)
+endif()

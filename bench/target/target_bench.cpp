@@ -2,7 +2,7 @@
 // on the configured cameras (the synthetic source in the demo config) for a set duration, then reports per stage
 // work p50/p99/max and period, queue drops, end-to-end capture->UDP latency p50/p99/max, results per second, CPU per
 // thread and peak RSS, as a table or one JSON document. A budget file makes it exit 3 when a limit is exceeded.
-//   rangesift-bench [--config FILE] [--recording FILE] [--duration S] [--budget FILE] [--json] [--build-db]
+//   rangesift-bench [--config FILE] [--recording FILE [--fast]] [--duration S] [--budget FILE] [--json] [--build-db]
 #include <dirent.h>
 #include <sys/resource.h>
 #include <toml++/toml.h>
@@ -18,9 +18,11 @@
 
 #include "base/clock.hpp"
 #include "config/config.hpp"
+#include "config/toml_guard.hpp"
 #include "daemon/pipeline.hpp"
 #include "daemon/scene.hpp"
 #include "db/builder.hpp"
+#include "record/reader.hpp"
 #include "sift/sifter.hpp"
 
 extern char** environ;
@@ -105,6 +107,35 @@ Status build_scene_database(const config::Config& cfg, const std::string& path) 
   return b.write(path);
 }
 
+// Replaces the configured cameras by playback cameras of `path`, one per colour and range stream, looping so the
+// run can outlast the file. The rest of the configuration (stages, threads, database) stays as configured.
+Status use_recording(config::Config& cfg, const std::string& path, bool fast) {
+  auto reader = record::Reader::open(path);
+  if (!reader) return std::unexpected(reader.error());
+  std::vector<camera::CameraConfig> cameras;
+  bool colour = false, range = false;
+  for (const auto& s : (*reader)->header().streams) {
+    if (s.role == record::StreamRole::other) continue;
+    camera::CameraConfig c;
+    c.role = s.role == record::StreamRole::colour ? camera::Role::colour : camera::Role::range;
+    c.name = s.name.empty() ? record::to_string(s.role) : s.name;
+    c.driver = camera::Driver::playback;
+    c.device = path;
+    c.settings.width = s.width;
+    c.settings.height = s.height;
+    c.range_unit_mm = s.range_unit_mm;
+    c.range_invalid_high = s.range_invalid_high;
+    c.options["stream"] = s.name;
+    c.params["loop"] = 1;
+    c.params["fast"] = fast ? 1 : 0;
+    (c.role == camera::Role::colour ? colour : range) = true;
+    cameras.push_back(std::move(c));
+  }
+  if (!colour || !range) return fail(Errc::bad_input, path + ": needs a colour and a range stream");
+  cfg.cameras = std::move(cameras);
+  return {};
+}
+
 struct Budget {
   std::map<std::string, std::map<std::string, double>> stage;  // stage -> {p50_ms, p99_ms, max_ms}
   std::map<std::string, double> e2e;                           // p50_ms, p99_ms, max_ms
@@ -114,12 +145,9 @@ struct Budget {
 
 Result<Budget> load_budget(const std::string& path) {
   Budget b;
-  toml::table t;
-  try {
-    t = toml::parse_file(path);
-  } catch (const toml::parse_error& e) {
-    return fail(Errc::bad_input, path + ": " + std::string(e.description()));
-  }
+  auto parsed = config::parse_toml_file(path, "budget file");
+  if (!parsed) return std::unexpected(parsed.error());
+  const toml::table& t = *parsed;
   auto read_limits = [&](const toml::table& tab, const std::string& where,
                          std::map<std::string, double>& out) -> Status {
     for (const auto& [k, v] : tab) {
@@ -175,9 +203,10 @@ int main(int argc, char** argv) {
   std::string config_path = RANGESIFT_DEFAULT_CONFIG;
   std::string recording, budget_path, db_out;
   double duration_s = 10;
-  bool json = false, build_db = false;
+  bool json = false, build_db = false, fast = false;
   app.add_option("--config", config_path, "daemon configuration (default: the demo, synthetic cameras)");
-  app.add_option("--recording", recording, "replay a recording instead of the configured cameras");
+  app.add_option("--recording", recording, "replay a recording (looped) instead of the configured cameras");
+  app.add_flag("--fast", fast, "with --recording: as fast as the pipeline takes pairs, not at the recorded timing");
   app.add_option("--duration", duration_s, "seconds to measure after start-up")->check(CLI::Range(0.5, 86400.0));
   app.add_option("--budget", budget_path, "TOML limits; exit 3 when one is exceeded")->check(CLI::ExistingFile);
   app.add_flag("--json", json, "one JSON document on stdout instead of the table");
@@ -186,17 +215,16 @@ int main(int argc, char** argv) {
   app.add_option("--db-out", db_out, "where --build-db writes (default: next to the temp dir)");
   CLI11_PARSE(app, argc, argv);
 
-  if (!recording.empty()) {
-    std::fprintf(stderr,
-                 "rangesift-bench: --recording %s: this build has no recording replay source yet "
-                 "(the record module is not merged); run on the configured cameras instead\n",
-                 recording.c_str());
-    return 2;
-  }
   auto cfg = config::load_file(config_path, environ);
   if (!cfg) {
     std::fprintf(stderr, "rangesift-bench: %s\n", cfg.error().message().c_str());
     return 2;
+  }
+  if (!recording.empty()) {
+    if (auto st = use_recording(*cfg, recording, fast); !st) {
+      std::fprintf(stderr, "rangesift-bench: --recording %s\n", st.error().message().c_str());
+      return 2;
+    }
   }
   if (build_db && ::access(cfg->search.database.c_str(), R_OK) != 0) {
     const std::string path = db_out.empty() ? "/tmp/rangesift-bench-" + std::to_string(::getpid()) + ".rsdb" : db_out;

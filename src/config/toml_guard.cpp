@@ -140,4 +140,10 @@ Result<std::string> read_text_file(const std::string& path, std::string_view wha
   return std::move(text).str();
 }
 
+Result<toml::table> parse_toml_file(const std::string& path, std::string_view what) {
+  auto text = read_text_file(path, what);
+  if (!text) return std::unexpected(text.error());
+  return parse_toml_text(*text, path);
+}
+
 }  // namespace rangesift::config

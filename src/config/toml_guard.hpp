@@ -20,5 +20,7 @@ Status check_toml_text(std::string_view text, const std::string& name);
 Result<toml::table> parse_toml_text(std::string_view text, const std::string& name);
 // A whole text file; "PATH: cannot read the WHAT" (with errno) when it cannot be opened.
 Result<std::string> read_text_file(const std::string& path, std::string_view what);
+// Both: a TOML file read and parsed, every error naming the path.
+Result<toml::table> parse_toml_file(const std::string& path, std::string_view what);
 
 }  // namespace rangesift::config

@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 #include <string>
 
+#include "config/toml_guard.hpp"
 #include "daemon/scene.hpp"
 #include "db/builder.hpp"
 #include "sift/sifter.hpp"
@@ -22,13 +23,12 @@ int main(int argc, char** argv) {
   const std::string manifest = argv[1];
   const float ref = std::strtof(argv[3], nullptr);
   const int octaves = std::atoi(argv[4]);
-  toml::table t;
-  try {
-    t = toml::parse_file(manifest);
-  } catch (const toml::parse_error& e) {
-    std::fprintf(stderr, "%s: %s\n", manifest.c_str(), std::string(e.description()).c_str());
+  auto parsed = config::parse_toml_file(manifest, "manifest");
+  if (!parsed) {
+    std::fprintf(stderr, "%s\n", parsed.error().message().c_str());
     return 2;
   }
+  const toml::table& t = *parsed;
   sift::SiftOptions so;
   so.octaves = octaves;
   sift::Sifter sifter(so);

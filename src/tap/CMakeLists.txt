@@ -2,7 +2,8 @@
 if(RANGESIFT_WITH_ICEORYX)
   # What the daemon and its publisher helper share: the shared-memory rings and the RouDi probes.
   add_library(rangesift_tap_shm STATIC shm_channel.cpp roudi.cpp)
-  target_link_libraries(rangesift_tap_shm PUBLIC rangesift_base PRIVATE iceoryx_posh::iceoryx_posh rangesift_flags)
+  target_link_libraries(rangesift_tap_shm PUBLIC rangesift_base PRIVATE rangesift_config iceoryx_posh::iceoryx_posh
+                                                                        rangesift_flags)
   target_include_directories(rangesift_tap_shm PUBLIC ${PROJECT_SOURCE_DIR}/src PRIVATE ${TOMLPP_INCLUDE_DIR})
 
   # The process that registers with RouDi and publishes for the daemon (a new one after each RouDi restart).

@@ -8,6 +8,7 @@
 
 #include <cstring>
 
+#include "config/toml_guard.hpp"
 #include "iceoryx_posh/mepoo/chunk_settings.hpp"
 
 namespace rangesift::tap {
@@ -24,12 +25,9 @@ bool roudi_present() noexcept {
 }
 
 Result<std::vector<Mempool>> read_roudi_mempools(const std::string& path) {
-  toml::table doc;
-  try {
-    doc = toml::parse_file(path);
-  } catch (const toml::parse_error& e) {
-    return fail(Errc::bad_input, path + ": " + std::string(e.description()));
-  }
+  auto parsed = config::parse_toml_file(path, "RouDi config");
+  if (!parsed) return std::unexpected(parsed.error());
+  const toml::table& doc = *parsed;
   std::vector<Mempool> pools;
   const auto* segments = doc["segment"].as_array();
   if (segments == nullptr) return fail(Errc::bad_input, path + ": no [[segment]] table");

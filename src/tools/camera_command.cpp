@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "camera/control_protocol.hpp"
+#include "config/toml_guard.hpp"
 #include "tools/commands.hpp"
 #include "v4l2/v4l2_camera.hpp"
 #if RANGESIFT_WITH_ARAVIS
@@ -57,14 +58,13 @@ int list_cameras(bool gige, bool fake, const std::string& dev_dir) {
 }
 
 std::string socket_from_config(const std::string& path, std::string& error) {
-  try {
-    const toml::table t = toml::parse_file(path);
-    if (auto s = t["daemon"]["status_socket"].value<std::string>()) return *s;
-    return "/run/rangesift/status.sock";  // the daemon's default
-  } catch (const toml::parse_error& e) {
-    error = path + ": " + std::string(e.description());
+  auto t = config::parse_toml_file(path, "config file");
+  if (!t) {
+    error = t.error().message();
     return {};
   }
+  if (auto s = (*t)["daemon"]["status_socket"].value<std::string>()) return *s;
+  return "/run/rangesift/status.sock";  // the daemon's default
 }
 
 // Sends one control request; prints the value the daemon read back. Exit 0 ok, 1 refused/unreachable, 2 usage.

@@ -52,9 +52,7 @@ double rescale_factor(float image_mm, float reference_mm, bool allow_upscale) {
 }
 
 Result<Manifest> read_manifest(const std::string& path) {
-  auto text = config::read_text_file(path, "manifest");
-  if (!text) return std::unexpected(text.error());
-  auto parsed = config::parse_toml_text(*text, path);
+  auto parsed = config::parse_toml_file(path, "manifest");
   if (!parsed) return std::unexpected(parsed.error());
   const toml::table& root = *parsed;
   const fs::path base = fs::path(path).parent_path();
