@@ -1,14 +1,16 @@
 // bench_thesis: the thesis' chapter 9-10 experiment on our stages. Six posters (real photographs) at 2/3/4/5 m in
 // front of a wall at 7 m, rendered by the daemon's synthetic source (1296x964 colour, 176x144 range); an object
-// database per distance in multi- and single-octave; every query distance x database distance x query {mo,so} x
-// database {mo,so} x method {original, segmented, rescaled}: Sifter fps and quality. Then the same on real images
-// (Oxford boat and bark zoom sequences). Writes CSV, markdown tables and gnuplot PNGs like figures 10.1-10.5.
+// database per distance in multi- and single-octave (built by `rangesift db build`, as a user would); every query
+// distance x database distance x query {mo,so} x database {mo,so} x method {original, segmented, rescaled}: Sifter fps
+// and quality. Then the same on real images (Oxford boat and bark zoom sequences). Writes CSV, markdown tables and
+// gnuplot PNGs like figures 10.1-10.5.
 //   bench_thesis --out DIR [--frames N] [--smoke]
 #include <sys/stat.h>
 
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <map>
 #include <opencv2/imgcodecs.hpp>
@@ -20,7 +22,6 @@
 #include "base/clock.hpp"
 #include "bench/thesis/quality.hpp"
 #include "bench/thesis/workload.hpp"
-#include "db/builder.hpp"
 #include "db/database.hpp"
 #include "segment/rescaler.hpp"
 #include "segment/segmenter.hpp"
@@ -41,17 +42,6 @@ sift::SiftOptions sift_options(int mode) {
   return o;
 }
 
-db::BuildParams build_params(const sift::SiftOptions& o) {
-  db::BuildParams p{};
-  p.first_octave = o.first_octave;
-  p.octaves = o.octaves;
-  p.intervals = o.intervals;
-  p.sigma = o.sigma;
-  p.contrast_threshold = o.contrast_threshold;
-  p.edge_threshold = o.edge_threshold;
-  return p;
-}
-
 Nanos cpu_now() { return thread_cpu_ns(); }
 
 struct Timed {
@@ -66,17 +56,42 @@ Timed sift_into(sift::Sifter& s, const cv::Mat& image, sift::Features& out) {
   return {monotonic_ns() - w0, cpu_now() - c0};
 }
 
-db::NewObject new_object(const std::string& name, const std::string& path, const cv::Mat& img, float distance_mm,
-                         const sift::Features& f) {
-  db::NewObject o;
-  o.name = name;
-  o.image_path = path;
-  o.width = img.cols;
-  o.height = img.rows;
-  o.distance_mm = distance_mm;
-  o.descriptors = f.descriptors;
-  for (const auto& k : f.keypoints) o.keypoints.push_back({k.x, k.y, k.sigma, k.angle});
-  return o;
+struct ManifestObject {
+  std::string name, image;
+  int distance_mm = 0;  // 0 = not given
+};
+
+// The databases are built the way a user builds them: a TOML manifest and `rangesift db build` (the product's CLI),
+// then opened through Database::open like the daemon does. Fails loudly with the CLI's output.
+db::Database build_with_cli(const std::string& cli, const std::string& stem, const std::vector<ManifestObject>& objects,
+                            int mode, int ref_distance_mm) {
+  {
+    std::ofstream m(stem + ".toml");
+    for (const auto& o : objects) {
+      m << "[[object]]\nname = \"" << o.name << "\"\nimage = \"" << o.image << "\"\n";
+      if (o.distance_mm > 0) m << "distance_mm = " << o.distance_mm << "\n";
+    }
+    if (!m) throw std::runtime_error("cannot write " + stem + ".toml");
+  }
+  std::string cmd = "'" + cli + "' db build --manifest '" + stem + ".toml' --out '" + stem + ".rsdb' --octaves " +
+                    (mode == 0 ? "all" : "1");
+  if (ref_distance_mm > 0) cmd += " --ref-distance " + std::to_string(ref_distance_mm);
+  const std::string log = stem + ".log";
+  if (std::system((cmd + " > '" + log + "' 2>&1").c_str()) != 0) {
+    std::ifstream l(log);
+    std::stringstream text;
+    text << l.rdbuf();
+    throw std::runtime_error(cmd + " failed:\n" + text.str());
+  }
+  auto opened = db::Database::open(stem + ".rsdb");
+  if (!opened) throw std::runtime_error(opened.error().message());
+  return std::move(*opened);
+}
+
+std::int32_t object_id(const db::Database& d, const std::string& name) {
+  for (std::size_t i = 0; i < d.object_count(); ++i)
+    if (d.object(i).name == name) return static_cast<std::int32_t>(d.object(i).id);
+  throw std::runtime_error(d.path() + ": no object '" + name + "'");
 }
 
 struct Cell {
@@ -153,10 +168,12 @@ int main(int argc, char** argv) {
   std::string out_dir = ".";
   std::string data_dir = "../shared/data";
   std::string demo_dir = RANGESIFT_SOURCE_DIR "/config/demo";
+  std::string cli = RANGESIFT_CLI;
   int frames = 2;
   bool smoke = false;
   bool no_oxford = false;
   app.add_option("--out", out_dir, "directory for databases, CSV, markdown and PNGs (created)");
+  app.add_option("--cli", cli, "the rangesift CLI that builds the databases")->capture_default_str();
   app.add_option("--data", data_dir, "the shared data directory (oxford_affine)");
   app.add_option("--posters", demo_dir, "directory with the six poster photographs (binary PPM)");
   app.add_option("--frames", frames, "query frames per recording (the thesis: 10)")->check(CLI::Range(1, 100));
@@ -183,29 +200,24 @@ int main(int argc, char** argv) {
     sift::Sifter sifter[2] = {sift::Sifter(sift_options(0)), sift::Sifter(sift_options(1))};
 
     // Databases: one frame per poster at each distance, the poster cropped by its true box (the thesis cropped by
-    // hand), built with the product's DatabaseBuilder and read back through Database::open like the daemon does.
+    // hand), saved as a photograph taken at that distance and built with `rangesift db build`.
     std::map<std::pair<int, int>, db::Database> dbs;
     std::vector<std::int32_t> ids(posters.size());
-    std::fprintf(stderr, "building %zu databases\n", distances.size() * 2);
+    std::fprintf(stderr, "building %zu databases with %s db build\n", distances.size() * 2, cli.c_str());
     for (int d : distances) {
+      std::vector<ManifestObject> objects;
+      for (std::size_t o = 0; o < posters.size(); ++o) {
+        const Frame f = work.render(o, d, 0);
+        const std::string image = out_dir + "/db/" + posters[o].name + "_" + std::to_string(d) + "mm.png";
+        if (!cv::imwrite(image, f.colour(f.truth))) throw std::runtime_error("cannot write " + image);
+        objects.push_back({posters[o].name, image, d});
+      }
       for (int m = 0; m < 2; ++m) {
-        db::DatabaseBuilder b(m == 0 ? db::OctaveMode::multi : db::OctaveMode::single, static_cast<float>(d),
-                              build_params(sift_options(m)));
-        for (std::size_t o = 0; o < posters.size(); ++o) {
-          const Frame f = work.render(o, d, 0);
-          sift::Features feat;
-          sift_into(sifter[m], f.colour(f.truth), feat);
-          auto id = b.add(new_object(posters[o].name, posters[o].ppm, f.colour(f.truth), static_cast<float>(d), feat));
-          if (!id) throw std::runtime_error(id.error().message());
-          ids[o] = static_cast<std::int32_t>(*id);
-        }
-        const std::string path = out_dir + "/db/db_" + std::to_string(d / 1000) + "m_" + kModeName[m] + ".rsdb";
-        if (auto st = b.write(path); !st) throw std::runtime_error(st.error().message());
-        auto opened = db::Database::open(path);
-        if (!opened) throw std::runtime_error(opened.error().message());
-        dbs.emplace(std::make_pair(d, m), std::move(*opened));
+        const std::string stem = out_dir + "/db/db_" + std::to_string(d / 1000) + "m_" + kModeName[m];
+        dbs.emplace(std::make_pair(d, m), build_with_cli(cli, stem, objects, m, d));
       }
     }
+    for (std::size_t o = 0; o < posters.size(); ++o) ids[o] = object_id(dbs.begin()->second, posters[o].name);
     std::map<std::pair<int, int>, std::unique_ptr<Scorer>> scorers;
     for (auto& [k, db] : dbs) scorers[k] = std::make_unique<Scorer>(db);
 
@@ -400,31 +412,12 @@ int main(int argc, char** argv) {
          << "|---|---|---|---|---|---|---|---|---|---|\n";
       std::vector<db::Database> odb;
       std::vector<std::int32_t> oid;
-      for (int dm = 0; dm < 2; ++dm) {
-        db::DatabaseBuilder b(dm == 0 ? db::OctaveMode::multi : db::OctaveMode::single, 0.f,
-                              build_params(sift_options(dm)));
-        oid.clear();
-        for (const char* s : seqs) {
-          const std::string p = data_dir + "/oxford_affine/" + s + "/img1.png";
-          const cv::Mat img = cv::imread(p, cv::IMREAD_GRAYSCALE);
-          if (img.empty()) throw std::runtime_error("cannot read " + p);
-          sift::Features feat;
-          sift_into(sifter[dm], img, feat);
-          oid.push_back(static_cast<std::int32_t>(*b.add(new_object(s, p, img, 0.f, feat))));
-        }
-        for (const char* n : {"graf", "leuven", "ubc", "ace"}) {
-          auto img = daemon::read_ppm(demo_dir + "/" + n + ".ppm");
-          if (!img) throw std::runtime_error(img.error().message());
-          sift::Features feat;
-          sift_into(sifter[dm], *img, feat);
-          (void)b.add(new_object(n, demo_dir + "/" + n + ".ppm", *img, 0.f, feat));
-        }
-        const std::string path = out_dir + "/db/oxford_" + kModeName[dm] + ".rsdb";
-        if (auto st = b.write(path); !st) throw std::runtime_error(st.error().message());
-        auto db = db::Database::open(path);
-        if (!db) throw std::runtime_error(db.error().message());
-        odb.push_back(std::move(*db));
-      }
+      std::vector<ManifestObject> objects;
+      for (const char* q : seqs) objects.push_back({q, data_dir + "/oxford_affine/" + q + "/img1.png", 0});
+      for (const char* n : {"graf", "leuven", "ubc", "ace"}) objects.push_back({n, demo_dir + "/" + n + ".ppm", 0});
+      for (int dm = 0; dm < 2; ++dm)
+        odb.push_back(build_with_cli(cli, out_dir + "/db/oxford_" + kModeName[dm], objects, dm, 0));
+      for (const char* q : seqs) oid.push_back(object_id(odb[0], q));
       Scorer oscorer[2] = {Scorer(odb[0]), Scorer(odb[1])};
       double plot[5][6] = {};
       for (int si = 0; si < 2; ++si) {
