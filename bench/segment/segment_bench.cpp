@@ -235,7 +235,7 @@ void old_vs_new(Scenario& sc, int reps) {
   std::vector<cv::Rect> boxes_old, boxes_new;
   ExternalBoxes external;
   const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(3, 3));
-  BinaryMorphology morph(kernel);
+  BinaryMorphology morph(kernel, kernel);
   AreaShrink shrink;
   std::vector<cv::Mat> work(masks.size()), grey(crops.size()), small(crops.size());
   std::vector<cv::Mat> grey_new(crops.size()), small_new(crops.size());
@@ -291,10 +291,7 @@ void old_vs_new(Scenario& sc, int reps) {
     std::vector<cv::Mat> ours(masks.size());
     for (std::size_t i = 0; i < masks.size(); ++i) masks[i].copyTo(ours[i]);
     timed(keep ? t_new[1] : scratch, keep ? a_new[1] : ignore, [&] {
-      for (auto& m : ours) {
-        morph.open(m);
-        morph.close(m);
-      }
+      for (auto& m : ours) morph.apply(m);
     });
     for (std::size_t i = 0; i < masks.size(); ++i) same &= cv::countNonZero(ours[i] != ref[i]) == 0;
     timed(keep ? t_old[2] : scratch, keep ? a_old[2] : ignore, [&] {

@@ -1,6 +1,7 @@
 # Range segmentation, range->colour projection and segment rescaling (thesis 8.2, 8.3).
 add_library(rangesift_segment calibration.cpp median.cpp segmenter.cpp rescaler.cpp range_decode.cpp external_boxes.cpp
-                              binary_morphology.cpp area_shrink.cpp grey_simd.cpp)
+                              binary_morphology.cpp mask_bits_simd.cpp area_shrink.cpp
+                              grey_simd.cpp)
 # Bit-exact with OpenCV's float arithmetic: no fused multiply-add where OpenCV's baseline build has none.
 set_source_files_properties(area_shrink.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 target_include_directories(rangesift_segment PUBLIC ${PROJECT_SOURCE_DIR}/src)

@@ -1,9 +1,10 @@
 #pragma once
 // Opening and closing of a 0/255 mask with a structuring element whose rows are contiguous runs (OpenCV's ellipse,
 // rectangle and cross all are), giving what cv::morphologyEx gives with its default border (pixels outside the image
-// neither erode nor dilate) but without its per-call allocations. Separable by kernel row: each source row is eroded
-// (dilated) horizontally once per distinct run of the kernel, then every output row is the AND (OR) of those
-// horizontal results of the rows the kernel covers; byte-wise loops the compiler vectorises, buffers kept in members.
+// neither erode nor dilate) but without its per-call allocations, and faster: the mask is packed to one bit per pixel
+// (64 pixels per word), so a horizontal erosion (dilation) by a kernel run is an AND (OR) of a few shifted words and
+// the vertical step an AND (OR) of the rows the kernel covers. Separable by kernel row: each source row is processed
+// horizontally once per distinct run of the kernel. Buffers are kept in members, so a warmed-up call allocates nothing.
 #include <cstdint>
 #include <opencv2/core/mat.hpp>
 #include <vector>
@@ -13,28 +14,41 @@ namespace rangesift::segment {
 class BinaryMorphology {
  public:
   BinaryMorphology() = default;
-  // `kernel`: CV_8UC1, odd sides, anchor at the centre, each row's non-zero entries contiguous (or none).
-  explicit BinaryMorphology(const cv::Mat& kernel);
+  // An opening with `open_kernel`, then a closing with `close_kernel`; either may be empty (that step is skipped).
+  // Kernels: CV_8UC1, odd sides up to 127, anchor at the centre, each row's non-zero entries contiguous (or none).
+  BinaryMorphology(const cv::Mat& open_kernel, const cv::Mat& close_kernel);
 
-  [[nodiscard]] bool empty() const noexcept { return spans_.empty(); }
-  // In place on `mask` (CV_8UC1, values 0 or 255).
-  void open(cv::Mat& mask);
-  void close(cv::Mat& mask);
+  [[nodiscard]] bool empty() const noexcept { return open_.spans.empty() && close_.spans.empty(); }
+  // In place on `mask` (CV_8UC1, values 0 or 255): packed once, both steps on the bits, unpacked once.
+  void apply(cv::Mat& mask);
 
  private:
   struct Span {
-    int dy, left, right;  // kernel row offset and column offsets (inclusive) from the anchor
-    int shape;            // index into shapes_ (distinct left/right pairs)
+    int dy;     // kernel row offset from the anchor
+    int shape;  // index into shapes (distinct left/right pairs)
   };
   struct Shape {
-    int left, right;
+    int left, right;  // column offsets (inclusive) from the anchor
   };
-  void apply(const cv::Mat& src, cv::Mat& dst, bool erode);
+  struct Kernel {
+    std::vector<Span> spans;
+    std::vector<Shape> shapes;
+  };
+  static Kernel runs_of(const cv::Mat& kernel);
+  void pack(const cv::Mat& mask);
+  void unpack(cv::Mat& mask) const;
+  // bits_ eroded (or dilated) in place by `kernel`.
+  template <bool Erode>
+  void step(const Kernel& kernel);
 
-  std::vector<Span> spans_;
-  std::vector<Shape> shapes_;
-  std::vector<std::uint8_t> rows_;  // per shape, per source row: the horizontally eroded/dilated row
-  cv::Mat scratch_;
+  Kernel open_, close_;
+  [[nodiscard]] std::size_t row_at(int y) const noexcept;  // index of row y's first word
+
+  int rows_ = 0, cols_ = 0, words_ = 0;  // words_ per packed row
+  int pad_ = 0;                          // neutral rows above and below: the largest |kernel row offset|
+  std::size_t stride_ = 0, plane_ = 0;   // words per stored row (a fill word + the row), per plane
+  std::vector<std::uint64_t> bits_;      // the packed mask (see row_at)
+  std::vector<std::uint64_t> rows_h_;    // per kernel run: every row eroded/dilated horizontally
 };
 
 }  // namespace rangesift::segment

@@ -84,8 +84,7 @@ Segmenter::Segmenter(SegmenterOptions options, Calibration calibration) {
 Status Segmenter::set_options(const SegmenterOptions& options) {
   if (auto s = validate(options); !s) return s;
   options_ = options;
-  open_ = options_.morph_open > 0 ? BinaryMorphology(make_kernel(options_.morph_open)) : BinaryMorphology();
-  close_ = options_.morph_close > 0 ? BinaryMorphology(make_kernel(options_.morph_close)) : BinaryMorphology();
+  morphology_ = BinaryMorphology(make_kernel(options_.morph_open), make_kernel(options_.morph_close));
   bin_pixels_.assign(static_cast<std::size_t>(options_.bins), 0);
   masks_.resize(static_cast<std::size_t>(options_.bins));
   histogram_.assign(static_cast<std::size_t>(options_.max_range_mm - options_.min_range_mm) + 2, 0);
@@ -224,8 +223,7 @@ void Segmenter::find_candidates() {
   for (int b = 0; b < options_.bins; ++b) {
     if (bin_pixels_[static_cast<std::size_t>(b)] == 0) continue;  // empty mask (before ground suppression)
     cv::Mat& mask = masks_[static_cast<std::size_t>(b)];
-    if (!open_.empty()) open_.open(mask);
-    if (!close_.empty()) close_.close(mask);
+    morphology_.apply(mask);  // opening then closing (each optional)
     // Outermost regions only (findContours' RETR_EXTERNAL): a hole in an object is not another object.
     external_.find(mask, boxes_);
     for (const cv::Rect& box : boxes_) {

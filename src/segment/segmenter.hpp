@@ -117,7 +117,7 @@ class Segmenter {
   cv::Mat labels_;                         // CV_8UC1 bin index, 255 = none
   std::vector<cv::Mat> masks_;             // one CV_8UC1 per bin
   std::vector<std::uint32_t> bin_pixels_;  // labelled pixels per bin of the current frame
-  BinaryMorphology open_, close_;
+  BinaryMorphology morphology_;
   ExternalBoxes external_;
   std::vector<cv::Rect> boxes_;  // one mask's regions
   std::vector<Candidate> candidates_;

@@ -103,17 +103,52 @@ TEST(BinaryMorphology, SameMasksAsMorphologyEx) {
   for (int radius = 1; radius <= 3; ++radius) {
     for (int shape : {cv::MORPH_ELLIPSE, cv::MORPH_RECT, cv::MORPH_CROSS}) {
       const cv::Mat kernel = cv::getStructuringElement(shape, cv::Size(2 * radius + 1, 2 * radius + 1));
-      BinaryMorphology morph(kernel);
+      BinaryMorphology open(kernel, cv::Mat()), close(cv::Mat(), kernel), both(kernel, kernel);
       for (int i = 0; i < 150; ++i) {
         const cv::Mat m = random_mask(rng, i);
         cv::Mat ours = m.clone(), ref;
-        morph.open(ours);
+        open.apply(ours);
         cv::morphologyEx(m, ref, cv::MORPH_OPEN, kernel);
         ASSERT_EQ(cv::countNonZero(ours != ref), 0) << "open r=" << radius << " shape " << shape << " mask " << i;
         ours = m.clone();
-        morph.close(ours);
+        close.apply(ours);
         cv::morphologyEx(m, ref, cv::MORPH_CLOSE, kernel);
         ASSERT_EQ(cv::countNonZero(ours != ref), 0) << "close r=" << radius << " shape " << shape << " mask " << i;
+        ours = m.clone();
+        both.apply(ours);
+        cv::morphologyEx(m, ref, cv::MORPH_OPEN, kernel);
+        cv::morphologyEx(ref, ref, cv::MORPH_CLOSE, kernel);
+        ASSERT_EQ(cv::countNonZero(ours != ref), 0) << "open+close r=" << radius << " shape " << shape << " mask " << i;
+      }
+    }
+  }
+}
+
+// Rows of several packed words, kernels up to the config's largest radius (15), and a mask that is a view into a
+// larger image (row stride != width).
+TEST(BinaryMorphology, WideMasksLargeKernelsAndViews) {
+  cv::RNG rng(4242);
+  for (int radius : {1, 2, 7, 15}) {
+    const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * radius + 1, 2 * radius + 1));
+    BinaryMorphology open(kernel, cv::Mat()), close(cv::Mat(), kernel);
+    for (int i = 0; i < 12; ++i) {
+      cv::Mat big(rng.uniform(40, 160), rng.uniform(64, 400), CV_8UC1);
+      cv::Mat noise(big.size(), CV_32FC1);
+      rng.fill(noise, cv::RNG::UNIFORM, 0.0, 1.0);
+      cv::GaussianBlur(noise, noise, cv::Size(0, 0), 1.0 + i % 4);
+      cv::threshold(noise, noise, 0.5, 255, cv::THRESH_BINARY);
+      noise.convertTo(big, CV_8UC1);
+      const cv::Mat m = i % 3 == 0 ? big(cv::Rect(3, 1, big.cols - 5, big.rows - 2)) : big;
+      for (int op : {cv::MORPH_OPEN, cv::MORPH_CLOSE}) {
+        cv::Mat ref;  // on a copy: on a view OpenCV would read the host's pixels beyond it; the view is the image
+        cv::morphologyEx(m.clone(), ref, op, kernel);
+        cv::Mat ours = m.clone();
+        if (i % 3 == 0) {  // in place on a view, as the segmenter may hand it over
+          cv::Mat host = big.clone();
+          ours = host(cv::Rect(3, 1, big.cols - 5, big.rows - 2));
+        }
+        (op == cv::MORPH_OPEN ? open : close).apply(ours);
+        ASSERT_EQ(cv::countNonZero(ours != ref), 0) << "op " << op << " r=" << radius << " size " << m.size();
       }
     }
   }
