@@ -51,7 +51,7 @@ console="$work/console.log"
 echo "boot-test.sh: booting $(basename "$image") (kernel $(target /vmlinuz)), limit ${limit}s"
 t0=$SECONDS
 set +e
-timeout -k 10 "$limit" qemu-system-aarch64 -M virt -cpu cortex-a72 -m 1024 -smp 2 -nographic \
+timeout -k 10 "$limit" qemu-system-aarch64 -M virt -cpu cortex-a72 -m 1536 -smp 2 -nographic \
   -nic none -no-reboot \
   -kernel "$work/vmlinuz" -initrd "$work/initrd.img" \
   -append "$BOARD_CMDLINE rangesift.bootcheck systemd.show_status=1" \

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Builds a flashable Debian 12 root file system for a board, with the rangesift .deb installed and enabled:
 #   image/build-image.sh --deb build/aarch64/rangesift_0.1.0-1_arm64.deb [--board virt] [--out build/image]
+#   image/build-image.sh --base-only [--board virt]     only stage 1 (e.g. while the cross build still runs)
 # Writes <out>/<board>/rangesift-<board>-rootfs.tar and rangesift-<board>.ext4 (mkfs.ext4 -d: no loop mounts),
 # plus vmlinuz/initrd.img copies for boards booted by QEMU or a bootloader reading them from a boot partition.
 #
@@ -18,6 +19,7 @@ here=$(cd "$(dirname "$0")" && pwd)
 root_dir=$(cd "$here/.." && pwd)
 board=virt
 deb=""
+base_only=0
 out="$root_dir/build/image"
 mirror="${RANGESIFT_DEBIAN_MIRROR:-http://deb.debian.org/debian}"
 suite=bookworm
@@ -27,6 +29,7 @@ while [ $# -gt 0 ]; do
   case "$1" in
     --deb) deb=$2; shift 2 ;;
     --board) board=$2; shift 2 ;;
+    --base-only) base_only=1; shift ;;
     --out) out=$2; shift 2 ;;
     --mirror) mirror=$2; shift 2 ;;
     -h|--help) usage; exit 0 ;;
@@ -34,8 +37,10 @@ while [ $# -gt 0 ]; do
   esac
 done
 [ "$(id -u)" -eq 0 ] || { echo "build-image.sh: must run as root (mmdebstrap --mode=root, chroot)" >&2; exit 1; }
-[ -n "$deb" ] || { echo "build-image.sh: --deb <rangesift .deb> is required" >&2; exit 2; }
-[ -f "$deb" ] || { echo "build-image.sh: --deb '$deb': no such file" >&2; exit 2; }
+if [ "$base_only" = 0 ]; then
+  [ -n "$deb" ] || { echo "build-image.sh: --deb <rangesift .deb> is required" >&2; exit 2; }
+  [ -f "$deb" ] || { echo "build-image.sh: --deb '$deb': no such file" >&2; exit 2; }
+fi
 board_conf="$here/boards/$board.conf"
 [ -f "$board_conf" ] || { echo "build-image.sh: --board '$board': no $board_conf" >&2; exit 2; }
 # shellcheck source=boards/virt.conf
@@ -43,7 +48,8 @@ board_conf="$here/boards/$board.conf"
 for tool in mmdebstrap mkfs.ext4 dpkg-deb; do
   command -v "$tool" >/dev/null || { echo "build-image.sh: '$tool' missing (apt-get install mmdebstrap e2fsprogs)" >&2; exit 1; }
 done
-deb_arch=$(dpkg-deb -f "$deb" Architecture)
+deb_arch=$BOARD_ARCH
+[ "$base_only" = 1 ] || deb_arch=$(dpkg-deb -f "$deb" Architecture)
 if [ "$deb_arch" != "$BOARD_ARCH" ]; then
   echo "build-image.sh: $deb is for '$deb_arch', board '$board' is '$BOARD_ARCH'" >&2
   exit 2
@@ -78,7 +84,7 @@ ensure_binfmt() {
 # Base packages: the system, the board's kernel/bootloader/extras, and the runtime libraries the package is
 # known to need (pre-installed so stage 2 is usually offline; the .deb's actual Depends: are resolved from the
 # mirror in stage 2 if they are not all here). The .deb itself does not enter the cache key.
-runtime_prefetch="adduser libc6 libgcc-s1 libstdc++6 libopencv-core406 libopencv-imgproc406 libhwy1 libsystemd0 libusb-1.0-0 libaravis-0.8-0 libglib2.0-0"
+runtime_prefetch="adduser libc6 libgcc-s1 libstdc++6 libopencv-core406 libopencv-imgproc406 libhwy1 libsystemd0 libusb-1.0-0 libaravis-0.8-0 libglib2.0-0 libzstd1 libv4lconvert0 libiceoryx-posh2 libiceoryx-hoofs2 libiceoryx-platform2 iceoryx"
 base_pkgs="systemd-sysv udev dbus kmod e2fsprogs initramfs-tools zstd iproute2 $BOARD_KERNEL_PACKAGE $BOARD_BOOTLOADER_PACKAGES $BOARD_EXTRA_PACKAGES $runtime_prefetch"
 base_pkgs=$(printf '%s\n' $base_pkgs | sort -u | tr '\n' ' ')
 base_recipe=2  # bump when the mmdebstrap call below changes
@@ -112,6 +118,7 @@ else
   mv "$cache.tmp" "$cache"
   log "base: built in $((SECONDS - t0)) s"
 fi
+[ "$base_only" = 0 ] || exit 0
 
 rootfs="$work/rootfs"
 cleanup() {
@@ -173,6 +180,9 @@ systemctl --root="$rootfs" mask systemd-networkd-wait-online.service >/dev/null
 install -m 0644 "$here/systemd/rangesift-bootcheck.service" "$rootfs/etc/systemd/system/"
 install -m 0755 "$here/systemd/rangesift-bootcheck.sh" "$rootfs/usr/local/sbin/rangesift-bootcheck"
 systemctl --root="$rootfs" enable rangesift-bootcheck.service >/dev/null
+for u in ${BOARD_ENABLE_UNITS:-}; do
+  systemctl --root="$rootfs" enable "$u" >/dev/null
+done
 systemctl --root="$rootfs" is-enabled rangesift.service >/dev/null || {
   echo "build-image.sh: rangesift.service is not enabled after installing the package" >&2
   exit 1

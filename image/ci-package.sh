@@ -4,7 +4,7 @@
 #   image/ci-package.sh [--arm64] [--image]
 #     --arm64   also package the aarch64 cross build (build/aarch64; configured + built if missing)
 #     --image   also build the virt arm64 image and boot it under qemu-system-aarch64 (implies --arm64)
-# RANGESIFT_PACKAGE_STEPS="..." limits the steps (amd64 lintian deps clean-root arm64 image boot). Prints the
+# RANGESIFT_PACKAGE_STEPS="..." limits the steps (amd64 tests arm64 lintian deps clean-root image boot). Prints the
 # time of every step. As root. Exits non-zero if any step fails.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -20,7 +20,7 @@ for arg in "$@"; do
     *) echo "ci-package.sh: unknown argument '$arg'" >&2; exit 2 ;;
   esac
 done
-steps=" ${RANGESIFT_PACKAGE_STEPS:-amd64 lintian deps clean-root arm64 image boot} "
+steps=" ${RANGESIFT_PACKAGE_STEPS:-amd64 tests arm64 lintian deps clean-root image boot} "
 summary=()
 step() {  # step NAME COMMAND...
   local name=$1
@@ -56,6 +56,9 @@ lint() {  # lintian: errors fail, warnings are printed
 }
 
 step amd64 package release amd64
+# The `package` CTest label (tests/run-all.sh's host phase leaves it out): the run_unit.py harness self-test and the
+# installed unit's ExecStart= on the demo config from a DESTDIR staging install of build/release.
+step tests ctest --test-dir build/release -L package --output-on-failure --timeout 300
 debs=("$(deb_of release amd64)")
 if [ "$want_arm64" = 1 ]; then
   step arm64 package aarch64 arm64

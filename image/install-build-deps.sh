@@ -47,6 +47,8 @@ arm64_libs=(
   libeigen3-dev
   libgtest-dev:arm64 libsystemd-dev:arm64 libusb-1.0-0-dev:arm64 libv4l-dev:arm64
   libaravis-dev:arm64 libhwy-dev:arm64
+  # the taps in the arm64 package (rangesift-tap-publisher, /usr/libexec/rangesift/)
+  libiceoryx-posh-dev:arm64 libiceoryx-hoofs-dev:arm64
 )
 
 export DEBIAN_FRONTEND=noninteractive

@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Sets up a fresh Debian 12 machine (as root), builds every configuration and runs every test:
 #   host Release (-Werror) + all tests + benchmark smoke runs, clang-format/clang-tidy checks,
-#   TSan on the concurrency tests, the aarch64 cross build with its unit tests under qemu, the libFuzzer targets.
+#   TSan on the concurrency tests, the aarch64 cross build with its unit tests under qemu, the libFuzzer targets,
+#   the packages (amd64 + arm64 .deb, lintian, clean-root install, unit checks) and the arm64 image's qemu boot test.
 # This is the README's test command and exactly what .ci/run calls. Exits non-zero if anything fails.
-#   RANGESIFT_SKIP="tsan aarch64 lint fuzz"   skip phases (developer convenience; CI skips nothing)
+#   RANGESIFT_SKIP="tsan aarch64 lint fuzz package"   skip phases (developer convenience; CI skips nothing)
 #   RANGESIFT_EXTRA="asan"                    also run ASan+UBSan on every test
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -81,12 +82,24 @@ aarch64() {
     -E "^AravisGige|^UdpSender\.MulticastTtlLoopAndInterfaceAreSetAsConfigured" --timeout 900
 }
 
+package() {
+  # image/ci-package.sh: the amd64 .deb from build/release (host phase), its package-label tests, lintian (no
+  # errors), Depends: against the linked libraries, the clean Debian 12 root install + run + container boot, and
+  # systemd-analyze verify (any output fails) / security (printed, <= 3.0). With the aarch64 cross build of the
+  # earlier phase also the arm64 .deb, the virt image (mmdebstrap) and its qemu-system-aarch64 boot test.
+  # Downloaded/built bases are cached under build/ only (a fresh clone rebuilds them).
+  local args=()
+  [ -f build/aarch64/CMakeCache.txt ] && args+=(--image)
+  ./image/ci-package.sh "${args[@]}"
+}
+
 phase deps deps
 phase host host
 phase lint lint
 phase tsan tsan
 phase aarch64 aarch64
 phase fuzz fuzz
+phase package package
 # Not yet part of the default run (a whole-tree ASan build + run does not fit CI's budget beside the others yet).
 for extra in ${RANGESIFT_EXTRA:-}; do
   case $extra in

@@ -1,6 +1,7 @@
 #!/bin/sh
 # rangesift boot check: READY=1 reached (Type=notify => ActiveState=active), watchdog armed (WatchdogUSec > 0) and
-# being petted (still active, not restarted, after three watchdog periods). Prints
+# being petted (still active, not restarted, after three watchdog periods); with rangesift-roudi.service enabled,
+# the tap publisher helper running in the service's cgroup and attached to RouDi. Prints
 #   RANGESIFT-BOOTCHECK PASS ... | RANGESIFT-BOOTCHECK FAIL ...
 # on the console, then powers the machine off either way.
 unit=rangesift.service
@@ -44,4 +45,30 @@ state=$(prop ActiveState)
 [ "$state" = active ] || verdict FAIL "after $((3 * wd_s))s: state=$state/$(prop SubState) result=$(prop Result)"
 [ "$(prop NRestarts)" = "$restarts" ] && [ "$(prop MainPID)" = "$pid" ] ||
   verdict FAIL "service restarted while waiting (NRestarts $restarts -> $(prop NRestarts))"
-verdict PASS "READY, WatchdogUSec=$wd, last ping $(prop WatchdogTimestamp), pid $pid, status: $(prop StatusText)"
+# Taps: with RouDi enabled, the daemon must start its publisher helper (a child process that inherits a memfd)
+# under the unit's sandbox, and the helper must register with RouDi ("taps on" in the daemon's log).
+taps="taps not checked (rangesift-roudi.service not enabled)"
+if systemctl -q is-enabled rangesift-roudi.service 2>/dev/null; then
+  j=0
+  until journalctl -b -u "$unit" --no-pager -o cat 2>/dev/null | grep -q 'taps on'; do
+    j=$((j + 1))
+    if [ "$j" -ge 90 ]; then
+      journalctl -b -u rangesift-roudi.service --no-pager 2>&1 | tail -n 20
+      verdict FAIL "taps: no 'taps on' in the daemon's log within 90s (roudi $(systemctl show -P ActiveState rangesift-roudi.service))"
+    fi
+    sleep 1
+  done
+  journalctl -b -u "$unit" --no-pager -o cat | grep -a ' tap' | sed 's/^/RANGESIFT-BOOTCHECK journal: /'
+  procs=""
+  for p in $(cat "/sys/fs/cgroup$(prop ControlGroup)/cgroup.procs" 2>/dev/null); do
+    procs="$procs $(cat "/proc/$p/comm" 2>/dev/null)[$p]"
+  done
+  case "$procs" in
+    *rangesift-tap-p*) ;;
+    *) verdict FAIL "taps: no tap publisher process in the service's cgroup:$procs" ;;
+  esac
+  [ "$(prop ActiveState)" = active ] && [ "$(prop NRestarts)" = "$restarts" ] ||
+    verdict FAIL "taps: service restarted or stopped after the helper started"
+  taps="taps on, service processes:$procs"
+fi
+verdict PASS "READY, WatchdogUSec=$wd, last ping $(prop WatchdogTimestamp), pid $pid, $taps, status: $(prop StatusText)"
