@@ -129,6 +129,9 @@ if [ -x "$root/usr/sbin/rangesiftd" ] && [ "${RANGESIFT_SKIP_NSPAWN:-0}" != 1 ] 
   install -m 0644 "$here/systemd/rangesift-bootcheck.service" "$root/etc/systemd/system/"
   install -m 0755 "$here/systemd/rangesift-bootcheck.sh" "$root/usr/local/sbin/rangesift-bootcheck"
   ln -sf /etc/systemd/system/rangesift-bootcheck.service "$root/etc/systemd/system/multi-user.target.wants/"
+  # RouDi too (when packaged), so the boot check sees the daemon start its tap publisher helper under the sandbox.
+  roudi_wants="$root/etc/systemd/system/multi-user.target.wants/rangesift-roudi.service"
+  [ ! -f "$root/lib/systemd/system/rangesift-roudi.service" ] || ln -sf /lib/systemd/system/rangesift-roudi.service "$roudi_wants"
   t0=$SECONDS
   timeout -k 10 "${RANGESIFT_NSPAWN_TIMEOUT:-180}" systemd-nspawn -q -D "$root" -b --register=no --keep-unit \
     --private-network < /dev/null > "$out/nspawn-console.log" 2>&1 || true
@@ -138,7 +141,8 @@ if [ -x "$root/usr/sbin/rangesiftd" ] && [ "${RANGESIFT_SKIP_NSPAWN:-0}" != 1 ] 
     { tail -40 "$out/nspawn-console.log" >&2; fail "container boot check (console: $out/nspawn-console.log)"; }
   log "boot: PASS in $((SECONDS - t0)) s"
   rm -f "$root/etc/default/rangesift" "$root/etc/rangesift/bootcheck" "$root/usr/local/sbin/rangesift-bootcheck" \
-    "$root/etc/systemd/system/rangesift-bootcheck.service" "$root/etc/systemd/system/multi-user.target.wants/rangesift-bootcheck.service"
+    "$root/etc/systemd/system/rangesift-bootcheck.service" "$root/etc/systemd/system/multi-user.target.wants/rangesift-bootcheck.service" \
+    "$roudi_wants"
   mount -t proc proc "$root/proc"
   mount --bind /dev "$root/dev"
 fi

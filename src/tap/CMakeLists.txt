@@ -14,8 +14,13 @@ if(RANGESIFT_WITH_ICEORYX)
   target_link_libraries(rangesift_tap PUBLIC rangesift_base rangesift_ipc rangesift_tap_shm
                         PRIVATE iceoryx_posh::iceoryx_posh rangesift_flags)
   target_include_directories(rangesift_tap PUBLIC ${PROJECT_SOURCE_DIR}/src PRIVATE ${TOMLPP_INCLUDE_DIR})
+  # The daemon (sbin) and the CLI (bin) look for the helper relative to themselves first, so the package (prefix
+  # /usr) finds it whatever CMAKE_INSTALL_PREFIX the build was configured with.
+  file(RELATIVE_PATH _helper_relative ${CMAKE_INSTALL_FULL_SBINDIR}
+       ${CMAKE_INSTALL_FULL_LIBEXECDIR}/rangesift/rangesift-tap-publisher)
   target_compile_definitions(rangesift_tap PUBLIC RANGESIFT_WITH_ICEORYX=1
     PRIVATE RANGESIFT_TAP_HELPER_INSTALLED="${CMAKE_INSTALL_FULL_LIBEXECDIR}/rangesift/rangesift-tap-publisher"
+            RANGESIFT_TAP_HELPER_RELATIVE="${_helper_relative}"
             RANGESIFT_TAP_HELPER_BUILD="$<TARGET_FILE:rangesift-tap-publisher>"
             RANGESIFT_BINARY_DIR="${CMAKE_BINARY_DIR}")
   # Whatever links the taps can start the helper: build it with them.

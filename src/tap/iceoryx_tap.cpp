@@ -58,14 +58,24 @@ bool pack_rows(std::byte* dst, const FrameMeta& m, std::span<const std::byte> sr
 
 constexpr std::size_t align8(std::size_t n) { return (n + 7) & ~std::size_t{7}; }
 
-// The helper executable: RANGESIFT_TAP_HELPER, else the installed one, else (a binary of this build tree) the
-// build tree's.
+// The helper executable: RANGESIFT_TAP_HELPER, else the one installed beside this executable (<prefix>/sbin ->
+// <prefix>/libexec/rangesift: the package installs to /usr while a plain build's prefix is /usr/local), else the
+// configured install path, else (a binary of this build tree) the build tree's.
 Result<std::string> find_helper(const TapOptions& options) {
   if (!options.helper_path.empty()) return options.helper_path;
   if (const char* v = std::getenv("RANGESIFT_TAP_HELPER"); v != nullptr && *v != '\0') return std::string(v);
-  if (::access(RANGESIFT_TAP_HELPER_INSTALLED, X_OK) == 0) return std::string(RANGESIFT_TAP_HELPER_INSTALLED);
   char exe[4096] = {};
   const auto n = ::readlink("/proc/self/exe", exe, sizeof exe - 1);
+  if (n > 0) {
+    const std::string_view exe_path(exe, static_cast<std::size_t>(n));
+    const auto slash = exe_path.rfind('/');
+    if (slash != std::string_view::npos) {
+      std::string beside(exe_path.substr(0, slash + 1));
+      beside += RANGESIFT_TAP_HELPER_RELATIVE;
+      if (::access(beside.c_str(), X_OK) == 0) return beside;
+    }
+  }
+  if (::access(RANGESIFT_TAP_HELPER_INSTALLED, X_OK) == 0) return std::string(RANGESIFT_TAP_HELPER_INSTALLED);
   const std::string_view build_dir = RANGESIFT_BINARY_DIR "/";
   if (n > 0 && std::string_view(exe, static_cast<std::size_t>(n)).starts_with(build_dir) &&
       ::access(RANGESIFT_TAP_HELPER_BUILD, X_OK) == 0) {
