@@ -171,6 +171,20 @@ int orientations(const Plane& mag, const Plane& ori, int r, int c, float scale,
   return count;
 }
 
+int descriptor_max_radius(float max_scale) {
+  // The radius formula of descriptor_geometry (before its clip to the image diagonal), plus one for rounding.
+  const float hist_width = kDescScale * max_scale;
+  return static_cast<int>(std::lround(hist_width * std::numbers::sqrt2_v<float> * (kDescWidth + 1) * 0.5f)) + 1;
+}
+
+void reserve(DescriptorScratch& scratch, float max_scale) {
+  const auto span = static_cast<std::size_t>(2 * descriptor_max_radius(max_scale) + 1);
+  scratch.weights_row.reserve(span);
+  scratch.weights_col.reserve(span + Plane::kAlign);
+  // The SIMD path's samples: (span + lanes) x 9, lanes <= kAlign.
+  scratch.samples.reserve(Plane::capacity_for(9 * (span + Plane::kAlign), 9));
+}
+
 DescriptorGeometry descriptor_geometry(const Plane& mag, float x, float y, float scale, float angle,
                                        DescriptorScratch& scratch) {
   constexpr int d = kDescWidth;

@@ -53,6 +53,11 @@ struct DescriptorScratch {
   Plane samples;                                // SIMD path: per-sample bin index and 8 trilinear weights
 };
 
+// Largest descriptor window half-size (pixels) for a keypoint of sigma below max_scale (octave pixels).
+int descriptor_max_radius(float max_scale);
+// Sizes `scratch` for every keypoint of sigma below max_scale, so later descriptors reuse it.
+void reserve(DescriptorScratch& scratch, float max_scale);
+
 // Where one keypoint's descriptor window lies and how it is rotated.
 struct DescriptorGeometry {
   int px = 0, py = 0;          // centre pixel

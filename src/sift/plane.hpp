@@ -25,6 +25,20 @@ class Plane {
     }
   }
 
+  // Storage resize(w, h) needs for every w, h with w * h <= max_pixels and h <= max_height: the stride is at most
+  // w + 2 kAlign - 1, so stride * h <= w * h + (2 kAlign - 1) * h.
+  [[nodiscard]] static std::size_t capacity_for(std::size_t max_pixels, int max_height) noexcept {
+    return max_pixels + static_cast<std::size_t>(2 * kAlign - 1) * static_cast<std::size_t>(max_height) + 2 * kAlign;
+  }
+  // Allocates `floats` now so later resize() calls within it reuse the storage (start-up reservation).
+  void reserve(std::size_t floats) {
+    if (floats > capacity_) {
+      storage_ = hwy::AllocateAligned<float>(floats);
+      capacity_ = floats;
+    }
+  }
+  [[nodiscard]] std::size_t capacity() const noexcept { return capacity_; }
+
   [[nodiscard]] int width() const noexcept { return width_; }
   [[nodiscard]] int height() const noexcept { return height_; }
   [[nodiscard]] std::ptrdiff_t stride() const noexcept { return stride_; }

@@ -81,6 +81,80 @@ class Sifter::Impl {
     if (!pool_ || pool_->size() != opt_.threads) pool_ = std::make_unique<WorkerPool>(opt_.threads);
     desc_scratch_.resize(static_cast<std::size_t>(opt_.threads));
     dog_.resize(static_cast<std::size_t>(s + 2));
+    reserve_buffers();
+    footprint_ = footprint_bytes();
+  }
+
+  std::size_t reserve(const SiftCapacity& capacity) {
+    capacity_ = capacity;
+    reserve_buffers();
+    footprint_ = footprint_bytes();
+    return footprint_;
+  }
+
+  // Every buffer at the size the largest image within capacity_ needs (nothing if none was given).
+  void reserve_buffers() {
+    const SiftCapacity& c = capacity_;
+    if (c.max_width <= 0 || c.max_height <= 0) return;
+    const std::size_t frame = static_cast<std::size_t>(c.max_width) * static_cast<std::size_t>(c.max_height);
+    const std::size_t px = c.max_pixels > 0 ? std::min(c.max_pixels, frame) : frame;
+    const int up = opt_.first_octave < 0 ? 2 : 1;
+    const std::size_t px0 = px * static_cast<std::size_t>(up * up);
+    const int w0 = c.max_width * up, h0 = c.max_height * up;
+    input_.reserve(Plane::capacity_for(px, c.max_height));
+    if (up == 2) upsampled_.reserve(Plane::capacity_for(px0, h0));
+    for (Plane& p : gauss_) p.reserve(Plane::capacity_for(px0, h0));
+    for (Plane& p : dog_) p.reserve(Plane::capacity_for(px0, h0));
+    // Octave o is (w0 >> o) x (h0 >> o); the octave count follows the shorter side, at most sqrt of the area.
+    const int min_side = std::min({w0, h0, static_cast<int>(std::sqrt(static_cast<double>(px0)))});
+    int available = 0;
+    for (int m = min_side; m >= kMinOctaveSide; m /= 2) ++available;
+    const int skip = std::max(opt_.first_octave, 0);
+    const int wanted = opt_.octaves > 0 ? std::min(skip + opt_.octaves, available) : available;
+    const auto s = static_cast<std::size_t>(opt_.intervals);
+    if (mag_.size() < static_cast<std::size_t>(wanted)) {
+      mag_.resize(static_cast<std::size_t>(wanted));
+      ori_.resize(static_cast<std::size_t>(wanted));
+    }
+    for (int o = skip; o < wanted; ++o) {
+      const std::size_t need = Plane::capacity_for(px0 >> (2 * o), h0 >> o);
+      for (auto* layers : {&mag_[static_cast<std::size_t>(o)], &ori_[static_cast<std::size_t>(o)]}) {
+        if (layers->size() < s) layers->resize(s);
+        for (Plane& p : *layers) p.reserve(need);
+      }
+    }
+    int radius = initial_kernel_.radius();
+    for (const GaussKernel& k : layer_kernels_) radius = std::max(radius, k.radius());
+    // Blur: w + 2 r + lanes; up-sampling: w + 2 + lanes (lanes <= kAlign).
+    scratch_.row.reserve(Plane::capacity_for(static_cast<std::size_t>(w0 + 2 * radius + 2 + Plane::kAlign), 1));
+    // Refined keypoints have sigma < sigma0 * 2^((S + 1.5) / S) octave pixels (layer <= S, |offset| < 1.5).
+    const float max_scale =
+        opt_.sigma * std::pow(2.f, (static_cast<float>(opt_.intervals) + 1.5f) / static_cast<float>(opt_.intervals));
+    for (DescriptorScratch& d : desc_scratch_) sift::reserve(d, max_scale);
+    const std::size_t candidates = c.max_candidates > 0 ? c.max_candidates : px / kPixelsPerCandidate;
+    xs_.reserve(static_cast<std::size_t>(w0));
+    layers_.reserve(s);
+    candidates_.reserve(candidates);
+    angles_.reserve(candidates);
+    oriented_.reserve(2 * candidates);  // a candidate has 1.15-1.3 orientations on real images
+  }
+
+  [[nodiscard]] std::size_t footprint_bytes() const {
+    std::size_t floats = input_.capacity() + upsampled_.capacity() + scratch_.row.capacity();
+    for (const auto* planes : {&gauss_, &dog_}) {
+      for (const Plane& p : *planes) floats += p.capacity();
+    }
+    for (const auto* octaves : {&mag_, &ori_}) {
+      for (const auto& layers : *octaves) {
+        for (const Plane& p : layers) floats += p.capacity();
+      }
+    }
+    for (const DescriptorScratch& d : desc_scratch_) {
+      floats += d.samples.capacity() + d.weights_row.capacity() + d.weights_col.capacity();
+    }
+    return floats * sizeof(float) + grey_.total() + xs_.capacity() * sizeof(int) + layers_.capacity() * sizeof(int) +
+           candidates_.capacity() * sizeof(Candidate) + angles_.capacity() * sizeof(Angles) +
+           oriented_.capacity() * sizeof(Oriented);
   }
 
   Status process(const cv::Mat& image, Features& out, const cv::Mat& mask) {
@@ -286,11 +360,16 @@ class Sifter::Impl {
     };
     pool_->run(static_cast<int>(oriented_.size()), describe);
     timing_.descriptors += monotonic_ns() - t;
+    if (const std::size_t now = footprint_bytes(); now > footprint_) {
+      footprint_ = now;
+      ++growths_;
+    }
     return {};
   }
 
   SiftOptions opt_;
   Timing timing_;
+  std::uint64_t growths_ = 0;
 
  private:
   struct Oriented {
@@ -318,6 +397,8 @@ class Sifter::Impl {
   std::vector<int> xs_;
   std::vector<Candidate> candidates_;
   std::vector<Oriented> oriented_;
+  SiftCapacity capacity_;      // what reserve() was asked for (none: buffers grow on demand)
+  std::size_t footprint_ = 0;  // footprint_bytes() after the last growth
 };
 
 Sifter::Sifter(SiftOptions options) : impl_(std::make_unique<Impl>(options)) {}
@@ -339,5 +420,11 @@ Status Sifter::set_options(const SiftOptions& options) {
 }
 
 const Sifter::Timing& Sifter::last_timing() const { return impl_->timing_; }
+
+std::size_t Sifter::reserve(const SiftCapacity& capacity) { return impl_->reserve(capacity); }
+
+std::size_t Sifter::footprint_bytes() const { return impl_->footprint_bytes(); }
+
+std::uint64_t Sifter::growths() const { return impl_->growths_; }
 
 }  // namespace rangesift::sift

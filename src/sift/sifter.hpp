@@ -26,6 +26,20 @@ struct SiftOptions {
   bool scalar_reference = false;  // run the scalar reference kernels instead of SIMD (tests)
 };
 
+// The largest job a Sifter must run without allocating (Sifter::reserve).
+struct SiftCapacity {
+  int max_width = 0;           // input image width bound, pixels
+  int max_height = 0;          // input image height bound, pixels
+  std::size_t max_pixels = 0;  // input area bound; 0 = max_width * max_height
+  // Keypoints before the max_keypoints selection (extrema that pass refinement); 0 = one per
+  // kPixelsPerCandidate input pixels.
+  std::size_t max_candidates = 0;
+};
+// The default candidate bound: real images give one keypoint per ~85-370 input pixels (graf at 320x240 to
+// 1296x964, x2 up-sampled first octave, bench/results/sift.md); one per 16 leaves a wide margin and costs ~13 bytes
+// per input pixel.
+inline constexpr std::size_t kPixelsPerCandidate = 16;
+
 // Checks ranges; the message names the field and the value.
 Status validate(const SiftOptions& options);
 
@@ -54,6 +68,19 @@ class Sifter {
   // of the same size; keypoints where it is 0 are dropped. `out` is cleared and
   // refilled (its capacity is kept).
   Status process(const cv::Mat& image, Features& out, const cv::Mat& mask = cv::Mat());
+
+  // Start-up reservation: allocates every buffer process() needs for any CV_8UC1 image within `capacity` (any
+  // aspect ratio), so that warm calls allocate nothing whatever the image size (the caller's `out` is its own: reserve
+  // it too). Kept and redone by set_options(). Memory, in float planes of the first octave's area F (F = 4 x the
+  // input area with first_octave -1, else the input area): S + 3 Gaussian, S + 2 DoG, 2 S x 4/3 gradient (all
+  // octaves) and the input/up-sampled image; with the defaults (S = 3) ~20 F, i.e. ~324 bytes per input pixel
+  // (first_octave -1) or ~80 (first_octave 0). Returns footprint_bytes().
+  std::size_t reserve(const SiftCapacity& capacity);
+  // Heap bytes the Sifter's buffers hold now.
+  [[nodiscard]] std::size_t footprint_bytes() const;
+  // process() calls that had to grow a buffer (an unreserved Sifter grows on its first calls; a reserved one only
+  // for a job beyond its capacity, e.g. more candidates than reserved).
+  [[nodiscard]] std::uint64_t growths() const;
 
   [[nodiscard]] const SiftOptions& options() const;
   Status set_options(const SiftOptions& options);

@@ -1,4 +1,5 @@
 rangesift_test(test_sift SOURCES sifter_test.cpp LIBS rangesift_sift rangesift::opencv_imgproc)
+target_include_directories(test_sift PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # support/counting_allocator.hpp
 
 # Quality against the references on the Oxford pairs (OpenCV features2d and VLFeat: test-only dependencies).
 if(RANGESIFT_REFERENCES AND TARGET rangesift::opencv_features2d AND TARGET rangesift::opencv_imgcodecs AND VLFEAT_LIBRARY)

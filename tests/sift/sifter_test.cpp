@@ -14,24 +14,18 @@
 #include <random>
 
 #include "sift/kernels.hpp"
+#include "support/counting_allocator.hpp"
 
-// Counts operator new while armed: a warm Sifter call for the same image size must not allocate.
+// Counts heap allocations (operator new and the malloc family: planes come from Highway's AllocateAligned) while
+// armed: a warm Sifter call, or any call of a reserved one within its capacity, must not allocate.
 namespace {
 std::atomic<bool> g_count_allocations{false};
 std::atomic<long> g_allocations{0};
 }  // namespace
 
-void* operator new(std::size_t size) {
+void rangesift::testing::on_allocation(AllocKind) noexcept {
   if (g_count_allocations.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
 }
-// Our operator new is malloc, so free is the matching release (GCC cannot see that through the replacement).
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-#pragma GCC diagnostic pop
 
 namespace rangesift::sift {
 namespace {
@@ -301,6 +295,58 @@ TEST(Sifter, WarmCallsDoNotAllocate) {
     ASSERT_TRUE(ok);
     EXPECT_GE(f.size(), 40u);
     EXPECT_EQ(g_allocations.load(), 0) << "threads " << threads;
+  }
+}
+
+TEST(Sifter, ReservedSifterAllocatesNothingForAnyImageWithinItsCapacity) {
+  // The daemon's case: segments of every size and aspect ratio up to the colour frame, each size seen first on the
+  // frame path. A reserved Sifter must not allocate even on the first call at a new size, and must give the same
+  // output as one that grew on demand.
+  const cv::Mat big = textured(320, 240, 33);
+  const cv::Size sizes[] = {{320, 240}, {100, 200}, {320, 60}, {40, 240}, {16, 16}, {250, 230}, {319, 17}, {77, 239}};
+  struct Case {
+    int first_octave, octaves, threads, max_keypoints;
+  };
+  for (const Case c : {Case{-1, 0, 1, 0}, Case{-1, 1, 1, 0}, Case{0, 0, 2, 0}, Case{1, 2, 1, 0}, Case{-1, 0, 2, 40}}) {
+    SiftOptions o;
+    o.first_octave = c.first_octave;
+    o.octaves = c.octaves;
+    o.threads = c.threads;
+    o.max_keypoints = c.max_keypoints;
+    Sifter reserved(o), grown(o);
+    SiftCapacity capacity;
+    capacity.max_width = 320;
+    capacity.max_height = 240;
+    const std::size_t bytes = reserved.reserve(capacity);
+    EXPECT_EQ(bytes, reserved.footprint_bytes());
+    EXPECT_GT(bytes, (c.first_octave < 0 ? 16u : 4u) * 320 * 240 * sizeof(float));
+    Features f, g;
+    f.keypoints.reserve(4096);
+    f.descriptors.reserve(4096 * kDescriptorBytes);
+    for (const cv::Size size : sizes) {
+      const cv::Mat img = big(cv::Rect(cv::Point(0, 0), size)).clone();
+      g_allocations = 0;
+      g_count_allocations = true;
+      const bool ok = reserved.process(img, f).has_value();
+      g_count_allocations = false;
+      ASSERT_TRUE(ok);
+      EXPECT_EQ(g_allocations.load(), 0) << size << " first_octave " << c.first_octave << " octaves " << c.octaves;
+      ASSERT_TRUE(grown.process(img, g));
+      ASSERT_EQ(f.size(), g.size()) << size;
+      EXPECT_EQ(f.descriptors, g.descriptors) << size;
+      for (std::size_t i = 0; i < f.size(); ++i) {
+        EXPECT_EQ(f.keypoints[i].x, g.keypoints[i].x);
+        EXPECT_EQ(f.keypoints[i].y, g.keypoints[i].y);
+        EXPECT_EQ(f.keypoints[i].sigma, g.keypoints[i].sigma);
+        EXPECT_EQ(f.keypoints[i].angle, g.keypoints[i].angle);
+      }
+    }
+    EXPECT_EQ(reserved.growths(), 0u);
+    EXPECT_EQ(reserved.footprint_bytes(), bytes);
+    EXPECT_GT(grown.growths(), 0u);  // the unreserved one did grow: the counter works
+    // Beyond the capacity the buffers grow, and that is counted.
+    ASSERT_TRUE(reserved.process(textured(400, 240, 5), f));
+    EXPECT_EQ(reserved.growths(), 1u);
   }
 }
 
