@@ -42,12 +42,7 @@ std::size_t ExactIndex::memory_bytes() const {
          qs_.capacity_bytes() + qn_.capacity_bytes() + best_d_.capacity_bytes() * 3 + dots_.capacity_bytes();
 }
 
-void ExactIndex::search(const std::uint8_t* queries, std::size_t nq, Neighbour* out) {
-  if (nq == 0) return;
-  if (n_ == 0) {
-    std::fill(out, out + nq, Neighbour{});
-    return;
-  }
+void ExactIndex::resize_scratch(std::size_t nq) {
   const std::size_t nqp = (nq + kTileQueries - 1) / kTileQueries * kTileQueries;
   q_.resize(nqp * kDims);
   qs_.resize(nqp * kDims);
@@ -56,6 +51,20 @@ void ExactIndex::search(const std::uint8_t* queries, std::size_t nq, Neighbour* 
   best_i_.resize(nqp * kernel::kBlockRows);
   second_d_.resize(nqp * kernel::kBlockRows);
   dots_.resize(kTileQueries * kTileRows);
+}
+
+void ExactIndex::reserve(std::size_t nq) {
+  if (n_ != 0 && nq != 0) resize_scratch(nq);
+}
+
+void ExactIndex::search(const std::uint8_t* queries, std::size_t nq, Neighbour* out) {
+  if (nq == 0) return;
+  if (n_ == 0) {
+    std::fill(out, out + nq, Neighbour{});
+    return;
+  }
+  const std::size_t nqp = (nq + kTileQueries - 1) / kTileQueries * kTileQueries;
+  resize_scratch(nq);
   std::memcpy(q_.data(), queries, nq * kDims);
   std::memset(q_.data() + nq * kDims, 0, (nqp - nq) * kDims);
   for (std::size_t i = 0; i < nqp; ++i) {

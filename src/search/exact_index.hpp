@@ -19,12 +19,15 @@ class ExactIndex final : public NeighbourIndex {
   ExactIndex(const std::uint8_t* rows, std::size_t n, kernel::DotKernel k = kernel::best_kernel());
 
   void search(const std::uint8_t* queries, std::size_t nq, Neighbour* out) override;
+  void reserve(std::size_t nq) override;
   [[nodiscard]] std::string_view name() const override { return kernel::to_string(kernel_.isa); }
   [[nodiscard]] std::size_t memory_bytes() const override;
   [[nodiscard]] const kernel::DotKernel& dot_kernel() const noexcept { return kernel_; }
   [[nodiscard]] std::size_t size() const noexcept { return n_; }
 
  private:
+  void resize_scratch(std::size_t nq);
+
   kernel::DotKernel kernel_;
   kernel::Top2Fn top2_;
   std::size_t n_ = 0;

@@ -19,6 +19,8 @@ class NeighbourIndex {
   virtual ~NeighbourIndex() = default;
   // queries: nq x 128 row-major. Writes out[0..nq).
   virtual void search(const std::uint8_t* queries, std::size_t nq, Neighbour* out) = 0;
+  // Start-up: sizes the per-batch scratch for batches of up to nq queries, so search() then allocates nothing.
+  virtual void reserve(std::size_t nq) { (void)nq; }
   [[nodiscard]] virtual std::string_view name() const = 0;
   [[nodiscard]] virtual std::size_t memory_bytes() const = 0;
 };

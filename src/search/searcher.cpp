@@ -24,6 +24,15 @@ Status Searcher::set_options(const SearchOptions& options) {
   return {};
 }
 
+void Searcher::reserve(std::size_t max_keypoints) {
+  if (neighbours_.size() < max_keypoints) {
+    neighbours_.resize(max_keypoints);
+    voter_object_.resize(max_keypoints);
+  }
+  matches_.reserve(max_keypoints);
+  index_->reserve(max_keypoints);
+}
+
 std::uint32_t Searcher::object_of(std::int32_t row) const noexcept {
   // Objects hold contiguous descriptor ranges in order; the owner is the last object starting at or before row.
   auto it = std::upper_bound(starts_.begin(), starts_.end(), static_cast<std::uint32_t>(row));

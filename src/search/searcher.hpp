@@ -25,6 +25,8 @@ class Searcher {
   Searcher(const db::Database& db, SearchOptions options, std::unique_ptr<NeighbourIndex> index);
 
   Result<Recognition> process(const sift::Features& query);
+  // Start-up: sizes every buffer for queries of up to max_keypoints, so process() then allocates nothing.
+  void reserve(std::size_t max_keypoints);
   Status set_options(const SearchOptions& options);
   [[nodiscard]] const SearchOptions& options() const noexcept { return options_; }
   [[nodiscard]] const NeighbourIndex& index() const noexcept { return *index_; }
