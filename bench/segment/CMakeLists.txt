@@ -2,7 +2,7 @@
 # against OpenCV SIFT on the same frame when the features2d reference is available.
 add_executable(bench_segment segment_bench.cpp)
 target_link_libraries(bench_segment PRIVATE rangesift_segment rangesift_segment_synthetic rangesift_base rangesift_flags)
-target_include_directories(bench_segment PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_include_directories(bench_segment PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/tests)  # + counting allocator
 if(RANGESIFT_REFERENCES AND TARGET rangesift::opencv_features2d)
   target_link_libraries(bench_segment PRIVATE rangesift::opencv_features2d)
   target_compile_definitions(bench_segment PRIVATE RANGESIFT_BENCH_SIFT=1)

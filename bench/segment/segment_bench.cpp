@@ -1,8 +1,9 @@
 // bench_segment: per-frame cost of range segmentation + projection + rescaling, for the thesis' cameras
 // (176x144 ToF + 1296x964 colour, synthetic posters at 2-5 m before a wall at 7 m) and for 640x480 + 640x480 (real
 // PCL frame if the data is present, else synthetic). Reports p50/p99/max of wall and thread-CPU time, heap allocations
-// per warmed-up frame (malloc/posix_memalign interposed below), the OpenCV building blocks the stage used to call
-// against their allocation-free replacements (same data, same run), and OpenCV SIFT on the same frame as the reference.
+// per warmed-up frame (malloc family and operator new interposed below), the OpenCV building blocks the stage used to
+// call against their allocation-free replacements (same data, same run), and OpenCV SIFT on the same frame as the
+// reference.
 //   bench_segment [--smoke] [--frames N]
 #include <algorithm>
 #include <atomic>
@@ -22,6 +23,7 @@
 #include "segment/rescaler.hpp"
 #include "segment/segmenter.hpp"
 #include "segment/synthetic_scene.hpp"
+#include "support/counting_allocator.hpp"
 
 #if RANGESIFT_BENCH_SIFT
 #include <opencv2/features2d.hpp>
@@ -30,34 +32,13 @@
 #include <opencv2/imgcodecs.hpp>
 #endif
 
-// ---- allocation counting: forward to glibc's allocator, count while `g_counting` is set on this thread ----
-extern "C" void* __libc_malloc(std::size_t);                 // NOLINT
-extern "C" void* __libc_calloc(std::size_t, std::size_t);    // NOLINT
-extern "C" void* __libc_realloc(void*, std::size_t);         // NOLINT
-extern "C" void* __libc_memalign(std::size_t, std::size_t);  // NOLINT
+// ---- allocation counting (tests/support/counting_allocator.hpp): count while `g_counting` is set on this thread ----
 namespace {
 thread_local bool g_counting = false;
 std::atomic<std::uint64_t> g_allocs{0};
-inline void count() noexcept {
-  if (g_counting) g_allocs.fetch_add(1, std::memory_order_relaxed);
-}
 }  // namespace
-extern "C" void* malloc(std::size_t n) noexcept {
-  count();
-  return __libc_malloc(n);
-}
-extern "C" void* calloc(std::size_t a, std::size_t b) noexcept {
-  count();
-  return __libc_calloc(a, b);
-}
-extern "C" void* realloc(void* p, std::size_t n) noexcept {
-  count();
-  return __libc_realloc(p, n);
-}
-extern "C" int posix_memalign(void** p, std::size_t align, std::size_t n) noexcept {
-  count();
-  *p = __libc_memalign(align, n);
-  return *p ? 0 : ENOMEM;
+void rangesift::testing::on_allocation(AllocKind) noexcept {
+  if (g_counting) g_allocs.fetch_add(1, std::memory_order_relaxed);
 }
 
 namespace {

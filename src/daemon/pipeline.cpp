@@ -210,7 +210,10 @@ struct Pipeline::Impl {
   std::vector<std::thread> threads;
 
   std::atomic<std::uint64_t> sequence{0}, segment_drops{0}, results{0};
-  std::atomic<std::uint64_t> pairs_done{0};  // pairs the segment stage finished or a queue dropped
+  sift::SiftCapacity sift_capacity;            // the largest segment a SIFT worker reserves for at start-up
+  std::atomic<std::uint64_t> sift_growths{0};  // SIFT jobs that grew a buffer beyond that reservation
+  std::size_t job_keypoints = 4096;            // keypoints each job slot (and the searcher) reserves for
+  std::atomic<std::uint64_t> pairs_done{0};    // pairs the segment stage finished or a queue dropped
   std::atomic<std::uint64_t> gt_segments{0}, gt_right{0}, gt_objects{0}, gt_objects_right{0};
   PerfCounter latency;  // work = capture -> publish
 
@@ -468,7 +471,12 @@ struct Pipeline::Impl {
     std::uint32_t gen = 0;
     config::RuntimeParams p = current_params(gen);
     sift::Sifter sifter(make_sift_options(cfg, p));
+    const std::size_t reserved = sifter.reserve(sift_capacity);
+    RS_LOG(info, "sift", "sift-%zu: %.1f MB reserved for segments up to %dx%d px (%zu px)", w,
+           static_cast<double>(reserved) / 1e6, sift_capacity.max_width, sift_capacity.max_height,
+           sift_capacity.max_pixels);
     StageRecord& rec = *sift_recs[w];
+    log::RateLimit limit(1'000'000'000, 1);
     while (!stopping.load(std::memory_order_relaxed)) {
       rec.perf.beat(monotonic_ns());
       if (params_gen.load(std::memory_order_acquire) != gen) {
@@ -482,8 +490,19 @@ struct Pipeline::Impl {
       const FrameMeta& jm = job_pool->meta(*tok);
       const cv::Mat img(jm.height, jm.width, CV_8UC1, job_pool->data(*tok).data(), static_cast<std::size_t>(jm.stride));
       job.features.clear();
+      const std::uint64_t growths = sifter.growths();
+      const std::size_t kp_capacity = job.features.keypoints.capacity();
       auto st = sifter.process(img, job.features);
       if (!st) job.features.clear();
+      if (sifter.growths() != growths || job.features.keypoints.capacity() != kp_capacity) {
+        // Beyond the start-up reservation (an upscaled segment taller than the colour frame, or more keypoints
+        // than reserved): this buffer has grown once, later jobs of this size reuse it.
+        sift_growths.fetch_add(1, std::memory_order_relaxed);
+        if (limit.allow()) {
+          RS_LOG(warning, "sift", "sift-%zu: a %dx%d segment with %zu keypoints outgrew the start-up reservation", w,
+                 jm.width, jm.height, job.features.size());
+        }
+      }
       if (cfg.sift.max_keypoints > 0 && job.features.size() >= static_cast<std::size_t>(cfg.sift.max_keypoints)) {
         job.flags |= net::kKeypointsCapped;
       }
@@ -502,6 +521,7 @@ struct Pipeline::Impl {
     std::uint32_t gen = 0;
     config::RuntimeParams p = current_params(gen);
     std::optional<search::Searcher> searcher(std::in_place, *database, make_search_options(cfg, p));
+    searcher->reserve(job_keypoints);  // the most a job slot holds without growing
     std::size_t next = 0;
     while (!stopping.load(std::memory_order_relaxed)) {
       search_rec->perf.beat(monotonic_ns());
@@ -699,9 +719,26 @@ Result<std::unique_ptr<Pipeline>> Pipeline::create(const config::Config& cfg, Ta
   m.playback.set_pacing([&m](std::uint64_t pairs) {
     return m.pairs_done.load(std::memory_order_acquire) >= pairs && m.job_pool->available() == m.job_pool->capacity();
   });
+  // The largest SIFT job: a segment fits its job slot (job_px bytes) and is at most as tall as the colour frame (cut
+  // from it, or shrunk; an upscaled one may be taller and then grows the worker's buffers once, counted). Each worker
+  // reserves for it at start-up: ~376 bytes per job_px pixel with first_octave = -1 (115.5 MB per worker for
+  // 640x480), about a quarter with first_octave = 0; daemon.max_segment_px caps it (rangesift.toml). Mapped, touched
+  // only by segments that large.
+  m.sift_capacity.max_height = std::max(1, m.colour.config.settings.height);
+  m.sift_capacity.max_width = std::max(1, m.colour.config.settings.width);
+  if (cfg.rescale.enabled && cfg.rescale.allow_upscale) {
+    m.sift_capacity.max_width = std::max(m.sift_capacity.max_width, job_px / std::max(1, cfg.rescale.min_side_px));
+  }
+  m.sift_capacity.max_pixels = static_cast<std::size_t>(job_px);
+  // Keypoints per job: max_keypoints bounds them; unlimited reserves 4096 (~600 KB per slot), a segment with more
+  // grows its slot once (counted in sift_growths).
+  m.job_keypoints = cfg.sift.max_keypoints > 0
+                        ? std::min(static_cast<std::size_t>(cfg.sift.max_keypoints),
+                                   static_cast<std::size_t>(job_px) / sift::kPixelsPerCandidate * 2)
+                        : std::size_t{4096};
   for (auto& j : m.jobs) {  // sized once so the frame path does not grow them
-    j.features.keypoints.reserve(4096);
-    j.features.descriptors.reserve(4096 * sift::kDescriptorBytes);
+    j.features.keypoints.reserve(m.job_keypoints);
+    j.features.descriptors.reserve(m.job_keypoints * sift::kDescriptorBytes);
   }
   for (int w = 0; w < t.sift_workers; ++w) {
     m.to_sift.push_back(std::make_unique<Edge<JobToken>>(t.segment));
@@ -883,6 +920,7 @@ PipelineTotals Pipeline::totals() const {
   t.latency = m.latency.snapshot().work;
   t.accuracy = Accuracy{m.gt_segments.load(), m.gt_right.load(), m.gt_objects.load(), m.gt_objects_right.load()};
   t.params_generation = m.params_gen.load(std::memory_order_relaxed);
+  t.sift_growths = m.sift_growths.load(std::memory_order_relaxed);
   return t;
 }
 

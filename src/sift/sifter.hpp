@@ -73,8 +73,9 @@ class Sifter {
   // aspect ratio), so that warm calls allocate nothing whatever the image size (the caller's `out` is its own: reserve
   // it too). Kept and redone by set_options(). Memory, in float planes of the first octave's area F (F = 4 x the
   // input area with first_octave -1, else the input area): S + 3 Gaussian, S + 2 DoG, 2 S x 4/3 gradient (all
-  // octaves) and the input/up-sampled image; with the defaults (S = 3) ~20 F, i.e. ~324 bytes per input pixel
-  // (first_octave -1) or ~80 (first_octave 0). Returns footprint_bytes().
+  // octaves) and the input/up-sampled image, plus row padding and ~13 bytes per input pixel of keypoint candidates;
+  // with the defaults (S = 3) ~376 bytes per input pixel (measured: 115.5 MB for 640x480, first_octave -1), about a
+  // quarter of that with first_octave 0. Returns footprint_bytes().
   std::size_t reserve(const SiftCapacity& capacity);
   // Heap bytes the Sifter's buffers hold now.
   [[nodiscard]] std::size_t footprint_bytes() const;

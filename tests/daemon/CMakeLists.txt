@@ -1,6 +1,7 @@
 rangesift_test(test_daemon SOURCES watchdog_test.cpp scene_test.cpp LIBS rangesift_daemon)
 # Its own binary: the counting operator new must not leak into other tests.
 rangesift_test(test_daemon_alloc SOURCES alloc_test.cpp LIBS rangesift_daemon LABELS functional)
+target_include_directories(test_daemon_alloc PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # support/counting_allocator.hpp
 add_dependencies(test_daemon_alloc rangesift_demo)
 target_compile_definitions(test_daemon_alloc PRIVATE RANGESIFT_DEMO_CONFIG_PATH="${CMAKE_BINARY_DIR}/config/demo.toml")
 # Camera control in the daemon: mailbox to the capture threads, SIGHUP reload plan, USB wiring.

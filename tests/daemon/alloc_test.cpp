@@ -1,9 +1,10 @@
-// Hot-path allocation check: a counting global operator new (this test binary only) tallies heap allocations per
-// pipeline thread while the demo pipeline runs in-process, after a warm-up. The stages whose per-frame path the
-// daemon owns (capture, fusion, broadcast), search and segmentation + rescale must not allocate at all (a thread
-// that never allocated does not appear in the report); SIFT is reported per frame. For the segment thread malloc,
-// calloc, realloc and posix_memalign are counted too (OpenCV allocates its buffers with them, not operator new);
-// a second run turns rescaling on so that grey conversion and area shrinking are on its path.
+// Hot-path allocation check: a counting global allocator (tests/support/counting_allocator.hpp, this test binary only)
+// tallies heap allocations per pipeline thread while the demo pipeline runs in-process, after a warm-up. No pipeline
+// thread may allocate on the frame path: capture, fusion, segmentation + rescale, the SIFT workers (they reserve for
+// the largest segment at start-up), search and broadcast (a thread that never allocated does not appear in the
+// report). operator new and the malloc family (OpenCV's fastMalloc, Highway's AllocateAligned, C code) are counted
+// separately; both must stay at zero. A second run turns rescaling on (grey conversion and area shrinking on the
+// segment thread's path, smaller and differently sized segments for SIFT and search).
 #include <gtest/gtest.h>
 #include <pthread.h>
 
@@ -19,12 +20,13 @@
 
 #include "config/config.hpp"
 #include "daemon/pipeline.hpp"
+#include "support/counting_allocator.hpp"
 
 namespace {
 
 struct ThreadSlot {
   std::atomic<std::uint64_t> count{0};    // operator new
-  std::atomic<std::uint64_t> mallocs{0};  // malloc family called directly (OpenCV's fastMalloc, C code)
+  std::atomic<std::uint64_t> mallocs{0};  // malloc family called directly
   char name[16]{};
 };
 std::array<ThreadSlot, 64> g_slots;
@@ -41,72 +43,21 @@ ThreadSlot* my_slot() noexcept {
   return &g_slots[static_cast<std::size_t>(t_slot)];
 }
 
-void count_one() noexcept {
-  if (!g_counting.load(std::memory_order_relaxed)) return;
-  my_slot()->count.fetch_add(1, std::memory_order_relaxed);
-}
-
-void count_malloc() noexcept {
-  if (!g_counting.load(std::memory_order_relaxed)) return;
-  my_slot()->mallocs.fetch_add(1, std::memory_order_relaxed);
-}
-
 }  // namespace
 
-// The malloc family forwards to glibc's implementation (operator new below uses it directly, so the two counts do
-// not overlap).
-extern "C" void* __libc_malloc(std::size_t);                 // NOLINT
-extern "C" void* __libc_calloc(std::size_t, std::size_t);    // NOLINT
-extern "C" void* __libc_realloc(void*, std::size_t);         // NOLINT
-extern "C" void* __libc_memalign(std::size_t, std::size_t);  // NOLINT
-extern "C" void __libc_free(void*);                          // NOLINT
-extern "C" void* malloc(std::size_t n) noexcept {
-  count_malloc();
-  return __libc_malloc(n);
-}
-extern "C" void* calloc(std::size_t a, std::size_t b) noexcept {
-  count_malloc();
-  return __libc_calloc(a, b);
-}
-extern "C" void* realloc(void* p, std::size_t n) noexcept {
-  count_malloc();
-  return __libc_realloc(p, n);
-}
-extern "C" int posix_memalign(void** p, std::size_t align, std::size_t n) noexcept {
-  count_malloc();
-  *p = __libc_memalign(align, n);
-  return *p != nullptr ? 0 : ENOMEM;
+void rangesift::testing::on_allocation(AllocKind kind) noexcept {
+  if (!g_counting.load(std::memory_order_relaxed)) return;
+  ThreadSlot* slot = my_slot();
+  (kind == AllocKind::new_op ? slot->count : slot->mallocs).fetch_add(1, std::memory_order_relaxed);
 }
 
-void* operator new(std::size_t n) {
-  count_one();
-  if (void* p = __libc_malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
+bool pipeline_thread(const std::string& name) {
+  return name.starts_with("cap-") || name.starts_with("sift-") || name == "fusion" || name == "segment" ||
+         name == "search" || name == "broadcast";
 }
-void* operator new[](std::size_t n) { return operator new(n); }
-void* operator new(std::size_t n, std::align_val_t a) {
-  count_one();
-  if (void* p =
-          __libc_memalign(static_cast<std::size_t>(a), (n + static_cast<std::size_t>(a) - 1) /
-                                                           static_cast<std::size_t>(a) * static_cast<std::size_t>(a))) {
-    return p;
-  }
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n, std::align_val_t a) { return operator new(n, a); }
-void operator delete(void* p) noexcept { __libc_free(p); }
-void operator delete[](void* p) noexcept { __libc_free(p); }
-void operator delete(void* p, std::size_t) noexcept { __libc_free(p); }
-void operator delete[](void* p, std::size_t) noexcept { __libc_free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { __libc_free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { __libc_free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { __libc_free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { __libc_free(p); }
 
-// Runs the demo pipeline with `cfg`, counts after a warm-up, and checks the threads whose names `must_be_zero`
-// accepts (operator new), and the segment thread for the malloc family too.
-template <class Pred>
-void run_and_check(rangesift::config::Config cfg, Pred must_be_zero) {
+// Runs the demo pipeline with `cfg`, counts after a warm-up, and checks that no pipeline thread allocated.
+void run_and_check(rangesift::config::Config cfg) {
   cfg.daemon.status_socket.clear();
   cfg.output.port = 20000 + (::getpid() + g_next_slot.load()) % 20000;
   const int first_slot = g_next_slot.load();  // slots of this run's threads start here (new threads, new slots)
@@ -121,8 +72,11 @@ void run_and_check(rangesift::config::Config cfg, Pred must_be_zero) {
   g_counting = false;
   const auto results = (*p)->totals().results - before;
   const auto frames = (*p)->stages()[0].perf.cycles - frames_before;
+  const auto sift_growths = (*p)->totals().sift_growths;
   (*p)->stop();
   ASSERT_GT(results, 10u) << "the pipeline must have produced results while counting";
+  // The start-up reservation covers every demo segment from the first frame on, not only after the warm-up.
+  EXPECT_EQ(sift_growths, 0u) << "a SIFT job outgrew the workers' start-up reservation";
   for (int i = first_slot; i < std::min<int>(g_next_slot.load(), static_cast<int>(g_slots.size())); ++i) {
     const auto& s = g_slots[static_cast<std::size_t>(i)];
     const std::string name(s.name);
@@ -133,12 +87,9 @@ void run_and_check(rangesift::config::Config cfg, Pred must_be_zero) {
         name.c_str(), static_cast<unsigned long long>(n), static_cast<unsigned long long>(m),
         static_cast<unsigned long long>(frames), static_cast<unsigned long long>(results),
         frames ? static_cast<double>(n + m) / static_cast<double>(frames) : 0.0);
-    if (must_be_zero(name)) {
-      EXPECT_EQ(n, 0u) << "thread " << name << " allocated (operator new) on the frame path";
-    }
-    if (name == "segment") {
-      EXPECT_EQ(m, 0u) << "the segment thread allocated (malloc family) on the frame path";
-    }
+    if (!pipeline_thread(name)) continue;
+    EXPECT_EQ(n, 0u) << "thread " << name << " allocated (operator new) on the frame path";
+    EXPECT_EQ(m, 0u) << "thread " << name << " allocated (malloc family) on the frame path";
   }
 }
 
@@ -148,16 +99,28 @@ rangesift::config::Config demo_config() {
   return cfg ? *cfg : rangesift::config::Config{};
 }
 
-TEST(HotPath, NoAllocationsPerFrameAfterWarmUp) {
-  run_and_check(demo_config(), [](const std::string& name) {
-    return name.starts_with("cap-") || name == "fusion" || name == "search" || name == "broadcast" || name == "segment";
-  });
+// The counter counts (a check that cannot fail is a defect): both kinds, on this thread.
+TEST(HotPath, CounterCountsBothKinds) {
+  void* (*volatile do_malloc)(std::size_t) = &std::malloc;  // through a pointer: the call cannot be elided
+  (void)my_slot();
+  const int slot = t_slot;
+  const auto n0 = g_slots[static_cast<std::size_t>(slot)].count.load();
+  const auto m0 = g_slots[static_cast<std::size_t>(slot)].mallocs.load();
+  g_counting = true;
+  void* a = ::operator new(64);
+  void* b = do_malloc(64);
+  g_counting = false;
+  ::operator delete(a);
+  std::free(b);
+  EXPECT_EQ(g_slots[static_cast<std::size_t>(slot)].count.load() - n0, 1u);
+  EXPECT_EQ(g_slots[static_cast<std::size_t>(slot)].mallocs.load() - m0, 1u);
 }
 
-// The product default: segments rescaled (grey conversion + area shrink) before SIFT. Only the segment thread is
-// checked here: rescaled segments change the SIFT/search workload, which has its own warm-up.
-TEST(HotPath, SegmentStageWithRescaleAllocatesNothing) {
+TEST(HotPath, NoAllocationsPerFrameAfterWarmUp) { run_and_check(demo_config()); }
+
+// The product default: segments rescaled (grey conversion + area shrink) before SIFT.
+TEST(HotPath, NoAllocationsPerFrameWithRescale) {
   auto cfg = demo_config();
   cfg.rescale.enabled = true;
-  run_and_check(cfg, [](const std::string& name) { return name == "segment"; });
+  run_and_check(cfg);
 }
