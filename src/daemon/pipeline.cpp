@@ -417,6 +417,20 @@ struct Pipeline::Impl {
     const std::size_t capacity = job_pool->buffer_bytes();
     cv::Mat grey_src;
     if (cfg.rescale.enabled) {
+      // A segment too small once rescaled is an expected refusal (far or partly hidden objects): checked here with
+      // the rescaler's rounding, so that no error message is built (allocated) for it on the frame path.
+      const cv::Rect cut = seg.box_colour & cv::Rect(0, 0, colour_img.cols, colour_img.rows);
+      const double s = rescaler.scale_for(seg.median_range_mm);
+      const int min_side = rescaler.options().min_side_px;
+      if (std::isfinite(s) && cut.area() > 0 &&
+          (std::max(1L, std::lround(cut.width * s)) < min_side ||
+           std::max(1L, std::lround(cut.height * s)) < min_side)) {
+        if (limit.allow())
+          RS_LOG(warning, "segment", "sid %llu: rescaled below min_side_px %d, refused",
+                 static_cast<unsigned long long>(job.sid), min_side);
+        job_pool->release(*slot);
+        return;
+      }
       auto r = rescaler.process(colour_img, seg, scratch);
       if (!r) {
         if (limit.allow())
