@@ -56,6 +56,16 @@ if(RANGESIFT_WITH_ICEORYX)
   endif()
 endif()
 
+if(RANGESIFT_WITH_DDS)
+  # Cyclone DDS 0.10 (cyclonedds-dev) and its IDL compiler idlc (cyclonedds-tools): the DDS/ROS 2 output.
+  find_package(CycloneDDS 0.10 CONFIG QUIET)
+  find_program(RANGESIFT_IDLC idlc NO_CMAKE_FIND_ROOT_PATH)
+  if(NOT CycloneDDS_FOUND OR NOT RANGESIFT_IDLC)
+    message(WARNING "rangesift: Cyclone DDS 0.10 or idlc not found (cyclonedds-dev, cyclonedds-tools): DDS is disabled")
+    set(RANGESIFT_WITH_DDS OFF CACHE BOOL "" FORCE)
+  endif()
+endif()
+
 if(RANGESIFT_TESTS)
   find_package(GTest REQUIRED)
 endif()
@@ -75,4 +85,4 @@ if(RANGESIFT_REFERENCES)
 endif()
 
 message(STATUS "rangesift: aravis=${RANGESIFT_WITH_ARAVIS} iceoryx=${RANGESIFT_WITH_ICEORYX} "
-               "imgcodecs=${RANGESIFT_WITH_IMGCODECS} references=${RANGESIFT_REFERENCES}")
+               "imgcodecs=${RANGESIFT_WITH_IMGCODECS} dds=${RANGESIFT_WITH_DDS} references=${RANGESIFT_REFERENCES}")

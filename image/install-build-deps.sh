@@ -24,6 +24,7 @@ host_pkgs=(
   libhwy-dev libhnswlib-dev
   libtomlplusplus-dev libcli11-dev
   libzstd-dev  # optional zstd compression of recordings (src/record)
+  cyclonedds-dev cyclonedds-tools  # optional DDS output, ROS 2 reach, remote workers (src/dds); idlc compiles its IDL
 )
 # Tests and benchmarks only: references we compare against, never linked into the daemon.
 test_pkgs=(

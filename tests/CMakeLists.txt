@@ -41,7 +41,7 @@ function(rangesift_fuzzer name)
   endif()
 endfunction()
 
-foreach(concern base ipc config sift fusion segment search db net daemon tap record tools drivers hil functional reliability fuzz)
+foreach(concern base ipc config sift fusion segment search db net dds daemon tap record tools drivers hil functional reliability fuzz)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${concern}/CMakeLists.txt)
     add_subdirectory(${concern})
   endif()

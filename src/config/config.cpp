@@ -169,6 +169,26 @@ class Reader {
       out.push_back(static_cast<int>(*v));
     }
   }
+  void string_list(std::string_view k, std::vector<std::string>& out) {
+    const toml::node* n = node(k);
+    if (n == nullptr) return;
+    const toml::array* a = n->as_array();
+    if (a == nullptr) {
+      d_.error(n, key(k), show(*n) + ": expected an array of strings");
+      return;
+    }
+    std::vector<std::string> v;
+    for (std::size_t i = 0; i < a->size(); ++i) {
+      const toml::node& e = *a->get(i);
+      auto str = e.value_exact<std::string>();
+      if (!str || str->empty()) {
+        d_.error(&e, key(k) + "[" + std::to_string(i) + "]", show(e) + ": expected a non-empty string");
+        return;
+      }
+      v.push_back(*str);
+    }
+    out = std::move(v);
+  }
   // A fixed-length array of numbers (all read or none: a partial rotation would be silently wrong).
   template <std::size_t N>
   void number_array(std::string_view k, std::array<double, N>& out, double lo, double hi) {
@@ -629,6 +649,22 @@ void read_all(const toml::table& root_table, Config& c, Diagnostics& d) {
     r.boolean("loopback", c.output.loopback);
     r.finish("mode, address, port, interface, ttl, loopback");
   }
+  if (const toml::table* t = root.subtable("dds")) {
+    Reader r(t, "dds", d);
+    r.boolean("enabled", c.dds.enabled);
+    r.integer("domain_id", c.dds.domain_id, 0, 232);
+    r.string_list("interfaces", c.dds.interfaces);
+    r.string("topic", c.dds.topic, true);
+    r.string("xml", c.dds.xml);
+    for (char ch : c.dds.topic) {
+      // DDS topic names: letters, digits, '_' and '/' (ROS 2's "rt/" prefix and namespaces).
+      if (std::isalnum(static_cast<unsigned char>(ch)) == 0 && ch != '_' && ch != '/') {
+        d.error(r.node("topic"), "dds.topic", "\"" + c.dds.topic + "\": only letters, digits, '_' and '/' allowed");
+        break;
+      }
+    }
+    r.finish("enabled, domain_id, interfaces, topic, xml");
+  }
   if (const toml::table* t = root.subtable("threads")) {
     Reader r(t, "threads", d);
     read_thread(r, "capture", c.threads.capture, true, nullptr);
@@ -639,7 +675,8 @@ void read_all(const toml::table& root_table, Config& c, Diagnostics& d) {
     read_thread(r, "broadcast", c.threads.broadcast, false, nullptr);
     r.finish("capture, fusion, segment, sift, search, broadcast");
   }
-  root.finish("daemon, watchdog, camera, scene, fusion, segment, calibration, rescale, sift, search, output, threads");
+  root.finish(
+      "daemon, watchdog, camera, scene, fusion, segment, calibration, rescale, sift, search, output, dds, threads");
 
   bool synthetic = false;
   for (auto& cam : c.cameras) synthetic |= cam.driver == camera::Driver::synthetic;

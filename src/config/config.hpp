@@ -144,6 +144,15 @@ struct OutputSection {
   bool loopback = true;  // multicast: deliver to listeners on this host too
 };
 
+// Optional DDS output beside UDP (src/dds, docs/dds.md). Discovery and data are confined to `interfaces`.
+struct DdsSection {
+  bool enabled = false;
+  int domain_id = 0;                    // 0..232 (DDS port mapping limit)
+  std::vector<std::string> interfaces;  // Cyclone network interface names or addresses; empty = Cyclone's choice
+  std::string topic = "rt/rangesift/detections";  // ROS 2 topic /rangesift/detections
+  std::string xml;  // raw Cyclone XML configuration; replaces the one built from `interfaces`
+};
+
 struct Config {
   std::string file;  // as given
   std::string dir;   // directory relative paths are resolved against
@@ -158,6 +167,7 @@ struct Config {
   SiftSection sift;
   SearchSection search;
   OutputSection output;
+  DdsSection dds;
   Threads threads;
 };
 

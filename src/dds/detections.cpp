@@ -1,0 +1,202 @@
+#include "dds/detections.hpp"
+
+#include <dds/dds.h>
+
+#include <array>
+
+#include "Detection.h"  // idlc output (build tree)
+#include "dds/qos.hpp"
+
+namespace rangesift::dds {
+namespace {
+
+using Sample = rangesift_msgs_msg_dds__Detection_;
+
+void to_sample(const net::ResultDatagram& d, const std::string& name, Sample& s) noexcept {
+  s.result_seq = d.sequence;
+  s.sid = d.sid;
+  s.frame_id = d.frame_id;
+  s.object_id = d.object_id;
+  s.object_name = const_cast<char*>(name.c_str());  // only read by dds_write
+  s.runner_up_id = d.runner_up_id;
+  s.votes = d.votes;
+  s.runner_up_votes = d.runner_up_votes;
+  s.descriptors = d.descriptors;
+  s.box_x = d.box_x;
+  s.box_y = d.box_y;
+  s.box_w = d.box_w;
+  s.box_h = d.box_h;
+  s.range_mm = d.range_mm;
+  s.scale = d.scale;
+  s.t_capture_ns = d.t_capture_ns;
+  s.t_publish_ns = d.t_publish_ns;
+  s.flags = d.flags;
+}
+
+Detection from_sample(const Sample& s) {
+  Detection out;
+  net::ResultDatagram& d = out.result;
+  d.sequence = s.result_seq;
+  d.sid = s.sid;
+  d.frame_id = s.frame_id;
+  d.object_id = s.object_id;
+  d.runner_up_id = s.runner_up_id;
+  d.votes = s.votes;
+  d.runner_up_votes = s.runner_up_votes;
+  d.descriptors = s.descriptors;
+  d.box_x = s.box_x;
+  d.box_y = s.box_y;
+  d.box_w = s.box_w;
+  d.box_h = s.box_h;
+  d.range_mm = s.range_mm;
+  d.scale = s.scale;
+  d.t_capture_ns = s.t_capture_ns;
+  d.t_publish_ns = s.t_publish_ns;
+  d.flags = s.flags;
+  if (s.object_name != nullptr) out.object_name = s.object_name;
+  return out;
+}
+
+Result<dds_entity_t> make_topic(const Participant& p, const std::string& topic) {
+  const dds_entity_t t =
+      dds_create_topic(p.handle(), &rangesift_msgs_msg_dds__Detection__desc, topic.c_str(), nullptr, nullptr);
+  if (t < 0) return fail(Errc::invalid_argument, "dds: topic \"" + topic + "\": " + dds_strretcode(t));
+  return t;
+}
+
+}  // namespace
+
+// ---- writer ----
+
+struct DetectionWriter::Impl {
+  std::shared_ptr<Participant> participant;
+  dds_entity_t topic = 0, writer = 0;
+  std::string name;  // NUL-terminated copy of the object name; capacity reserved once
+  ~Impl() {
+    if (writer > 0) dds_delete(writer);
+  }
+};
+
+Result<DetectionWriter> DetectionWriter::open(std::shared_ptr<Participant> participant, const std::string& topic,
+                                              Nanos liveliness_lease_ns) {
+  auto t = make_topic(*participant, topic);
+  if (!t) return std::unexpected(t.error());
+  auto impl = std::make_unique<Impl>();
+  impl->participant = std::move(participant);
+  impl->topic = *t;
+  impl->name.reserve(256);
+  const Qos qos = results_qos(kDetectionHistory);
+  if (liveliness_lease_ns > 0) dds_qset_liveliness(qos.get(), DDS_LIVELINESS_AUTOMATIC, liveliness_lease_ns);
+  impl->writer = dds_create_writer(impl->participant->handle(), *t, qos.get(), nullptr);
+  if (impl->writer < 0) {
+    const dds_return_t rc = impl->writer;
+    impl->writer = 0;
+    return fail(Errc::io, "dds: writer on \"" + topic + "\": " + dds_strretcode(rc));
+  }
+  return DetectionWriter(std::move(impl));
+}
+
+DetectionWriter::DetectionWriter(std::unique_ptr<Impl> impl) noexcept : impl_(std::move(impl)) {}
+DetectionWriter::DetectionWriter(DetectionWriter&&) noexcept = default;
+DetectionWriter& DetectionWriter::operator=(DetectionWriter&&) noexcept = default;
+DetectionWriter::~DetectionWriter() = default;
+
+Status DetectionWriter::publish(const net::ResultDatagram& d, std::string_view object_name) {
+  impl_->name.assign(object_name);
+  Sample s{};
+  to_sample(d, impl_->name, s);
+  if (const dds_return_t rc = dds_write(impl_->writer, &s); rc < 0) {
+    return fail(rc == DDS_RETCODE_TIMEOUT ? Errc::timeout : Errc::io, std::string("dds: write: ") + dds_strretcode(rc));
+  }
+  return {};
+}
+
+std::size_t DetectionWriter::matched_readers() const {
+  dds_publication_matched_status_t st{};
+  if (dds_get_publication_matched_status(impl_->writer, &st) < 0) return 0;
+  return st.current_count;
+}
+
+std::string DetectionWriter::type_name() const {
+  std::array<char, 256> buf{};
+  if (dds_get_type_name(impl_->topic, buf.data(), buf.size()) < 0) return {};
+  return buf.data();
+}
+
+std::string DetectionWriter::topic_name() const {
+  std::array<char, 256> buf{};
+  if (dds_get_name(impl_->topic, buf.data(), buf.size()) < 0) return {};
+  return buf.data();
+}
+
+// ---- reader ----
+
+struct DetectionReader::Impl {
+  std::shared_ptr<Participant> participant;
+  dds_entity_t reader = 0, waitset = 0, condition = 0;
+  ~Impl() {
+    if (waitset > 0) dds_delete(waitset);
+    if (reader > 0) dds_delete(reader);  // deletes the read condition with it
+  }
+};
+
+Result<DetectionReader> DetectionReader::open(std::shared_ptr<Participant> participant, const std::string& topic) {
+  auto t = make_topic(*participant, topic);
+  if (!t) return std::unexpected(t.error());
+  auto impl = std::make_unique<Impl>();
+  impl->participant = std::move(participant);
+  const Qos qos = results_qos(kDetectionHistory);
+  const dds_entity_t pp = impl->participant->handle();
+  impl->reader = dds_create_reader(pp, *t, qos.get(), nullptr);
+  if (impl->reader < 0) {
+    const dds_return_t rc = impl->reader;
+    impl->reader = 0;
+    return fail(Errc::io, "dds: reader on \"" + topic + "\": " + dds_strretcode(rc));
+  }
+  impl->waitset = dds_create_waitset(pp);
+  impl->condition = dds_create_readcondition(impl->reader, DDS_ANY_STATE);
+  if (impl->waitset < 0 || impl->condition < 0 ||
+      dds_waitset_attach(impl->waitset, impl->condition, impl->condition) < 0) {
+    return fail(Errc::internal, "dds: waitset for \"" + topic + "\" refused");
+  }
+  return DetectionReader(std::move(impl));
+}
+
+DetectionReader::DetectionReader(std::unique_ptr<Impl> impl) noexcept : impl_(std::move(impl)) {}
+DetectionReader::DetectionReader(DetectionReader&&) noexcept = default;
+DetectionReader& DetectionReader::operator=(DetectionReader&&) noexcept = default;
+DetectionReader::~DetectionReader() = default;
+
+Status DetectionReader::take(std::vector<Detection>& out, Nanos timeout_ns) {
+  out.clear();
+  const dds_return_t w = dds_waitset_wait(impl_->waitset, nullptr, 0, timeout_ns);
+  if (w < 0) return fail(Errc::io, std::string("dds: wait: ") + dds_strretcode(w));
+  constexpr std::size_t kBatch = 64;
+  std::array<void*, kBatch> samples{};
+  std::array<dds_sample_info_t, kBatch> infos{};
+  for (;;) {
+    samples[0] = nullptr;  // loaned samples
+    const dds_return_t n = dds_take(impl_->reader, samples.data(), infos.data(), kBatch, kBatch);
+    if (n < 0) return fail(Errc::io, std::string("dds: take: ") + dds_strretcode(n));
+    for (dds_return_t i = 0; i < n; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      if (infos[k].valid_data) out.push_back(from_sample(*static_cast<const Sample*>(samples[k])));
+    }
+    if (n > 0) dds_return_loan(impl_->reader, samples.data(), n);
+    if (static_cast<std::size_t>(n) < kBatch) return {};
+  }
+}
+
+std::size_t DetectionReader::matched_writers() const {
+  dds_subscription_matched_status_t st{};
+  if (dds_get_subscription_matched_status(impl_->reader, &st) < 0) return 0;
+  return st.current_count;
+}
+
+std::size_t DetectionReader::live_writers() const {
+  dds_liveliness_changed_status_t st{};
+  if (dds_get_liveliness_changed_status(impl_->reader, &st) < 0) return 0;
+  return st.alive_count;
+}
+
+}  // namespace rangesift::dds

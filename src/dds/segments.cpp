@@ -1,0 +1,172 @@
+#include "dds/segments.hpp"
+
+#include <dds/dds.h>
+
+#include <array>
+
+#include "Segment.h"  // idlc output (build tree)
+#include "dds/qos.hpp"
+
+namespace rangesift::dds {
+namespace {
+
+using Sample = rangesift_msgs_msg_dds__Segment_;
+
+Result<dds_entity_t> make_topic(const Participant& p, const std::string& topic) {
+  const dds_entity_t t =
+      dds_create_topic(p.handle(), &rangesift_msgs_msg_dds__Segment__desc, topic.c_str(), nullptr, nullptr);
+  if (t < 0) return fail(Errc::invalid_argument, "dds: topic \"" + topic + "\": " + dds_strretcode(t));
+  return t;
+}
+
+}  // namespace
+
+struct SegmentWriter::Impl {
+  std::shared_ptr<Participant> participant;
+  dds_entity_t writer = 0;
+  ~Impl() {
+    if (writer > 0) dds_delete(writer);
+  }
+};
+
+Result<SegmentWriter> SegmentWriter::open(std::shared_ptr<Participant> participant, const std::string& topic) {
+  auto t = make_topic(*participant, topic);
+  if (!t) return std::unexpected(t.error());
+  auto impl = std::make_unique<Impl>();
+  impl->participant = std::move(participant);
+  const Qos qos = segments_qos(kSegmentHistory);
+  impl->writer = dds_create_writer(impl->participant->handle(), *t, qos.get(), nullptr);
+  if (impl->writer < 0) {
+    const dds_return_t rc = impl->writer;
+    impl->writer = 0;
+    return fail(Errc::io, "dds: writer on \"" + topic + "\": " + dds_strretcode(rc));
+  }
+  return SegmentWriter(std::move(impl));
+}
+
+SegmentWriter::SegmentWriter(std::unique_ptr<Impl> impl) noexcept : impl_(std::move(impl)) {}
+SegmentWriter::SegmentWriter(SegmentWriter&&) noexcept = default;
+SegmentWriter& SegmentWriter::operator=(SegmentWriter&&) noexcept = default;
+SegmentWriter::~SegmentWriter() = default;
+
+Status SegmentWriter::publish(const SegmentSample& in) {
+  if (in.pixels.size() != static_cast<std::size_t>(in.width) * in.height) {
+    return fail(Errc::invalid_argument, "dds: segment " + std::to_string(in.sid) + ": " +
+                                            std::to_string(in.pixels.size()) + " pixels for " +
+                                            std::to_string(in.width) + "x" + std::to_string(in.height));
+  }
+  Sample s{};
+  s.sid = in.sid;
+  s.frame_id = in.frame_id;
+  s.box_x = in.box_x;
+  s.box_y = in.box_y;
+  s.box_w = in.box_w;
+  s.box_h = in.box_h;
+  s.range_mm = in.range_mm;
+  s.scale = in.scale;
+  s.t_capture_ns = in.t_capture_ns;
+  s.flags = in.flags;
+  s.width = in.width;
+  s.height = in.height;
+  // Borrowed for the write only (_release false: Cyclone does not free it).
+  s.pixels._buffer = const_cast<std::uint8_t*>(in.pixels.data());
+  s.pixels._length = s.pixels._maximum = static_cast<std::uint32_t>(in.pixels.size());
+  s.pixels._release = false;
+  if (const dds_return_t rc = dds_write(impl_->writer, &s); rc < 0) {
+    return fail(Errc::io, std::string("dds: segment write: ") + dds_strretcode(rc));
+  }
+  return {};
+}
+
+std::size_t SegmentWriter::matched_readers() const {
+  dds_publication_matched_status_t st{};
+  if (dds_get_publication_matched_status(impl_->writer, &st) < 0) return 0;
+  return st.current_count;
+}
+
+struct SegmentReader::Impl {
+  std::shared_ptr<Participant> participant;
+  dds_entity_t reader = 0, waitset = 0, condition = 0;
+  std::uint64_t bad = 0;
+  ~Impl() {
+    if (waitset > 0) dds_delete(waitset);
+    if (reader > 0) dds_delete(reader);
+  }
+};
+
+Result<SegmentReader> SegmentReader::open(std::shared_ptr<Participant> participant, const std::string& topic) {
+  auto t = make_topic(*participant, topic);
+  if (!t) return std::unexpected(t.error());
+  auto impl = std::make_unique<Impl>();
+  impl->participant = std::move(participant);
+  const Qos qos = segments_qos(kSegmentHistory);
+  const dds_entity_t pp = impl->participant->handle();
+  impl->reader = dds_create_reader(pp, *t, qos.get(), nullptr);
+  if (impl->reader < 0) {
+    const dds_return_t rc = impl->reader;
+    impl->reader = 0;
+    return fail(Errc::io, "dds: reader on \"" + topic + "\": " + dds_strretcode(rc));
+  }
+  impl->waitset = dds_create_waitset(pp);
+  impl->condition = dds_create_readcondition(impl->reader, DDS_ANY_STATE);
+  if (impl->waitset < 0 || impl->condition < 0 ||
+      dds_waitset_attach(impl->waitset, impl->condition, impl->condition) < 0) {
+    return fail(Errc::internal, "dds: waitset for \"" + topic + "\" refused");
+  }
+  return SegmentReader(std::move(impl));
+}
+
+SegmentReader::SegmentReader(std::unique_ptr<Impl> impl) noexcept : impl_(std::move(impl)) {}
+SegmentReader::SegmentReader(SegmentReader&&) noexcept = default;
+SegmentReader& SegmentReader::operator=(SegmentReader&&) noexcept = default;
+SegmentReader::~SegmentReader() = default;
+
+Status SegmentReader::take(std::vector<SegmentSample>& out, Nanos timeout_ns) {
+  out.clear();
+  const dds_return_t w = dds_waitset_wait(impl_->waitset, nullptr, 0, timeout_ns);
+  if (w < 0) return fail(Errc::io, std::string("dds: wait: ") + dds_strretcode(w));
+  constexpr std::size_t kBatch = 8;
+  std::array<void*, kBatch> samples{};
+  std::array<dds_sample_info_t, kBatch> infos{};
+  for (;;) {
+    samples[0] = nullptr;
+    const dds_return_t n = dds_take(impl_->reader, samples.data(), infos.data(), kBatch, kBatch);
+    if (n < 0) return fail(Errc::io, std::string("dds: take: ") + dds_strretcode(n));
+    for (dds_return_t i = 0; i < n; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      if (!infos[k].valid_data) continue;
+      const Sample& s = *static_cast<const Sample*>(samples[k]);
+      if (s.pixels._length != static_cast<std::uint64_t>(s.width) * s.height || s.width == 0 || s.height == 0) {
+        ++impl_->bad;
+        continue;
+      }
+      SegmentSample o;
+      o.sid = s.sid;
+      o.frame_id = s.frame_id;
+      o.box_x = s.box_x;
+      o.box_y = s.box_y;
+      o.box_w = s.box_w;
+      o.box_h = s.box_h;
+      o.range_mm = s.range_mm;
+      o.scale = s.scale;
+      o.t_capture_ns = s.t_capture_ns;
+      o.flags = s.flags;
+      o.width = s.width;
+      o.height = s.height;
+      o.pixels.assign(s.pixels._buffer, s.pixels._buffer + s.pixels._length);
+      out.push_back(std::move(o));
+    }
+    if (n > 0) dds_return_loan(impl_->reader, samples.data(), n);
+    if (static_cast<std::size_t>(n) < kBatch) return {};
+  }
+}
+
+std::uint64_t SegmentReader::bad() const noexcept { return impl_->bad; }
+
+std::size_t SegmentReader::matched_writers() const {
+  dds_subscription_matched_status_t st{};
+  if (dds_get_subscription_matched_status(impl_->reader, &st) < 0) return 0;
+  return st.current_count;
+}
+
+}  // namespace rangesift::dds

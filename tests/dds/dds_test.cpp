@@ -1,0 +1,196 @@
+// The DDS output's pieces in one process: the Cyclone configuration built from [dds], the [dds] section's
+// validation, the IDL and the ROS 2 .msg staying field-for-field identical, and a writer -> reader round trip on
+// loopback inside a private network namespace (nothing leaves the machine).
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <thread>
+
+#include "config/config.hpp"
+#include "dds/detections.hpp"
+#include "dds/participant.hpp"
+#include "netns.hpp"
+
+namespace rangesift {
+namespace {
+
+std::string read(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// The smallest configuration the loader accepts, plus `extra`.
+const std::string kBase = R"(
+[[camera]]
+name = "colour"
+role = "colour"
+driver = "synthetic"
+[[camera]]
+name = "range"
+role = "range"
+driver = "synthetic"
+[[scene.object]]
+name = "a"
+image = "a.ppm"
+[search]
+database = "x.rsdb"
+)";
+
+Result<config::Config> load(const std::string& extra) {
+  return config::load_text(kBase + extra, "t.toml", "/tmp", nullptr);
+}
+
+TEST(CycloneXml, InterfacesByNameOrAddressAndTheRawOverride) {
+  config::DdsSection s;
+  EXPECT_EQ(dds::cyclone_xml(s), "");  // Cyclone's own defaults (and CYCLONEDDS_URI)
+  s.interfaces = {"lo", "192.168.7.2", "we\"ird<"};
+  EXPECT_EQ(dds::cyclone_xml(s),
+            "<CycloneDDS><Domain Id=\"any\"><General><Interfaces><NetworkInterface name=\"lo\"/>"
+            "<NetworkInterface address=\"192.168.7.2\"/><NetworkInterface name=\"we&quot;ird&lt;\"/>"
+            "</Interfaces></General></Domain></CycloneDDS>");
+  s.xml = "<CycloneDDS/>";
+  EXPECT_EQ(dds::cyclone_xml(s), "<CycloneDDS/>");
+}
+
+TEST(DdsConfig, SectionIsReadAndBadValuesAreNamed) {
+  auto c = load("[dds]\nenabled = true\ndomain_id = 7\ninterfaces = [\"lo\"]\n");
+  ASSERT_TRUE(c) << c.error().message();
+  EXPECT_TRUE(c->dds.enabled);
+  EXPECT_EQ(c->dds.domain_id, 7);
+  EXPECT_EQ(c->dds.interfaces, std::vector<std::string>{"lo"});
+  EXPECT_EQ(c->dds.topic, "rt/rangesift/detections");
+
+  auto d = load("");
+  ASSERT_TRUE(d);
+  EXPECT_FALSE(d->dds.enabled);  // off unless asked for
+
+  auto bad = load("[dds]\ndomain_id = 300\ninterfaces = \"lo\"\ntopic = \"rt/a b\"\ncolour = 1\n");
+  ASSERT_FALSE(bad);
+  const std::string m = bad.error().message();
+  EXPECT_NE(m.find("dds.domain_id: 300: out of range"), std::string::npos) << m;
+  EXPECT_NE(m.find("dds.interfaces: \"lo\": expected an array of strings"), std::string::npos) << m;
+  EXPECT_NE(m.find("dds.topic: \"rt/a b\""), std::string::npos) << m;
+  EXPECT_NE(m.find("colour"), std::string::npos) << m;  // unknown key named
+  EXPECT_NE(m.find("t.toml:"), std::string::npos) << m;
+}
+
+// (name, IDL type) of each field, in order; the .msg's ROS types mapped to IDL's.
+std::vector<std::pair<std::string, std::string>> idl_fields() {
+  const std::string text = read(RANGESIFT_SOURCE_DIR "/src/dds/idl/Detection.idl");
+  const auto open = text.find("struct Detection_ {");
+  const auto close = text.find("};", open);
+  std::vector<std::pair<std::string, std::string>> out;
+  const std::regex field(R"(^\s*([a-z ]+?)\s+([a-z_]+);)");
+  std::stringstream lines(text.substr(open, close - open));
+  for (std::string line; std::getline(lines, line);) {
+    std::smatch m;
+    if (std::regex_search(line, m, field)) out.emplace_back(m[2], m[1]);
+  }
+  return out;
+}
+
+std::vector<std::pair<std::string, std::string>> msg_fields() {
+  const std::map<std::string, std::string> to_idl{{"uint64", "unsigned long long"},
+                                                  {"int64", "long long"},
+                                                  {"uint32", "unsigned long"},
+                                                  {"int32", "long"},
+                                                  {"float32", "float"},
+                                                  {"float64", "double"},
+                                                  {"string", "string"}};
+  std::vector<std::pair<std::string, std::string>> out;
+  std::stringstream lines(read(RANGESIFT_SOURCE_DIR "/src/dds/idl/Detection.msg"));
+  for (std::string line; std::getline(lines, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    std::stringstream w(line);
+    std::string type, name;
+    w >> type >> name;
+    auto it = to_idl.find(type);
+    out.emplace_back(name, it == to_idl.end() ? "?" + type : it->second);
+  }
+  return out;
+}
+
+TEST(DetectionType, IdlAndRos2MessageAgreeFieldForField) {
+  const auto idl = idl_fields();
+  ASSERT_EQ(idl.size(), 18u);  // every field of the UDP datagram, plus the object name
+  EXPECT_EQ(idl, msg_fields());
+}
+
+// Once per process, before any DDS thread exists.
+bool private_network() {
+  static const bool ok = testing::enter_private_netns();
+  return ok;
+}
+
+config::DdsSection loopback(int domain) {
+  config::DdsSection s;
+  s.enabled = true;
+  s.domain_id = domain;
+  s.interfaces = {"lo"};
+  return s;
+}
+
+TEST(DetectionTopic, RosNamedTypeRoundTripsEveryFieldReliably) {
+  if (!dds::available()) GTEST_SKIP() << "built without Cyclone DDS";
+  if (!private_network()) GTEST_SKIP() << "no private network namespace";
+  auto p = dds::Participant::open(loopback(11));
+  ASSERT_TRUE(p) << p.error().message();
+  auto w = dds::DetectionWriter::open(*p, "rt/rangesift/detections");
+  ASSERT_TRUE(w) << w.error().message();
+  auto r = dds::DetectionReader::open(*p, "rt/rangesift/detections");
+  ASSERT_TRUE(r) << r.error().message();
+  EXPECT_EQ(w->type_name(), dds::kDetectionTypeName);
+  EXPECT_EQ(w->topic_name(), "rt/rangesift/detections");
+  for (int i = 0; i < 200 && (w->matched_readers() == 0 || r->matched_writers() == 0); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_EQ(w->matched_readers(), 1u);
+
+  std::vector<dds::Detection> sent;
+  for (std::uint64_t i = 0; i < 100; ++i) {
+    net::ResultDatagram d{};
+    d.sequence = i;
+    d.sid = 1000 + i;
+    d.frame_id = 7 * i;
+    d.object_id = i % 3 == 0 ? -1 : static_cast<std::int32_t>(i % 5);
+    d.runner_up_id = 2;
+    d.votes = static_cast<std::uint32_t>(i);
+    d.runner_up_votes = 1;
+    d.descriptors = 500;
+    d.box_x = -3;
+    d.box_y = 4;
+    d.box_w = 50;
+    d.box_h = 60;
+    d.range_mm = 2500.5F;
+    d.scale = 0.75F;
+    d.t_capture_ns = 123456789012345;
+    d.t_publish_ns = 123456789012345 + static_cast<Nanos>(i);
+    d.flags = net::kRecognised | net::kRescaled;
+    const std::string name = d.object_id < 0 ? "" : "object-" + std::to_string(d.object_id);
+    ASSERT_TRUE(w->publish(d, name));
+    sent.push_back({d, name});
+  }
+  std::vector<dds::Detection> got, batch;
+  for (int i = 0; i < 100 && got.size() < sent.size(); ++i) {
+    ASSERT_TRUE(r->take(batch, 50'000'000));
+    got.insert(got.end(), batch.begin(), batch.end());
+  }
+  EXPECT_EQ(got, sent);  // all of them, in order, every field
+}
+
+TEST(DetectionTopic, ParticipantRefusesABadConfigurationWithItsText) {
+  if (!dds::available()) GTEST_SKIP() << "built without Cyclone DDS";
+  if (!private_network()) GTEST_SKIP() << "no private network namespace";
+  config::DdsSection s = loopback(12);
+  s.interfaces = {"no-such-interface0"};
+  auto p = dds::Participant::open(s);
+  ASSERT_FALSE(p);
+  EXPECT_NE(p.error().message().find("no-such-interface0"), std::string::npos) << p.error().message();
+}
+
+}  // namespace
+}  // namespace rangesift
