@@ -4,7 +4,7 @@ add_library(rangesift_daemon pipeline.cpp stage_options.cpp camera_factory.cpp s
                              camera_mailbox.cpp usb_wiring.cpp reload.cpp)
 target_include_directories(rangesift_daemon PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(rangesift_daemon PUBLIC rangesift_base rangesift_ipc rangesift_config rangesift_net rangesift_camera
-                      rangesift_db rangesift_record rangesift_tap rangesift::opencv_core rangesift::opencv_imgproc
+                      rangesift_db rangesift_record rangesift_tap rangesift_dds rangesift::opencv_core rangesift::opencv_imgproc
                       PRIVATE rangesift_camera_factory PkgConfig::SYSTEMD Threads::Threads rangesift_flags)
 target_link_libraries(rangesift_daemon PUBLIC rangesift_sift rangesift_fusion rangesift_segment rangesift_search)
 # Camera control: USB wiring (drivers/usb) and the SIGHUP diff of the TOML file (toml++).

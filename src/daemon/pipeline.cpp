@@ -17,6 +17,7 @@
 #include "daemon/synthetic_camera.hpp"
 #include "daemon/usb_wiring.hpp"
 #include "db/database.hpp"
+#include "dds/detections.hpp"
 #include "fusion/fuser.hpp"
 #include "ipc/freshest_ring.hpp"
 #include "ipc/spsc_ring.hpp"
@@ -203,6 +204,8 @@ struct Pipeline::Impl {
   std::vector<std::unique_ptr<Edge<JobToken>>> to_sift, from_sift;
   std::unique_ptr<Edge<JobToken>> to_broadcast;
   std::optional<net::Sender> sender;
+  std::optional<dds::DetectionWriter> dds_out;  // [dds] enabled: every result also on the DDS topic
+  std::atomic<std::uint64_t> dds_published{0}, dds_failures{0};
 
   std::vector<std::unique_ptr<StageRecord>> records;
   StageRecord *fusion_rec = nullptr, *segment_rec = nullptr, *search_rec = nullptr, *broadcast_rec = nullptr;
@@ -545,6 +548,7 @@ struct Pipeline::Impl {
     setup_thread("broadcast", cfg.threads.broadcast);
     std::array<std::uint8_t, net::kDatagramBytes> bytes{};
     std::uint64_t drops_seen = 0;
+    log::RateLimit dds_limit(1'000'000'000, 1);
     while (!stopping.load(std::memory_order_relaxed)) {
       broadcast_rec->perf.beat(monotonic_ns());
       auto tok = to_broadcast->pop_wait(kPollNs);
@@ -574,12 +578,24 @@ struct Pipeline::Impl {
       d.t_publish_ns = monotonic_ns();
       net::encode(d, bytes);
       sender->send(bytes);
+      if (dds_out) publish_dds(d, dds_limit);
       results.fetch_add(1, std::memory_order_relaxed);
       latency.record(d.t_capture_ns, d.t_publish_ns);
       if (scene) score(job, d);
       tap->on_result(d);
       job_pool->release(*tok);
       broadcast_rec->perf.record(t0, monotonic_ns());
+    }
+  }
+
+  // The same result on the DDS topic; a failure is counted and logged, never stops the UDP output.
+  void publish_dds(const net::ResultDatagram& d, log::RateLimit& limit) {
+    const std::string_view name = d.object_id >= 0 ? database->object_name(d.object_id) : std::string_view();
+    if (auto st = dds_out->publish(d, name); st) {
+      dds_published.fetch_add(1, std::memory_order_relaxed);
+    } else {
+      dds_failures.fetch_add(1, std::memory_order_relaxed);
+      if (limit.allow()) RS_LOG(warning, "dds", "%s", st.error().message().c_str());
     }
   }
 
@@ -712,6 +728,14 @@ Result<std::unique_ptr<Pipeline>> Pipeline::create(const config::Config& cfg, Ta
   auto sender = net::Sender::open(make_endpoint(cfg));
   if (!sender) return std::unexpected(sender.error().context("output"));
   m.sender.emplace(std::move(*sender));
+  if (cfg.dds.enabled) {
+    auto participant = dds::Participant::open(cfg.dds);
+    if (!participant) return std::unexpected(participant.error().context("dds"));
+    auto writer = dds::DetectionWriter::open(std::move(*participant), cfg.dds.topic);
+    if (!writer) return std::unexpected(writer.error().context("dds"));
+    m.dds_out.emplace(std::move(*writer));
+    RS_LOG(info, "dds", "publishing results on \"%s\" (domain %d)", cfg.dds.topic.c_str(), cfg.dds.domain_id);
+  }
 
   // Stage records and their input edges.
   for (Impl::Source* s : {&m.colour, &m.range}) (void)s;
@@ -879,6 +903,8 @@ PipelineTotals Pipeline::totals() const {
   PipelineTotals t;
   t.results = m.results.load(std::memory_order_relaxed);
   t.send_failures = m.sender ? m.sender->failures() : 0;
+  t.dds_published = m.dds_published.load(std::memory_order_relaxed);
+  t.dds_failures = m.dds_failures.load(std::memory_order_relaxed);
   t.segment_drops = m.segment_drops.load(std::memory_order_relaxed);
   t.latency = m.latency.snapshot().work;
   t.accuracy = Accuracy{m.gt_segments.load(), m.gt_right.load(), m.gt_objects.load(), m.gt_objects_right.load()};

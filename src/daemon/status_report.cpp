@@ -63,6 +63,8 @@ std::string format_json(const std::vector<StageView>& stages, const PipelineTota
   append(out, "],\"results\":%llu,\"send_failures\":%llu,\"segment_drops\":%llu,\"watchdog_pings\":%llu,",
          static_cast<unsigned long long>(t.results), static_cast<unsigned long long>(t.send_failures),
          static_cast<unsigned long long>(t.segment_drops), static_cast<unsigned long long>(pets));
+  append(out, "\"dds_published\":%llu,\"dds_failures\":%llu,", static_cast<unsigned long long>(t.dds_published),
+         static_cast<unsigned long long>(t.dds_failures));
   append(out, "\"latency_p50_ms\":%.3f,\"latency_p99_ms\":%.3f,\"latency_max_ms\":%.3f,", ms(t.latency.p50),
          ms(t.latency.p99), ms(t.latency.max));
   append(out, "\"gt_segments\":%llu,\"gt_right\":%llu,\"gt_objects\":%llu,\"gt_objects_right\":%llu,",
