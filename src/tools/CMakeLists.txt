@@ -7,6 +7,7 @@ add_executable(rangesift
   camera_command.cpp      # camera list / camera set
   config_command.cpp      # config check
   db_command.cpp          # db build|add|remove|list|inspect|verify
+  dds_command.cpp         # dds listen
   object_images.cpp
   demo_command.cpp
   listen_command.cpp
@@ -14,14 +15,15 @@ add_executable(rangesift
   play_command.cpp
   segment_command.cpp
   sift_command.cpp
-  status_command.cpp)
+  status_command.cpp
+  worker_command.cpp)     # worker (remote SIFT + search over DDS)
 target_include_directories(rangesift PRIVATE ${PROJECT_SOURCE_DIR}/src ${CLI11_INCLUDE_DIR} ${TOMLPP_INCLUDE_DIR})
 target_compile_definitions(rangesift PRIVATE RANGESIFT_VERSION="${PROJECT_VERSION}"
                            RANGESIFT_DEMO_CONFIG="${CMAKE_BINARY_DIR}/config/demo.toml"
                            RANGESIFT_WITH_IMGCODECS=$<BOOL:${RANGESIFT_WITH_IMGCODECS}>
                            RANGESIFT_WITH_ICEORYX=$<BOOL:${RANGESIFT_WITH_ICEORYX}>)
 target_link_libraries(rangesift PRIVATE
-  rangesift_daemon rangesift_db rangesift_search rangesift_sift rangesift_segment rangesift_record rangesift_v4l2
+  rangesift_daemon rangesift_dds rangesift_db rangesift_search rangesift_sift rangesift_segment rangesift_record rangesift_v4l2
   rangesift::opencv_imgproc rangesift_base rangesift_flags)
 if(RANGESIFT_WITH_ARAVIS)
   target_link_libraries(rangesift PRIVATE rangesift_aravis)

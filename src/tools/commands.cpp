@@ -8,12 +8,14 @@ void register_camera(CLI::App& app, int& exit_code);
 void register_config(CLI::App& app, int& exit_code);
 void register_db(CLI::App& app, int& exit_code);
 void register_demo(CLI::App& app, int& exit_code);
+void register_dds(CLI::App& app, int& exit_code);
 void register_listen(CLI::App& app, int& exit_code);
 void register_match(CLI::App& app, int& exit_code);
 void register_play(CLI::App& app, int& exit_code);
 void register_segment(CLI::App& app, int& exit_code);
 void register_sift(CLI::App& app, int& exit_code);
 void register_status(CLI::App& app, int& exit_code);
+void register_worker(CLI::App& app, int& exit_code);
 #if RANGESIFT_WITH_IMGCODECS
 void register_export(CLI::App& app, int& exit_code);
 void register_import(CLI::App& app, int& exit_code);
@@ -28,7 +30,7 @@ void register_monitor(CLI::App& app, int& exit_code);
 namespace {
 using Register = void (*)(CLI::App&, int&);
 constexpr Register kVerbs[] = {
-    register_version_info, register_camera, register_config, register_db, register_demo,
+    register_version_info, register_camera, register_config, register_db,     register_dds, register_demo,
 #if RANGESIFT_WITH_IMGCODECS  // image files: export/import PNG
     register_export,       register_import,
 #endif
@@ -40,7 +42,7 @@ constexpr Register kVerbs[] = {
 #if RANGESIFT_WITH_ICEORYX  // record attaches to the daemon's taps
     register_record,
 #endif
-    register_segment,      register_sift,   register_status,
+    register_segment,      register_sift,   register_status, register_worker,
 };
 }  // namespace
 
