@@ -4,3 +4,24 @@ rangesift_test(test_dds SOURCES dds_test.cpp ${PROJECT_SOURCE_DIR}/tests/drivers
                LIBS rangesift_dds rangesift_config)
 target_include_directories(test_dds PRIVATE ${PROJECT_SOURCE_DIR}/tests/drivers)
 
+if(TARGET rangesiftd)
+  rangesift_test(test_dds_daemon SOURCES dds_daemon_test.cpp ${PROJECT_SOURCE_DIR}/tests/drivers/netns.cpp
+                 LIBS rangesift_daemon rangesift_dds LABELS functional)
+  target_include_directories(test_dds_daemon PRIVATE ${PROJECT_SOURCE_DIR}/tests/drivers
+                             ${PROJECT_SOURCE_DIR}/tests/functional)
+  add_dependencies(test_dds_daemon rangesiftd rangesift rangesift_demo)
+  target_compile_definitions(test_dds_daemon PRIVATE
+    RANGESIFTD_PATH="$<TARGET_FILE:rangesiftd>" RANGESIFT_CLI_PATH="$<TARGET_FILE:rangesift>"
+    RANGESIFT_DEMO_CONFIG_PATH="${CMAKE_BINARY_DIR}/config/demo.toml")
+endif()
+
+if(TARGET rangesift)
+  rangesift_test(test_dds_worker SOURCES dds_worker_test.cpp ${PROJECT_SOURCE_DIR}/tests/drivers/netns.cpp
+                 LIBS rangesift_daemon rangesift_dds LABELS functional)
+  target_include_directories(test_dds_worker PRIVATE ${PROJECT_SOURCE_DIR}/tests/drivers
+                             ${PROJECT_SOURCE_DIR}/tests/functional)
+  add_dependencies(test_dds_worker rangesift rangesift_demo)
+  target_compile_definitions(test_dds_worker PRIVATE
+    RANGESIFTD_PATH="$<TARGET_FILE:rangesiftd>" RANGESIFT_CLI_PATH="$<TARGET_FILE:rangesift>"
+    RANGESIFT_DEMO_CONFIG_PATH="${CMAKE_BINARY_DIR}/config/demo.toml")
+endif()

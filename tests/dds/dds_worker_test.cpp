@@ -1,0 +1,141 @@
+// `rangesift worker` as a separate process in a private network namespace (only lo up): a segment published on
+// "rt/rangesift/segments" comes back on "rt/rangesift/worker_results" with exactly the result our own SIFT and
+// search give locally; the worker's liveliness is seen, and a killed worker is seen as gone.
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include "config/config.hpp"
+#include "daemon/scene.hpp"
+#include "daemon/stage_options.hpp"
+#include "daemon_harness.hpp"
+#include "db/database.hpp"
+#include "dds/detections.hpp"
+#include "dds/segments.hpp"
+#include "netns.hpp"
+#include "search/searcher.hpp"
+#include "sift/sifter.hpp"
+
+namespace rangesift::test {
+namespace {
+
+template <class Pred>
+bool eventually(Pred pred, int timeout_ms) {
+  const Nanos end = monotonic_ns() + static_cast<Nanos>(timeout_ms) * 1'000'000;
+  while (monotonic_ns() < end) {
+    if (pred()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return pred();
+}
+
+TEST(DdsWorker, AnswersASegmentAsLocalProcessingWouldAndIsSeenToDie) {
+  if (!dds::available()) GTEST_SKIP() << "built without Cyclone DDS";
+  if (!rangesift::testing::enter_private_netns()) GTEST_SKIP() << "no private network namespace";
+  const std::string dir = temp_dir("dds-worker");
+  std::map<std::string, std::string> env{{"RANGESIFT__DDS__DOMAIN_ID", "23"},
+                                         {"RANGESIFT__DDS__INTERFACES", "[\"lo\"]"}};
+  std::vector<std::string> env_text;
+  for (auto& [k, v] : env) env_text.push_back(k + "=" + v);
+  std::vector<char*> envp;
+  for (auto& e : env_text) envp.push_back(e.data());
+  envp.push_back(nullptr);
+  auto cfg = config::load_file(kDemoConfig, envp.data());
+  ASSERT_TRUE(cfg) << cfg.error().message();
+  auto database = db::Database::open(cfg->search.database);
+  ASSERT_TRUE(database) << database.error().message();
+
+  // A segment: the graf poster as the demo camera sees it at about 2.4 m, grey.
+  const std::string photo = std::filesystem::path(kDemoConfig).parent_path().string() + "/demo/graf.ppm";
+  auto bgr = daemon::read_ppm(photo);
+  ASSERT_TRUE(bgr) << bgr.error().message();
+  cv::Mat grey, small;
+  cv::cvtColor(*bgr, grey, cv::COLOR_BGR2GRAY);
+  cv::resize(grey, small, cv::Size(140, 140 * grey.rows / grey.cols), 0, 0, cv::INTER_AREA);
+  dds::SegmentSample seg;
+  seg.sid = 42;
+  seg.frame_id = 7;
+  seg.box_x = 10;
+  seg.box_y = 20;
+  seg.box_w = small.cols;
+  seg.box_h = small.rows;
+  seg.range_mm = 2400;
+  seg.t_capture_ns = 123456789;
+  seg.width = static_cast<std::uint32_t>(small.cols);
+  seg.height = static_cast<std::uint32_t>(small.rows);
+  seg.pixels.assign(small.datastart, small.dataend);
+
+  // The same work locally, with the same configuration.
+  const config::RuntimeParams params = config::runtime_params(*cfg);
+  sift::Sifter sifter(daemon::make_sift_options(*cfg, params));
+  search::Searcher searcher(*database, daemon::make_search_options(*cfg, params));
+  sift::Features features;
+  ASSERT_TRUE(sifter.process(small, features));
+  auto local = searcher.process(features);
+  ASSERT_TRUE(local) << local.error().message();
+  ASSERT_EQ(database->object_name(local->object_id), "graf") << "the reference itself must recognise the poster";
+
+  auto participant = dds::Participant::open(cfg->dds);
+  ASSERT_TRUE(participant) << participant.error().message();
+  auto to_worker = dds::SegmentWriter::open(*participant, std::string(dds::kSegmentsTopic));
+  ASSERT_TRUE(to_worker) << to_worker.error().message();
+  auto from_worker = dds::DetectionReader::open(*participant, std::string(dds::kWorkerResultsTopic));
+  ASSERT_TRUE(from_worker) << from_worker.error().message();
+  EXPECT_EQ(from_worker->live_writers(), 0u);
+
+  Subprocess worker({kCli, "worker", "--config", kDemoConfig, "--seconds", "60"}, env, dir + "/w.out", dir + "/w.err");
+  ASSERT_TRUE(eventually([&] { return to_worker->matched_readers() == 1 && from_worker->live_writers() == 1; }, 15000))
+      << read_file(dir + "/w.err");
+
+  // Best-effort: publish again until the answer arrives.
+  std::vector<dds::Detection> got, batch;
+  for (int i = 0; i < 40 && got.empty(); ++i) {
+    ASSERT_TRUE(to_worker->publish(seg));
+    ASSERT_TRUE(from_worker->take(batch, 250'000'000));
+    for (auto& b : batch) {
+      if (b.result.sid == seg.sid) got.push_back(b);
+    }
+  }
+  ASSERT_FALSE(got.empty()) << read_file(dir + "/w.err");
+  const net::ResultDatagram& r = got.front().result;
+  EXPECT_EQ(r.object_id, local->object_id);
+  EXPECT_EQ(r.votes, local->votes);
+  EXPECT_EQ(r.runner_up_id, local->runner_up_id);
+  EXPECT_EQ(r.runner_up_votes, local->runner_up_votes);
+  EXPECT_EQ(r.descriptors, features.size());
+  EXPECT_EQ(got.front().object_name, "graf");
+  EXPECT_NE(r.flags & net::kRecognised, 0u);
+  EXPECT_EQ(r.frame_id, seg.frame_id);
+  EXPECT_EQ(r.box_x, seg.box_x);
+  EXPECT_EQ(r.box_w, seg.box_w);
+  EXPECT_EQ(r.range_mm, seg.range_mm);
+  EXPECT_EQ(r.t_capture_ns, seg.t_capture_ns);
+
+  // A killed worker (no goodbye) is seen as not alive once its liveliness lease runs out.
+  worker.signal(SIGKILL);
+  EXPECT_EQ(worker.wait(2000), -2);
+  EXPECT_TRUE(eventually([&] { return from_worker->live_writers() == 0; }, 5000)) << "lease 1 s";
+}
+
+TEST(DdsWorker, SegmentWriterRefusesPixelsThatDoNotFitTheSize) {
+  if (!dds::available()) GTEST_SKIP() << "built without Cyclone DDS";
+  if (!rangesift::testing::enter_private_netns()) GTEST_SKIP() << "no private network namespace";
+  config::DdsSection s;
+  s.domain_id = 24;
+  s.interfaces = {"lo"};
+  auto p = dds::Participant::open(s);
+  ASSERT_TRUE(p) << p.error().message();
+  auto w = dds::SegmentWriter::open(*p, std::string(dds::kSegmentsTopic));
+  ASSERT_TRUE(w) << w.error().message();
+  dds::SegmentSample seg;
+  seg.sid = 5;
+  seg.width = 10;
+  seg.height = 10;
+  seg.pixels.resize(99);
+  auto st = w->publish(seg);
+  ASSERT_FALSE(st);
+  EXPECT_NE(st.error().message().find("99 pixels for 10x10"), std::string::npos) << st.error().message();
+}
+
+}  // namespace
+}  // namespace rangesift::test
