@@ -27,7 +27,7 @@ struct Accuracy {
 struct PipelineTotals {
   std::uint64_t results = 0, send_failures = 0, segment_drops = 0;
   std::uint64_t dds_published = 0, dds_failures = 0;  // [dds] output (0 when disabled)
-  Percentiles latency;  // capture -> publish, ns
+  Percentiles latency;                                // capture -> publish, ns
   Accuracy accuracy;
   std::uint32_t params_generation = 0;
 };
