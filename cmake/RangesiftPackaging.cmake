@@ -149,6 +149,9 @@ if(RANGESIFT_WITH_ICEORYX)
   # libraries of the taps + iox-roudi for rangesift-roudi.service
   list(APPEND _deps libiceoryx-posh2 libiceoryx-hoofs2 libiceoryx-platform2 iceoryx)
 endif()
+if(RANGESIFT_WITH_DDS)
+  list(APPEND _deps libddsc0debian)  # the DDS detections topic and remote workers (src/dds)
+endif()
 list(JOIN _deps ", " CPACK_DEBIAN_PACKAGE_DEPENDS)
 
 set(CPACK_GENERATOR DEB)
