@@ -183,6 +183,14 @@ int run_record(const Args& a) {
     std::fprintf(stderr, "\nrangesift record: %s\n", st.error().message().c_str());
     return 1;
   }
+  if (status != 0) {
+    // Frames still in the writer's buffer when the write failed are not in the file: do not count them as recorded.
+    std::fprintf(stderr,
+                 "rangesift record: stopped; %s holds the complete records written before the error (check it with "
+                 "`rangesift play --info %s`)\n",
+                 a.out.c_str(), a.out.c_str());
+    return status;
+  }
   std::fprintf(stderr, "\rrecorded %s: %llu frames, %.1f MB, %.1f s, %llu missed          \n", a.out.c_str(),
                static_cast<unsigned long long>(frames), static_cast<double>(writer->bytes()) / 1e6,
                ns_to_ms(monotonic_ns() - t0) / 1000, static_cast<unsigned long long>(gaps));

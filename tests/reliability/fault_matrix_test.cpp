@@ -1,5 +1,6 @@
-// The fault matrix of issue #11 (the rows that need neither iceoryx nor Aravis): rangesiftd as a subprocess on the
-// synthetic demo, real sockets (unix, UDP on loopback or inside a private network namespace), one test per row.
+// The fault matrix of issue #11 (the rows that need no Aravis; the RouDi rows are in tests/tap): rangesiftd as a
+// subprocess on the synthetic demo, real sockets (unix, UDP on loopback or inside a private network namespace), one
+// test per row. Disk full while recording starts its own RouDi (iceoryx builds only).
 // The whole binary is one CTest test so the table printed at the end holds every row.
 #include <arpa/inet.h>
 #include <netinet/in.h>
@@ -8,8 +9,12 @@
 #include <array>
 #include <cmath>
 #include <random>
+#include <sstream>
 
 #include "net/protocol.hpp"
+#if RANGESIFT_WITH_ICEORYX
+#include "roudi_fixture.hpp"
+#endif
 #include "reliability.hpp"
 
 namespace rangesift::test {
@@ -204,6 +209,109 @@ TEST(FaultMatrix, UdpDestinationUnreachable) {
   row.check(names_errno, "the log should name the error");
   row.check(colour_fps >= 15 * 0.6, "capture lost its rate");
   row.check(rc == 0, "exit status 0 after SIGTERM");
+  table().push_back(row);
+}
+
+// One counter of the "Udp:" lines in /proc/PID/net/snmp (the network namespace of that process), -1 if absent.
+double udp_snmp(pid_t pid, const std::string& name) {
+  const std::string text = read_file("/proc/" + std::to_string(pid) + "/net/snmp");
+  const auto names_at = text.find("Udp: ");
+  if (names_at == std::string::npos) return -1;
+  const auto values_at = text.find("Udp: ", names_at + 5);
+  if (values_at == std::string::npos) return -1;
+  std::istringstream names(text.substr(names_at + 5, text.find('\n', names_at) - names_at - 5));
+  std::istringstream values(text.substr(values_at + 5, text.find('\n', values_at) - values_at - 5));
+  std::string n;
+  double v = 0;
+  while (names >> n && values >> v)
+    if (n == name) return v;
+  return -1;
+}
+
+// (c2) The UDP link cannot keep up: the daemon in a private network namespace sends unicast out of a veth whose
+// root qdisc is a token bucket of 1 kbit/s (about one datagram a second) with a long queue. Queued datagrams stay
+// charged to the socket, so once its send buffer is full every non-blocking sendto fails with EAGAIN. Then the
+// queue is made short: the qdisc drops, which the kernel reports as ENOBUFS only to a socket with IP_RECVERR (the
+// daemon does not set it: ICMP errors would then fail unrelated later sends); for UDP it counts them as SndbufErrors
+// and the send looks successful. Then the qdisc is removed: sends succeed again.
+TEST(FaultMatrix, UdpSendQueueFull) {
+  Row row{"UDP send queue full: EAGAIN, ENOBUFS (throttled veth in a private netns)",
+          "sends counted as failed; log rate-limited; pipeline unaffected; sends succeed once the link drains "
+          "(qdisc drops = ENOBUFS: the kernel hides it from a UDP socket without IP_RECVERR, counted as Udp "
+          "SndbufErrors)",
+          ""};
+  DaemonRun run("enobufs", 8);
+  run.env["RANGESIFT__OUTPUT__MODE"] = "\"unicast\"";
+  run.env["RANGESIFT__OUTPUT__ADDRESS"] = "\"10.77.0.2\"";
+  // A static neighbour entry: no ARP, the datagrams go straight to the qdisc (the peer end drops them: not its MAC).
+  const std::string setup =
+      "ip link set lo up && ip link add v0 type veth peer name v1 && ip addr add 10.77.0.1/24 dev v0 && "
+      "ip link set v0 up && ip link set v1 up && ip neigh add 10.77.0.2 lladdr 02:00:00:00:00:02 dev v0 && "
+      "tc qdisc add dev v0 root tbf rate 1kbit burst 1600 limit 10000000 || exit 90; exec \"$0\" --config \"$1\"";
+  Subprocess d({"/usr/bin/unshare", "-n", "/bin/sh", "-c", setup, kDaemon, kDemoConfig}, run.env, run.dir + "/out",
+               run.dir + "/err");
+  const int early = d.wait(300);
+  if (early == 90) GTEST_SKIP() << "cannot create a veth with a tbf qdisc here: " << run.err();
+  ASSERT_TRUE(wait_results(run.socket, 20000)) << run.err();
+  const pid_t pid = d.pid();
+  auto tc = [&](const std::string& args) {
+    return std::system(("nsenter -t " + std::to_string(pid) + " -n tc " + args + " >/dev/null 2>&1").c_str());
+  };
+  // 1. The send buffer fills (a few hundred datagrams at about 1/s drained).
+  const Nanos fill_by = monotonic_ns() + 60'000'000'000;
+  while (json_number(status(run.socket), "send_failures") < 1 && monotonic_ns() < fill_by)
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  const std::string j0 = status(run.socket);
+  const Nanos t0 = monotonic_ns();
+  std::this_thread::sleep_for(std::chrono::seconds(4));
+  const std::string j1 = status(run.socket);
+  const double full_s = seconds(monotonic_ns() - t0);
+  const double full_results = json_number(j1, "results") - json_number(j0, "results");
+  const double full_failures = json_number(j1, "send_failures") - json_number(j0, "send_failures");
+  const double colour_fps = stage_number(j1, "colour", "fps");
+  const std::string err_full = run.err();
+  const bool eagain_named = err_full.find("Resource temporarily unavailable") != std::string::npos;
+  // 2. A short queue: the qdisc drops (ENOBUFS inside the kernel).
+  const int tc_short = tc("qdisc replace dev v0 root tbf rate 1kbit burst 1600 limit 1600");
+  std::this_thread::sleep_for(std::chrono::seconds(1));  // the old queue is gone with its qdisc
+  const std::string j2 = status(run.socket);
+  const double sndbuf0 = udp_snmp(pid, "SndbufErrors");
+  std::this_thread::sleep_for(std::chrono::seconds(3));
+  const std::string j3 = status(run.socket);
+  const double drop_results = json_number(j3, "results") - json_number(j2, "results");
+  const double drop_failures = json_number(j3, "send_failures") - json_number(j2, "send_failures");
+  const double sndbuf_errors = udp_snmp(pid, "SndbufErrors") - sndbuf0;
+  // 3. No qdisc: the link drains at once.
+  const int tc_del = tc("qdisc del dev v0 root");
+  std::this_thread::sleep_for(std::chrono::seconds(1));
+  const std::string j4 = status(run.socket);
+  std::this_thread::sleep_for(std::chrono::seconds(3));
+  const std::string j5 = status(run.socket);
+  const double free_results = json_number(j5, "results") - json_number(j4, "results");
+  const double free_failures = json_number(j5, "send_failures") - json_number(j4, "send_failures");
+  const bool alive = d.running();
+  d.signal(SIGTERM);
+  const int rc = d.wait(3000);
+  const std::string err = run.err();
+  const std::size_t lines = count_lines(err, "result send failed");
+  const double log_window_s = seconds(monotonic_ns() - t0) + 60;  // generously: the limit is 1 line/s
+  row.observed =
+      fmt("queue full: %.0f of %.0f sends failed in %.1f s (EAGAIN named: %s), colour %.1f fps; short queue: %.0f "
+          "results, %.0f failures seen, %.0f kernel SndbufErrors (ENOBUFS); no qdisc: %.0f results, %.0f failures; "
+          "%zu log lines in all",
+          full_failures, full_results, full_s, eagain_named ? "yes" : "no", colour_fps, drop_results, drop_failures,
+          sndbuf_errors, free_results, free_failures, lines);
+  row.check(full_results > 5, "results stopped while the send queue was full");
+  // About one datagram a second still drains; every other send fails and is counted.
+  row.check(full_failures >= full_results - 2 * full_s - 2 && full_failures <= full_results,
+            "sends into a full send buffer should fail and be counted");
+  row.check(eagain_named, "the log should name the error (EAGAIN)\n" + err_full);
+  row.check(colour_fps >= 15 * 0.6, "capture lost its rate");
+  row.check(tc_short == 0 && tc_del == 0, "tc in the daemon's network namespace failed");
+  row.check(drop_results > 5 && sndbuf_errors > 0, "the short queue should drop (kernel SndbufErrors)");
+  row.check(free_results > 5 && free_failures == 0, "sends should succeed again once the link drains");
+  row.check(lines >= 1 && static_cast<double>(lines) <= log_window_s, "the log is not rate-limited (1 line/s)");
+  row.check(alive && rc == 0, "the daemon should keep running and exit 0 after SIGTERM");
   table().push_back(row);
 }
 
@@ -437,6 +545,70 @@ TEST(FaultMatrix, DiskFullWhileWritingADatabase) {
   std::printf("[ disk full ] %s", err.c_str());
   table().push_back(row);
 }
+
+#if RANGESIFT_WITH_ICEORYX
+// (f) Disk full while recording: `rangesift record` (the daemon's fused tap, through a RouDi this test starts) into a
+// 6 MiB tmpfs mounted in a private mount namespace: about six colour/range pairs of the demo fit. The recorder must
+// stop with an error naming the file and ENOSPC, the daemon must not notice, and the recording must read (with the
+// project's reader, `rangesift play --info`) up to its last complete record.
+TEST(FaultMatrix, DiskFullWhileRecording) {
+  Row row{"disk full while recording (`rangesift record` into a tmpfs in a private mount ns)",
+          "clear error naming the file; the daemon keeps running; the recording readable up to its last complete "
+          "record",
+          ""};
+  if (tap::roudi_present()) GTEST_SKIP() << "a RouDi is already running on this host; this test starts its own";
+  auto roudi = tap::testing::start_roudi(RANGESIFT_SOURCE_DIR "/tests/tap/roudi_daemon_test.toml");
+  ASSERT_TRUE(tap::roudi_present()) << "iox-roudi did not start";
+  DaemonRun run("recfull", 9);
+  const std::string instance = "recfull-" + std::to_string(::getpid());
+  run.env["RANGESIFT_ROUDI_CONFIG"] = RANGESIFT_SOURCE_DIR "/tests/tap/roudi_daemon_test.toml";
+  run.env["RANGESIFT_TAP_INSTANCE"] = instance;
+  Subprocess d({kDaemon, "--config", kDemoConfig}, run.env, run.dir + "/out", run.dir + "/err");
+  ASSERT_TRUE(wait_results(run.socket, 20000)) << run.err();
+  const std::string mnt = run.dir + "/mnt", rec = mnt + "/full.rsrec";
+  std::filesystem::create_directories(mnt);
+  const std::string script =
+      fmt("set -u; mount -t tmpfs -o size=6144k tmpfs '%s' || exit 90; '%s' record --instance '%s' --out '%s' "
+          "--duration 60; echo rc=$?; df -k '%s' | tail -1; '%s' play --info '%s'; echo info_rc=$?",
+          mnt.c_str(), kCli.c_str(), instance.c_str(), rec.c_str(), mnt.c_str(), kCli.c_str(), rec.c_str());
+  Subprocess sh({"/usr/bin/unshare", "-m", "/bin/sh", "-c", script}, {}, run.dir + "/rec.out", run.dir + "/rec.err");
+  const int sh_rc = sh.wait(90000);
+  const std::string out = read_file(run.dir + "/rec.out"), err = read_file(run.dir + "/rec.err");
+  if (sh_rc == 90) GTEST_SKIP() << "cannot mount a tmpfs here: " << err;
+  // The daemon after the recorder's failure: still running, still producing results.
+  const double results_then = json_number(status(run.socket), "results");
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  const double results_later = json_number(status(run.socket), "results");
+  const bool alive = d.running();
+  d.signal(SIGTERM);
+  const int rc = d.wait(5000);
+
+  std::smatch m;
+  const int record_rc = std::regex_search(out, m, std::regex("rc=(\\d+)")) ? std::stoi(m[1].str()) : -1;
+  const int info_rc = std::regex_search(out, m, std::regex("info_rc=(\\d+)")) ? std::stoi(m[1].str()) : -1;
+  const long records = std::regex_search(out, m, std::regex("records: (\\d+)")) ? std::stol(m[1].str()) : -1;
+  const std::string info_status =
+      std::regex_search(out, m, std::regex("status: ([a-z]+)")) ? m[1].str() : std::string("?");
+  const bool enospc = err.find("No space left on device") != std::string::npos;
+  const bool names = err.find("rangesift record: write(" + rec + ")") != std::string::npos ||
+                     err.find("rangesift record: writev(" + rec + ")") != std::string::npos;
+  row.observed =
+      fmt("record rc %d, ENOSPC named: %s, file named: %s; play --info: %ld complete records, status %s (rc %d); "
+          "daemon running: %s, results %.0f -> %.0f in 2 s after, exit %d",
+          record_rc, enospc ? "yes" : "no", names ? "yes" : "no", records, info_status.c_str(), info_rc,
+          alive ? "yes" : "no", results_then, results_later, rc);
+  row.check(record_rc != 0 && record_rc != -1, "rangesift record should fail on a full disk\n" + out + err);
+  row.check(enospc && names, "the error should name ENOSPC and the file\n" + err);
+  // 6 MiB: the first 4 MiB flush (4 pairs) fits; records are written whole in order, so every complete one reads.
+  row.check(records >= 8, "the recording should read up to its last complete record\n" + out);
+  row.check(info_status == "truncated" || info_status == "unclosed", "the reader should see a cut, not damage\n" + out);
+  row.check(info_rc == 3, "play --info: exit 3 (cut short) expected\n" + out);
+  row.check(alive && results_later > results_then, "the daemon should keep running and producing results");
+  row.check(rc == 0, "daemon exit status 0 after SIGTERM");
+  std::printf("[ disk full while recording ] %s%s", out.c_str(), err.c_str());
+  table().push_back(row);
+}
+#endif
 
 [[maybe_unused]] auto* const printer = ::testing::AddGlobalTestEnvironment(new TablePrinter);
 
