@@ -13,3 +13,8 @@ rangesift_test(test_daemon_calibration SOURCES calibration_stage_test.cpp LIBS r
 add_dependencies(test_daemon_calibration rangesift_demo)
 target_compile_definitions(test_daemon_calibration PRIVATE
                            RANGESIFT_DEMO_CONFIG_PATH="${CMAKE_BINARY_DIR}/config/demo.toml")
+# Start/stop loops of the demo pipeline in-process: the tsan phase of tests/run-all.sh runs it (label concurrency).
+rangesift_test(test_daemon_start_stop SOURCES start_stop_test.cpp LIBS rangesift_daemon LABELS concurrency)
+add_dependencies(test_daemon_start_stop rangesift_demo)
+target_compile_definitions(test_daemon_start_stop PRIVATE
+                           RANGESIFT_DEMO_CONFIG_PATH="${CMAKE_BINARY_DIR}/config/demo.toml")
