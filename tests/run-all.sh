@@ -57,7 +57,8 @@ asan() {
 
 tsan() {
   cmake --preset tsan
-  cmake --build --preset tsan -j"$jobs" --target test_ipc test_pool
+  # The rings, the pool, and start/stop loops of the whole demo pipeline in-process (which needs the demo database).
+  cmake --build --preset tsan -j"$jobs" --target test_ipc test_pool test_daemon_start_stop rangesift_demo
   RANGESIFT_FUZZ_ITEMS=300000 TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" \
     ctest --preset tsan -j"$jobs" -L concurrency --timeout 900
 }
@@ -77,8 +78,9 @@ aarch64() {
   # not benchmarks; functional tests need the host's services and are run natively above.
   # The GigE tests need a network namespace and a packet socket, which qemu user emulation does not give; qemu user
   # also refuses setsockopt(IP_MULTICAST_IF) ("Protocol not available"), so the multicast socket test runs natively only.
+  # The daemon start/stop loops (concurrency) run the whole pipeline: a functional test in all but label, natively.
   RANGESIFT_FUZZ_ITEMS=100000 ctest --preset aarch64 -j"$jobs" -L "unit|concurrency" \
-    -E "^AravisGige|^UdpSender\.MulticastTtlLoopAndInterfaceAreSetAsConfigured" --timeout 900
+    -E "^AravisGige|^UdpSender\.MulticastTtlLoopAndInterfaceAreSetAsConfigured|^DaemonStartStop\." --timeout 900
 }
 
 phase deps deps

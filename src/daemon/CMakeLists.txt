@@ -35,14 +35,16 @@ add_custom_command(OUTPUT ${_demo_copies}
                    COMMAND ${CMAKE_COMMAND} -E copy ${_demo_src}/demo/objects.toml ${_demo_photos} ${_demo_out}/demo/
                    DEPENDS ${_demo_src}/demo.toml ${_demo_src}/demo/objects.toml ${_demo_photos}
                    COMMENT "demo configuration and photographs")
-if(RANGESIFT_WITH_IMGCODECS AND NOT CMAKE_CROSSCOMPILING)
+# The TSan build uses the small builder too: OpenCV's image reading goes through GDAL, whose own mutexes TSan reports
+# as a lock-order inversion (inside libgdal, not ours), and the start/stop test only needs some database.
+if(RANGESIFT_WITH_IMGCODECS AND NOT CMAKE_CROSSCOMPILING AND NOT "thread" IN_LIST RANGESIFT_SANITIZE)
   set(_db_all $<TARGET_FILE:rangesift> db build --manifest ${_demo_out}/demo/objects.toml --out ${_demo_out}/demo/objects.rsdb
               --octaves all --ref-distance 3000)
   set(_db_one $<TARGET_FILE:rangesift> db build --manifest ${_demo_out}/demo/objects.toml --out ${_demo_out}/demo/objects-1oct.rsdb
               --octaves 1 --ref-distance 4000)
   set(_db_tool rangesift)
 else()
-  # No image-file reading (cross build): the small PPM-reading builder. Named by target, so CMake runs it through
+  # No image-file reading (cross build, TSan): the small PPM-reading builder. Named by target, so CMake runs it through
   # CMAKE_CROSSCOMPILING_EMULATOR (qemu) when cross-compiling.
   set(_db_all rangesift_demo_db ${_demo_out}/demo/objects.toml ${_demo_out}/demo/objects.rsdb 3000 0)
   set(_db_one rangesift_demo_db ${_demo_out}/demo/objects.toml ${_demo_out}/demo/objects-1oct.rsdb 4000 1)
