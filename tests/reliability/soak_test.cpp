@@ -4,8 +4,9 @@
 // edges drop (the lossless search and broadcast inputs never do).
 //
 // CI: RANGESIFT_SOAK_SECONDS (default 32) of wall-clock time, the first RANGESIFT_SOAK_WARMUP_SECONDS (22) not judged.
-// The long run (>= 10^6 frames through the whole pipeline; hours on a small machine):
-//   RANGESIFT_SOAK_FRAMES=1000000 build/release/tests/reliability/test_reliability_soak
+// The long run, >= 10^6 frames through the whole pipeline: RANGESIFT_SOAK_FRAMES=1000000, with RANGESIFT_SOAK_SMALL=1
+// (the colour camera at 176x144 like the range camera, every stage still on: see README.md) so it takes well under
+// an hour instead of hours at the demo's 640x480.
 #include <algorithm>
 #include <set>
 
@@ -30,6 +31,8 @@ struct Sample {
 TEST(Soak, MemoryFdsAndThreadsStayFlat) {
   const long seconds = env_long("RANGESIFT_SOAK_SECONDS", 32);
   const long frames_goal = env_long("RANGESIFT_SOAK_FRAMES", 0);
+  // The wall-clock bound of a frame-count run (0: none): it then stops there and reports the frames it reached.
+  const long max_seconds = env_long("RANGESIFT_SOAK_MAX_SECONDS", 0);
   // One period of the slowest poster (20 s in the demo scene, plus start-up): by then every segment size the scene
   // makes has been seen, so the SIFT workers' buffers have reached their largest size and later growth is not warm-up.
   const double warmup_s = static_cast<double>(env_long("RANGESIFT_SOAK_WARMUP_SECONDS", 22));
@@ -39,6 +42,14 @@ TEST(Soak, MemoryFdsAndThreadsStayFlat) {
   std::string text = demo_text();
   text = std::regex_replace(text, std::regex("fps = 1[25]\n"), "fps = 1000\n");
   ASSERT_EQ(count_lines(text, "fps = 1000"), 2u);
+  if (env_long("RANGESIFT_SOAK_SMALL", 0) != 0) {
+    // The soak configuration: the colour camera at the range camera's 176x144 (same field of view, so the scene and
+    // the pairing are the same, only coarser); capture, fusion, segmentation, rescale, SIFT, search and broadcast
+    // all still run on every frame.
+    text = std::regex_replace(text, std::regex("width = 640\nheight = 480\n"), "width = 176\nheight = 144\n");
+    ASSERT_EQ(count_lines(text, "width = 176\nheight = 144\n"), 1u);
+    std::printf("[ soak ] small frames: colour 176x144, range 176x144\n");
+  }
   const std::string file = run.dir + "/soak.toml";
   write_file(file, text);
   Subprocess d({kDaemon, "--config", file}, run.env, run.dir + "/out", run.dir + "/err");
@@ -61,6 +72,11 @@ TEST(Soak, MemoryFdsAndThreadsStayFlat) {
     samples.push_back(s);
     if (frames_goal > 0) {
       if (s.frames >= static_cast<double>(frames_goal)) break;
+      if (max_seconds > 0 && s.t_s >= static_cast<double>(max_seconds)) {
+        std::printf("[ soak ] wall-clock bound %ld s reached at %.0f of %ld frames\n", max_seconds, s.frames,
+                    frames_goal);
+        break;
+      }
       if (samples.size() % 60 == 0)
         std::printf("[ soak ] %.0f s: %.0f frames, RSS %.1f MiB\n", s.t_s, s.frames, s.proc.rss_kib / 1024);
     } else if (s.t_s >= static_cast<double>(seconds)) {
