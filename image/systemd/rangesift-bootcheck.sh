@@ -59,9 +59,14 @@ if systemctl -q is-enabled rangesift-roudi.service 2>/dev/null; then
     sleep 1
   done
   journalctl -b -u "$unit" --no-pager -o cat | grep -a ' tap' | sed 's/^/RANGESIFT-BOOTCHECK journal: /'
+  # The service's processes from /proc/PID/cgroup (works on cgroup v1 and v2, in a VM and in an nspawn container,
+  # where /sys/fs/cgroup shows another subtree).
   procs=""
-  for p in $(cat "/sys/fs/cgroup$(prop ControlGroup)/cgroup.procs" 2>/dev/null); do
-    procs="$procs $(cat "/proc/$p/comm" 2>/dev/null)[$p]"
+  cg=$(prop ControlGroup)
+  for d in /proc/[0-9]*; do
+    if grep -q ":$cg\$" "$d/cgroup" 2>/dev/null; then
+      procs="$procs $(cat "$d/comm" 2>/dev/null)[${d#/proc/}]"
+    fi
   done
   case "$procs" in
     *rangesift-tap-p*) ;;

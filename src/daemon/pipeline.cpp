@@ -32,7 +32,10 @@ namespace rangesift::daemon {
 namespace {
 
 constexpr Nanos kPollNs = 5'000'000;  // every blocking wait is bounded: a stage beats and sees stop within 5 ms
-constexpr Nanos kLosslessWaitNs = 20'000'000;  // how long a full lossless edge holds its producer before it drops
+// How long a full lossless edge holds its producer before it drops. Long enough for a consumer descheduled on a loaded
+// machine (the 10^6-frame soak at load ~10 saw 49 drops in 37 min with 20 ms), short enough that a stuck consumer's
+// own stall detection, not this wait, is what reports it; a stop ends the wait at once.
+constexpr Nanos kLosslessWaitNs = 200'000'000;
 
 // 8-byte ring tokens (FreshestRing needs lock-free atomics).
 struct FrameToken {
@@ -68,19 +71,19 @@ class Edge {
     return item;
   }
   // As push, but a full lossless ring is retried for up to max_wait (calling beat() between tries, so the stage's
-  // heartbeat stays fresh): a consumer descheduled for a moment on a busy machine then slows the producer, whose own
-  // freshest input drops instead (the policy), rather than losing work already done.
+  // heartbeat stays fresh; beat() returning false, e.g. on stop, ends the wait): a consumer descheduled for a moment
+  // on a busy machine then slows the producer, whose own freshest input drops instead (the policy), rather than
+  // losing work already done.
   template <class Beat>
   std::optional<T> push_patiently(T item, Nanos max_wait, Beat&& beat) noexcept {
     if (std::holds_alternative<ipc::FreshestRing<T>>(ring_)) return push(item);
     auto& s = std::get<2>(ring_);
     const Nanos end = monotonic_ns() + max_wait;
     while (!s.try_push(item)) {
-      if (monotonic_ns() >= end) {
+      if (!beat() || monotonic_ns() >= end) {
         refused_.fetch_add(1, std::memory_order_relaxed);
         return item;
       }
-      beat();
       std::this_thread::sleep_for(std::chrono::microseconds(100));
     }
     return std::nullopt;
@@ -144,16 +147,15 @@ Status validate_stage_options(const config::Config& cfg, const config::RuntimePa
   return {};
 }
 
-// Logs one warning for the whole process when pinning or RT priority is refused.
-std::atomic<bool> g_rt_warned{false};
-
-void setup_thread(const std::string& name, const config::ThreadSpec& spec, int worker = -1) {
+// Logs one warning per pipeline (`warned` is the pipeline's flag) when pinning or RT priority is refused.
+void setup_thread(const std::string& name, const config::ThreadSpec& spec, std::atomic<bool>& warned,
+                  int worker = -1) {
   (void)set_current_thread_name(name);
   std::vector<int> cpus = spec.cpus;
   if (worker >= 0 && !cpus.empty()) cpus = {spec.cpus[static_cast<std::size_t>(worker) % spec.cpus.size()]};
   auto pin = pin_current_thread(cpus);
   auto rt = spec.priority > 0 ? set_current_thread_fifo(spec.priority) : Status{};
-  if ((!pin || !rt) && !g_rt_warned.exchange(true)) {
+  if ((!pin || !rt) && !warned.exchange(true)) {
     const Error& e = !pin ? pin.error() : rt.error();
     RS_LOG(warning, "daemon",
            "real-time set-up refused (%s, first seen on thread %s): running without CPU pinning/"
@@ -170,6 +172,7 @@ struct Pipeline::Impl {
   Tap null_tap;
   Tap* tap = &null_tap;
   std::atomic<bool> stopping{false};
+  std::atomic<bool> rt_warned{false};  // pinning/RT refusal already logged
 
   // Runtime parameters (SIGHUP): a generation counter each stage polls, the values under a mutex.
   mutable std::mutex params_mu;
@@ -241,7 +244,7 @@ struct Pipeline::Impl {
 
   // ---- capture: one thread per camera ----
   void capture_loop(Source& src) {
-    setup_thread("cap-" + src.config.name, cfg.threads.capture);
+    setup_thread("cap-" + src.config.name, cfg.threads.capture, rt_warned);
     const Nanos period = static_cast<Nanos>(1e9 / std::max(1.0, src.config.settings.fps));
     const Nanos timeout =
         std::min<Nanos>(std::max<Nanos>(src.config.settings.frame_timeout_ns, 2 * period), 100'000'000);
@@ -313,7 +316,7 @@ struct Pipeline::Impl {
 
   // ---- fusion: pairs colour and range frames with the smallest arrival gap ----
   void fusion_loop() {
-    setup_thread("fusion", cfg.threads.fusion);
+    setup_thread("fusion", cfg.threads.fusion, rt_warned);
     fusion::Fuser<PooledBuffer> fuser(make_fuser_options(cfg));
     ipc::ArrivalAnticipator input_anticipator(static_cast<Nanos>(cfg.threads.capture.spin_us) * 1000);
     std::uint64_t unpaired_seen = 0;
@@ -350,7 +353,7 @@ struct Pipeline::Impl {
 
   // ---- segmentation + rescale: one pair in, one job per segment out ----
   void segment_loop() {
-    setup_thread("segment", cfg.threads.segment);
+    setup_thread("segment", cfg.threads.segment, rt_warned);
     std::uint32_t gen = 0;
     config::RuntimeParams p = current_params(gen);
     segment::Segmenter segmenter(make_segmenter_options(cfg, p), make_calibration(cfg, colour_k, range_k));
@@ -484,7 +487,7 @@ struct Pipeline::Impl {
 
   // ---- SIFT workers ----
   void sift_loop(std::size_t w) {
-    setup_thread("sift-" + std::to_string(w), cfg.threads.sift, static_cast<int>(w));
+    setup_thread("sift-" + std::to_string(w), cfg.threads.sift, rt_warned, static_cast<int>(w));
     std::uint32_t gen = 0;
     config::RuntimeParams p = current_params(gen);
     sift::Sifter sifter(make_sift_options(cfg, p));
@@ -523,7 +526,10 @@ struct Pipeline::Impl {
       if (cfg.sift.max_keypoints > 0 && job.features.size() >= static_cast<std::size_t>(cfg.sift.max_keypoints)) {
         job.flags |= net::kKeypointsCapped;
       }
-      if (auto back = from_sift[w]->push_patiently(*tok, kLosslessWaitNs, [&] { rec.perf.beat(monotonic_ns()); })) {
+      if (auto back = from_sift[w]->push_patiently(*tok, kLosslessWaitNs, [&] {
+            rec.perf.beat(monotonic_ns());
+            return !stopping.load(std::memory_order_relaxed);
+          })) {
         job_pool->release(*back);
         segment_drops.fetch_add(1, std::memory_order_relaxed);
         rec.perf.add_drops(1);
@@ -534,7 +540,7 @@ struct Pipeline::Impl {
 
   // ---- search: nearest neighbours in the database, votes per object ----
   void search_loop() {
-    setup_thread("search", cfg.threads.search);
+    setup_thread("search", cfg.threads.search, rt_warned);
     std::uint32_t gen = 0;
     config::RuntimeParams p = current_params(gen);
     std::optional<search::Searcher> searcher(std::in_place, *database, make_search_options(cfg, p));
@@ -567,8 +573,10 @@ struct Pipeline::Impl {
         job.object_id = job.runner_up_id = -1;
         job.votes = job.runner_up_votes = 0;
       }
-      if (auto back =
-              to_broadcast->push_patiently(*tok, kLosslessWaitNs, [&] { search_rec->perf.beat(monotonic_ns()); })) {
+      if (auto back = to_broadcast->push_patiently(*tok, kLosslessWaitNs, [&] {
+            search_rec->perf.beat(monotonic_ns());
+            return !stopping.load(std::memory_order_relaxed);
+          })) {
         job_pool->release(*back);
         segment_drops.fetch_add(1, std::memory_order_relaxed);
         search_rec->perf.add_drops(1);
@@ -579,7 +587,7 @@ struct Pipeline::Impl {
 
   // ---- broadcast: one datagram per segment ----
   void broadcast_loop() {
-    setup_thread("broadcast", cfg.threads.broadcast);
+    setup_thread("broadcast", cfg.threads.broadcast, rt_warned);
     std::array<std::uint8_t, net::kDatagramBytes> bytes{};
     std::uint64_t drops_seen = 0;
     log::RateLimit dds_limit(1'000'000'000, 1);
