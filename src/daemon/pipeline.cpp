@@ -11,6 +11,7 @@
 
 #include "base/log.hpp"
 #include "base/pool.hpp"
+#include "base/resident.hpp"
 #include "base/thread.hpp"
 #include "daemon/camera_factory.hpp"
 #include "daemon/stage_options.hpp"
@@ -148,8 +149,7 @@ Status validate_stage_options(const config::Config& cfg, const config::RuntimePa
 }
 
 // Logs one warning per pipeline (`warned` is the pipeline's flag) when pinning or RT priority is refused.
-void setup_thread(const std::string& name, const config::ThreadSpec& spec, std::atomic<bool>& warned,
-                  int worker = -1) {
+void setup_thread(const std::string& name, const config::ThreadSpec& spec, std::atomic<bool>& warned, int worker = -1) {
   (void)set_current_thread_name(name);
   std::vector<int> cpus = spec.cpus;
   if (worker >= 0 && !cpus.empty()) cpus = {spec.cpus[static_cast<std::size_t>(worker) % spec.cpus.size()]};
@@ -775,8 +775,8 @@ Result<std::unique_ptr<Pipeline>> Pipeline::create(const config::Config& cfg, Ta
                                    static_cast<std::size_t>(job_px) / sift::kPixelsPerCandidate * 2)
                         : std::size_t{4096};
   for (auto& j : m.jobs) {  // sized once so the frame path does not grow them
-    j.features.keypoints.reserve(m.job_keypoints);
-    j.features.descriptors.reserve(m.job_keypoints * sift::kDescriptorBytes);
+    reserve_resident(j.features.keypoints, m.job_keypoints);
+    reserve_resident(j.features.descriptors, m.job_keypoints * sift::kDescriptorBytes);
   }
   for (int w = 0; w < t.sift_workers; ++w) {
     m.to_sift.push_back(std::make_unique<Edge<JobToken>>(t.segment));

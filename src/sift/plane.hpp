@@ -2,6 +2,7 @@
 // A float image with a SIMD-friendly row stride. Rows are padded so kernels may
 // read and write whole vectors past the last column; resize() only reallocates
 // when the new size needs more room (warm pipelines reuse it).
+#include <algorithm>
 #include <cstddef>
 
 #include "hwy/aligned_allocator.h"
@@ -30,11 +31,13 @@ class Plane {
   [[nodiscard]] static std::size_t capacity_for(std::size_t max_pixels, int max_height) noexcept {
     return max_pixels + static_cast<std::size_t>(2 * kAlign - 1) * static_cast<std::size_t>(max_height) + 2 * kAlign;
   }
-  // Allocates `floats` now so later resize() calls within it reuse the storage (start-up reservation).
+  // Allocates `floats` now so later resize() calls within it reuse the storage (start-up reservation), and writes it
+  // once so that it is resident from now on (see base/resident.hpp).
   void reserve(std::size_t floats) {
     if (floats > capacity_) {
       storage_ = hwy::AllocateAligned<float>(floats);
       capacity_ = floats;
+      std::fill_n(storage_.get(), floats, 0.0f);
     }
   }
   [[nodiscard]] std::size_t capacity() const noexcept { return capacity_; }

@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 #include <string>
 
+#include "base/resident.hpp"
 #include "sift/kernels.hpp"
 #include "sift/keypoint_ops.hpp"
 #include "sift/worker_pool.hpp"
@@ -132,11 +133,11 @@ class Sifter::Impl {
         opt_.sigma * std::pow(2.f, (static_cast<float>(opt_.intervals) + 1.5f) / static_cast<float>(opt_.intervals));
     for (DescriptorScratch& d : desc_scratch_) sift::reserve(d, max_scale);
     const std::size_t candidates = c.max_candidates > 0 ? c.max_candidates : px / kPixelsPerCandidate;
-    xs_.reserve(static_cast<std::size_t>(w0));
-    layers_.reserve(s);
-    candidates_.reserve(candidates);
-    angles_.reserve(candidates);
-    oriented_.reserve(2 * candidates);  // a candidate has 1.15-1.3 orientations on real images
+    reserve_resident(xs_, static_cast<std::size_t>(w0));
+    reserve_resident(layers_, s);
+    reserve_resident(candidates_, candidates);
+    reserve_resident(angles_, candidates);
+    reserve_resident(oriented_, 2 * candidates);  // a candidate has 1.15-1.3 orientations on real images
   }
 
   [[nodiscard]] std::size_t footprint_bytes() const {

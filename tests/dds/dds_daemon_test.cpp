@@ -61,7 +61,12 @@ TEST(DaemonDds, PublishesTheUdpResultsOnTheRos2NamedTopic) {
     ASSERT_TRUE(reader->take(batch, 5'000'000));
     dds_got.insert(dds_got.end(), batch.begin(), batch.end());
   }
-  const std::string json = status(run.socket);
+  // The daemon counts a sample once its write has returned, which can be just after the reader already has it.
+  std::string json = status(run.socket);
+  for (int i = 0; i < 100 && json_number(json, "dds_published") < static_cast<double>(dds_got.size()); ++i) {
+    sleep_until_ns(monotonic_ns() + 20'000'000);
+    json = status(run.socket);
+  }
   d.signal(SIGTERM);
   EXPECT_EQ(d.wait(5000), 0) << run.dir << "\n" << read_file(run.dir + "/d.err");
   EXPECT_EQ(listen.wait(10000), 0) << read_file(run.dir + "/l.err");

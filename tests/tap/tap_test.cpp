@@ -161,7 +161,9 @@ TEST(Tap, ConsumerKilledWhileHoldingSamplesDoesNotDisturbThePublisher) {
   ASSERT_EQ(again.line(), "subscribed");
   EXPECT_FALSE(again.line_starting("fused").empty())
       << "the pool did not return to its baseline after the consumer died";
-  EXPECT_GT((*sink)->stats().published, published);
+  // The first sample the new consumer sees may be one queued before the kill: wait for a fresh publication.
+  EXPECT_TRUE(eventually([&] { return (*sink)->stats().published > published; }))
+      << "published stays at " << published << " after the consumer died";
   EXPECT_GT(feeder.calls.load(), calls_before);
   EXPECT_LT(feeder.slowest.load(), 50'000'000);
 }
