@@ -208,6 +208,7 @@ int run(const std::string& config_path) {
 
   // Start-up must complete (every stage ran, every camera delivered) within the deadline, or we give up loudly
   // rather than hang: systemd's TimeoutStartSec would catch it too, but this says which stage hung.
+  bool hup_during_startup = false;  // a SIGHUP taken while waiting for the stages, applied once running
   const Nanos startup_deadline = t_start + ms_to_ns(cfg->daemon.startup_timeout_ms);
   while (!p.all_running()) {
     if (monotonic_ns() > startup_deadline) {
@@ -224,6 +225,8 @@ int run(const std::string& config_path) {
       p.stop();
       return 0;
     }
+    // Results may already flow (and a reload be asked for) before every stage runs: apply it once running.
+    if (s == SIGHUP) hup_during_startup = true;
   }
   WatchdogOptions wo;
   const Nanos systemd_timeout = notifier->watchdog_timeout_ns();
@@ -243,7 +246,7 @@ int run(const std::string& config_path) {
   log_params("runtime parameters", p.params());
 
   for (;;) {
-    const int s = wait_signal(set, 200'000'000, &taps);
+    const int s = std::exchange(hup_during_startup, false) ? SIGHUP : wait_signal(set, 200'000'000, &taps);
     if (s == SIGTERM || s == SIGINT) {
       RS_LOG(notice, "daemon", "%s: stopping", s == SIGTERM ? "SIGTERM" : "SIGINT");
       break;

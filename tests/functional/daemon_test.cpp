@@ -83,8 +83,13 @@ TEST(Daemon, SighupReloadsRuntimeParamsAndRejectsABadFile) {
   text = std::regex_replace(text, std::regex("min_votes = 3"), "min_votes = 4");
   write_file(file, text);
   d.signal(SIGHUP);
-  std::this_thread::sleep_for(std::chrono::milliseconds(400));
+  // Applied by the main thread, which may still be finishing start-up (results flow before READY): a SIGHUP then
+  // waits, pending, until it is done.
   std::string j = status(run.socket);
+  for (int i = 0; i < 250 && json_number(j, "generation") < 1; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    j = status(run.socket);
+  }
   EXPECT_EQ(json_number(j, "bins"), 12) << j;
   EXPECT_EQ(json_number(j, "min_votes"), 4) << j;
 
