@@ -152,8 +152,7 @@ TEST_F(Cli, ThesisSetupDatabasesAt2To5MetresMultiAndSingleOctave) {
       ASSERT_EQ(b.status, 0) << b.out;
       auto inspect = run("db inspect " + out);
       ASSERT_EQ(inspect.status, 0) << inspect.out;
-      EXPECT_NE(inspect.out.find("reference distance: " + std::to_string(d) + " mm"), std::string::npos)
-          << inspect.out;
+      EXPECT_NE(inspect.out.find("reference distance: " + std::to_string(d) + " mm"), std::string::npos) << inspect.out;
       EXPECT_NE(inspect.out.find(single ? "octave mode:        single" : "octave mode:        multi"),
                 std::string::npos)
           << inspect.out;
