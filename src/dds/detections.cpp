@@ -6,6 +6,7 @@
 
 #include "Detection.h"  // idlc output (build tree)
 #include "dds/qos.hpp"
+#include "dds/waiting_reader.hpp"
 
 namespace rangesift::dds {
 namespace {
@@ -132,12 +133,8 @@ std::string DetectionWriter::topic_name() const {
 // ---- reader ----
 
 struct DetectionReader::Impl {
-  std::shared_ptr<Participant> participant;
-  dds_entity_t reader = 0, waitset = 0, condition = 0;
-  ~Impl() {
-    if (waitset > 0) dds_delete(waitset);
-    if (reader > 0) dds_delete(reader);  // deletes the read condition with it
-  }
+  std::shared_ptr<Participant> participant;  // outlives the reader
+  WaitingReader reader;
 };
 
 Result<DetectionReader> DetectionReader::open(std::shared_ptr<Participant> participant, const std::string& topic) {
@@ -146,19 +143,8 @@ Result<DetectionReader> DetectionReader::open(std::shared_ptr<Participant> parti
   auto impl = std::make_unique<Impl>();
   impl->participant = std::move(participant);
   const Qos qos = results_qos(kDetectionHistory);
-  const dds_entity_t pp = impl->participant->handle();
-  impl->reader = dds_create_reader(pp, *t, qos.get(), nullptr);
-  if (impl->reader < 0) {
-    const dds_return_t rc = impl->reader;
-    impl->reader = 0;
-    return fail(Errc::io, "dds: reader on \"" + topic + "\": " + dds_strretcode(rc));
-  }
-  impl->waitset = dds_create_waitset(pp);
-  impl->condition = dds_create_readcondition(impl->reader, DDS_ANY_STATE);
-  if (impl->waitset < 0 || impl->condition < 0 ||
-      dds_waitset_attach(impl->waitset, impl->condition, impl->condition) < 0) {
-    return fail(Errc::internal, "dds: waitset for \"" + topic + "\" refused");
-  }
+  if (auto st = impl->reader.open(impl->participant->handle(), *t, qos.get(), topic); !st)
+    return std::unexpected(st.error());
   return DetectionReader(std::move(impl));
 }
 
@@ -169,33 +155,19 @@ DetectionReader::~DetectionReader() = default;
 
 Status DetectionReader::take(std::vector<Detection>& out, Nanos timeout_ns) {
   out.clear();
-  const dds_return_t w = dds_waitset_wait(impl_->waitset, nullptr, 0, timeout_ns);
-  if (w < 0) return fail(Errc::io, std::string("dds: wait: ") + dds_strretcode(w));
-  constexpr std::size_t kBatch = 64;
-  std::array<void*, kBatch> samples{};
-  std::array<dds_sample_info_t, kBatch> infos{};
-  for (;;) {
-    samples[0] = nullptr;  // loaned samples
-    const dds_return_t n = dds_take(impl_->reader, samples.data(), infos.data(), kBatch, kBatch);
-    if (n < 0) return fail(Errc::io, std::string("dds: take: ") + dds_strretcode(n));
-    for (dds_return_t i = 0; i < n; ++i) {
-      const auto k = static_cast<std::size_t>(i);
-      if (infos[k].valid_data) out.push_back(from_sample(*static_cast<const Sample*>(samples[k])));
-    }
-    if (n > 0) dds_return_loan(impl_->reader, samples.data(), n);
-    if (static_cast<std::size_t>(n) < kBatch) return {};
-  }
+  return impl_->reader.take<64>(
+      timeout_ns, [&](const void* sample) { out.push_back(from_sample(*static_cast<const Sample*>(sample))); });
 }
 
 std::size_t DetectionReader::matched_writers() const {
   dds_subscription_matched_status_t st{};
-  if (dds_get_subscription_matched_status(impl_->reader, &st) < 0) return 0;
+  if (dds_get_subscription_matched_status(impl_->reader.reader(), &st) < 0) return 0;
   return st.current_count;
 }
 
 std::size_t DetectionReader::live_writers() const {
   dds_liveliness_changed_status_t st{};
-  if (dds_get_liveliness_changed_status(impl_->reader, &st) < 0) return 0;
+  if (dds_get_liveliness_changed_status(impl_->reader.reader(), &st) < 0) return 0;
   return st.alive_count;
 }
 

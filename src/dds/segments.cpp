@@ -6,6 +6,7 @@
 
 #include "Segment.h"  // idlc output (build tree)
 #include "dds/qos.hpp"
+#include "dds/waiting_reader.hpp"
 
 namespace rangesift::dds {
 namespace {
@@ -85,13 +86,9 @@ std::size_t SegmentWriter::matched_readers() const {
 }
 
 struct SegmentReader::Impl {
-  std::shared_ptr<Participant> participant;
-  dds_entity_t reader = 0, waitset = 0, condition = 0;
+  std::shared_ptr<Participant> participant;  // outlives the reader
+  WaitingReader reader;
   std::uint64_t bad = 0;
-  ~Impl() {
-    if (waitset > 0) dds_delete(waitset);
-    if (reader > 0) dds_delete(reader);
-  }
 };
 
 Result<SegmentReader> SegmentReader::open(std::shared_ptr<Participant> participant, const std::string& topic) {
@@ -100,19 +97,8 @@ Result<SegmentReader> SegmentReader::open(std::shared_ptr<Participant> participa
   auto impl = std::make_unique<Impl>();
   impl->participant = std::move(participant);
   const Qos qos = segments_qos(kSegmentHistory);
-  const dds_entity_t pp = impl->participant->handle();
-  impl->reader = dds_create_reader(pp, *t, qos.get(), nullptr);
-  if (impl->reader < 0) {
-    const dds_return_t rc = impl->reader;
-    impl->reader = 0;
-    return fail(Errc::io, "dds: reader on \"" + topic + "\": " + dds_strretcode(rc));
-  }
-  impl->waitset = dds_create_waitset(pp);
-  impl->condition = dds_create_readcondition(impl->reader, DDS_ANY_STATE);
-  if (impl->waitset < 0 || impl->condition < 0 ||
-      dds_waitset_attach(impl->waitset, impl->condition, impl->condition) < 0) {
-    return fail(Errc::internal, "dds: waitset for \"" + topic + "\" refused");
-  }
+  if (auto st = impl->reader.open(impl->participant->handle(), *t, qos.get(), topic); !st)
+    return std::unexpected(st.error());
   return SegmentReader(std::move(impl));
 }
 
@@ -123,49 +109,35 @@ SegmentReader::~SegmentReader() = default;
 
 Status SegmentReader::take(std::vector<SegmentSample>& out, Nanos timeout_ns) {
   out.clear();
-  const dds_return_t w = dds_waitset_wait(impl_->waitset, nullptr, 0, timeout_ns);
-  if (w < 0) return fail(Errc::io, std::string("dds: wait: ") + dds_strretcode(w));
-  constexpr std::size_t kBatch = 8;
-  std::array<void*, kBatch> samples{};
-  std::array<dds_sample_info_t, kBatch> infos{};
-  for (;;) {
-    samples[0] = nullptr;
-    const dds_return_t n = dds_take(impl_->reader, samples.data(), infos.data(), kBatch, kBatch);
-    if (n < 0) return fail(Errc::io, std::string("dds: take: ") + dds_strretcode(n));
-    for (dds_return_t i = 0; i < n; ++i) {
-      const auto k = static_cast<std::size_t>(i);
-      if (!infos[k].valid_data) continue;
-      const Sample& s = *static_cast<const Sample*>(samples[k]);
-      if (s.pixels._length != static_cast<std::uint64_t>(s.width) * s.height || s.width == 0 || s.height == 0) {
-        ++impl_->bad;
-        continue;
-      }
-      SegmentSample o;
-      o.sid = s.sid;
-      o.frame_id = s.frame_id;
-      o.box_x = s.box_x;
-      o.box_y = s.box_y;
-      o.box_w = s.box_w;
-      o.box_h = s.box_h;
-      o.range_mm = s.range_mm;
-      o.scale = s.scale;
-      o.t_capture_ns = s.t_capture_ns;
-      o.flags = s.flags;
-      o.width = s.width;
-      o.height = s.height;
-      o.pixels.assign(s.pixels._buffer, s.pixels._buffer + s.pixels._length);
-      out.push_back(std::move(o));
+  return impl_->reader.take<8>(timeout_ns, [&](const void* sample) {
+    const Sample& s = *static_cast<const Sample*>(sample);
+    if (s.pixels._length != static_cast<std::uint64_t>(s.width) * s.height || s.width == 0 || s.height == 0) {
+      ++impl_->bad;
+      return;
     }
-    if (n > 0) dds_return_loan(impl_->reader, samples.data(), n);
-    if (static_cast<std::size_t>(n) < kBatch) return {};
-  }
+    SegmentSample o;
+    o.sid = s.sid;
+    o.frame_id = s.frame_id;
+    o.box_x = s.box_x;
+    o.box_y = s.box_y;
+    o.box_w = s.box_w;
+    o.box_h = s.box_h;
+    o.range_mm = s.range_mm;
+    o.scale = s.scale;
+    o.t_capture_ns = s.t_capture_ns;
+    o.flags = s.flags;
+    o.width = s.width;
+    o.height = s.height;
+    o.pixels.assign(s.pixels._buffer, s.pixels._buffer + s.pixels._length);
+    out.push_back(std::move(o));
+  });
 }
 
 std::uint64_t SegmentReader::bad() const noexcept { return impl_->bad; }
 
 std::size_t SegmentReader::matched_writers() const {
   dds_subscription_matched_status_t st{};
-  if (dds_get_subscription_matched_status(impl_->reader, &st) < 0) return 0;
+  if (dds_get_subscription_matched_status(impl_->reader.reader(), &st) < 0) return 0;
   return st.current_count;
 }
 
