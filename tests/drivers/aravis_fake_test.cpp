@@ -235,6 +235,13 @@ TEST_F(AravisFake, SilentCameraTimesOutAndTheLadderBringsItBack) {
   EXPECT_EQ(cam->frame_timeout_ns(), 30'000'000);  // 3 periods at 100 fps
   // The camera slowed to 1 fps behind the driver's back: dequeues time out; the reopen re-applies 100 fps.
   arv_camera_set_frame_rate(cam->native(), 1.0, nullptr);
+  // The fake camera emits on wall-clock multiples of its period, so the first 1 fps frame may come at any moment in
+  // the next second (and 100 fps frames may still be in flight). Drain those, then wait for that boundary frame: the
+  // next one is a full second away, far longer than the ladder needs to climb to restart_stream.
+  for (int i = 0; i < 20 && cam->dequeue(pool_, 0); ++i) {
+  }
+  ASSERT_TRUE(cam->dequeue(pool_, kWait));
+  const std::uint64_t timeouts_before = cam->stats().timeouts;
   RecoveryLadder ladder("fake", {.faults_per_step = 2});
   int timeouts = 0;
   bool resumed = false;
@@ -250,7 +257,7 @@ TEST_F(AravisFake, SilentCameraTimesOutAndTheLadderBringsItBack) {
     (void)ladder.handle_fault(*cam, r.error().what());
   }
   EXPECT_TRUE(resumed);
-  EXPECT_EQ(cam->stats().timeouts, static_cast<std::uint64_t>(timeouts));
+  EXPECT_EQ(cam->stats().timeouts - timeouts_before, static_cast<std::uint64_t>(timeouts));
   EXPECT_GE(ladder.steps_taken(RecoveryStep::requeue), 2u);
   EXPECT_EQ(ladder.steps_taken(RecoveryStep::restart_stream), 1u);
   EXPECT_EQ(ladder.recovered_episodes(), 1u);
