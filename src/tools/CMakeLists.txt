@@ -11,6 +11,7 @@ add_executable(rangesift
   object_images.cpp
   demo_command.cpp
   listen_command.cpp
+  result_printer.cpp
   match_command.cpp
   play_command.cpp
   segment_command.cpp

@@ -11,37 +11,15 @@
 #include "net/protocol.hpp"
 #include "net/udp.hpp"
 #include "tools/commands.hpp"
+#include "tools/result_printer.hpp"
 
 extern char** environ;
 
 namespace rangesift::tools {
-namespace {
-
-std::string json_string(std::string_view s) {
-  std::string out = "\"";
-  for (char ch : s) {
-    if (ch == '"' || ch == '\\') out += '\\';
-    if (static_cast<unsigned char>(ch) >= 0x20) out += ch;
-  }
-  return out + "\"";
-}
-
-}  // namespace
-
 void register_listen(CLI::App& app, int& exit_code) {
   auto* cmd = app.add_subcommand("listen", "print the result datagrams rangesiftd sends (text or JSON lines)");
-  struct Args {
-    std::string config = "/etc/rangesift/rangesift.toml";
-    bool json = false;
-    long count = 0;
-    double seconds = 0;
-  };
-  auto a = std::make_shared<Args>();
-  cmd->add_option("-c,--config", a->config, "the daemon's configuration (output destination, database)")
-      ->capture_default_str();
-  cmd->add_flag("--json", a->json, "one JSON object per line: sid, object, votes, range_mm, box, ...");
-  cmd->add_option("--count", a->count, "exit after this many datagrams (0 = never)");
-  cmd->add_option("--seconds", a->seconds, "exit after this many seconds (0 = never)");
+  auto a = std::make_shared<ListenOptions>();
+  add_listen_options(*cmd, *a, "the daemon's configuration (output destination, database)");
   cmd->callback([a, &exit_code] {
     auto cfg = config::load_file(a->config, environ);
     if (!cfg) {
@@ -87,24 +65,7 @@ void register_listen(CLI::App& app, int& exit_code) {
         name = database ? std::string(database->object_name(d->object_id)) : "";
         if (name.empty()) name = "#" + std::to_string(d->object_id);
       }
-      const double latency_ms = ns_to_ms(d->t_publish_ns - d->t_capture_ns);
-      if (a->json) {
-        std::printf(
-            "{\"seq\":%llu,\"sid\":%llu,\"frame\":%llu,\"object\":%s,\"object_id\":%d,\"votes\":%u,"
-            "\"runner_up_votes\":%u,\"descriptors\":%u,\"box\":[%d,%d,%d,%d],\"range_mm\":%.1f,\"scale\":%.4f,"
-            "\"t_capture_ns\":%lld,\"t_publish_ns\":%lld,\"latency_ms\":%.3f,\"flags\":%u}\n",
-            static_cast<unsigned long long>(d->sequence), static_cast<unsigned long long>(d->sid),
-            static_cast<unsigned long long>(d->frame_id), name.empty() ? "null" : json_string(name).c_str(),
-            d->object_id, d->votes, d->runner_up_votes, d->descriptors, d->box_x, d->box_y, d->box_w, d->box_h,
-            static_cast<double>(d->range_mm), static_cast<double>(d->scale), static_cast<long long>(d->t_capture_ns),
-            static_cast<long long>(d->t_publish_ns), latency_ms, d->flags);
-      } else {
-        std::printf(
-            "sid %-8llu frame %-7llu %-16s votes %3u (runner-up %3u) %5.2f m  box %d,%d %dx%d  latency %.1f ms\n",
-            static_cast<unsigned long long>(d->sid), static_cast<unsigned long long>(d->frame_id),
-            name.empty() ? "-" : name.c_str(), d->votes, d->runner_up_votes, static_cast<double>(d->range_mm) / 1000.0,
-            d->box_x, d->box_y, d->box_w, d->box_h, latency_ms);
-      }
+      print_result(*d, name, a->json);
       std::fflush(stdout);
     }
   });
