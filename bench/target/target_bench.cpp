@@ -22,6 +22,7 @@
 #include "daemon/pipeline.hpp"
 #include "daemon/scene.hpp"
 #include "db/builder.hpp"
+#include "db/sift_params.hpp"
 #include "record/reader.hpp"
 #include "sift/sifter.hpp"
 
@@ -82,13 +83,7 @@ Status build_scene_database(const config::Config& cfg, const std::string& path) 
   so.first_octave = cfg.sift.first_octave;
   so.octaves = cfg.sift.octaves;
   sift::Sifter sifter(so);
-  db::BuildParams bp{};
-  bp.first_octave = so.first_octave;
-  bp.octaves = so.octaves;
-  bp.intervals = so.intervals;
-  bp.sigma = so.sigma;
-  bp.contrast_threshold = so.contrast_threshold;
-  bp.edge_threshold = so.edge_threshold;
+  const db::BuildParams bp = db::build_params_of(so);
   db::DatabaseBuilder b(so.octaves == 1 ? db::OctaveMode::single : db::OctaveMode::multi, 0.f, bp);
   for (const auto& obj : cfg.scene.objects) {
     auto img = daemon::read_ppm(obj.image);

@@ -12,6 +12,7 @@
 #include "config/toml_guard.hpp"
 #include "daemon/scene.hpp"
 #include "db/builder.hpp"
+#include "db/sift_params.hpp"
 #include "sift/sifter.hpp"
 
 int main(int argc, char** argv) {
@@ -32,13 +33,7 @@ int main(int argc, char** argv) {
   sift::SiftOptions so;
   so.octaves = octaves;
   sift::Sifter sifter(so);
-  db::BuildParams bp{};
-  bp.first_octave = so.first_octave;
-  bp.octaves = so.octaves;
-  bp.intervals = so.intervals;
-  bp.sigma = so.sigma;
-  bp.contrast_threshold = so.contrast_threshold;
-  bp.edge_threshold = so.edge_threshold;
+  const db::BuildParams bp = db::build_params_of(so);
   db::DatabaseBuilder builder(octaves == 1 ? db::OctaveMode::single : db::OctaveMode::multi, ref, bp);
   const auto dir = std::filesystem::path(manifest).parent_path();
   const toml::array* objects = t["object"].as_array();

@@ -10,6 +10,7 @@
 #endif
 
 #include "config/toml_guard.hpp"
+#include "db/sift_params.hpp"
 
 namespace rangesift::tools {
 
@@ -22,15 +23,10 @@ Result<db::OctaveMode> parse_octaves(const std::string& text) {
 }
 
 db::BuildParams build_params_for(db::OctaveMode mode, int first_octave) {
-  const sift::SiftOptions d;
-  db::BuildParams p{};
-  p.first_octave = first_octave;
-  p.octaves = mode == db::OctaveMode::single ? 1 : 0;
-  p.intervals = d.intervals;
-  p.sigma = d.sigma;
-  p.contrast_threshold = d.contrast_threshold;
-  p.edge_threshold = d.edge_threshold;
-  return p;
+  sift::SiftOptions o;
+  o.first_octave = first_octave;
+  o.octaves = mode == db::OctaveMode::single ? 1 : 0;
+  return db::build_params_of(o);
 }
 
 sift::SiftOptions sift_options_for(db::OctaveMode mode, const db::BuildParams& p) {
