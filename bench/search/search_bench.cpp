@@ -315,6 +315,7 @@ struct Row {
 
 int main(int argc, char** argv) {
   bool smoke = false, full = false, hnsw_1m = false, only_1m = false;
+  std::vector<std::size_t> only_sizes;  // --size N (repeatable): re-measure one size alone, e.g. on a quiet machine
   std::size_t hnsw_m = 16, hnsw_efc = 100;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -326,13 +327,16 @@ int main(int argc, char** argv) {
       hnsw_1m = true;  // build the 10^6 graph if not cached (hours on a loaded machine)
     else if (a == "--only-1m")
       only_1m = full = true;  // 10^6 only, ours only (exact + hnsw)
+    else if (a == "--size" && i + 1 < argc)
+      only_sizes.push_back(std::stoul(argv[++i]));
     else if (a == "--hnsw-m" && i + 1 < argc)
       hnsw_m = std::stoul(argv[++i]);
     else if (a == "--hnsw-efc" && i + 1 < argc)
       hnsw_efc = std::stoul(argv[++i]);
     else {
       std::fprintf(stderr,
-                   "usage: bench_search [--smoke | --full [--hnsw-1m] | --only-1m] [--hnsw-m M] [--hnsw-efc EF]\n");
+                   "usage: bench_search [--smoke | --full [--hnsw-1m] | --only-1m | --size N ...] [--hnsw-m M] "
+                   "[--hnsw-efc EF]\n");
       return 2;
     }
   }
@@ -352,6 +356,10 @@ int main(int argc, char** argv) {
   std::vector<std::size_t> sizes = smoke ? std::vector<std::size_t>{2000} : std::vector<std::size_t>{10000, 100000};
   if (full) sizes.push_back(1000000);
   if (only_1m) sizes = {1000000};
+  if (!only_sizes.empty()) {
+    std::sort(only_sizes.begin(), only_sizes.end());
+    sizes = only_sizes;
+  }
   const std::size_t nq = smoke ? 100 : 500;
   const int reps_base = smoke ? 2 : 15;
   const Pool pool = make_pool(sizes.back());
