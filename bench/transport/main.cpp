@@ -269,8 +269,8 @@ int main(int argc, char** argv) {
       const std::uint64_t shape_frames = smoke ? 10 : std::max<std::uint64_t>(frames / 2, 20);
       for (std::size_t wi = 0; wi < workloads.size(); ++wi) {
         const ShapeWorkload& w = workloads[wi];
-        // The real Sifter costs ~10x the stand-in: fewer frames keep the run short.
-        const std::uint64_t n = wi == 0 ? shape_frames : std::min<std::uint64_t>(shape_frames, smoke ? 4 : 40);
+        // The real stages cost about what the stand-in does (~20 ms CPU a frame); capped to keep a run short.
+        const std::uint64_t n = wi == 0 ? shape_frames : std::min<std::uint64_t>(shape_frames, smoke ? 4 : 200);
         const auto rows = run_shape(w, {{4}, {2, 2}, {2, 1, 1}, {1, 1, 1, 1}}, n);
         md << "### Experiment 4: stages sized so a hop is small against the work (the product's answer)\n\n"
            << "Same run, same work: the single-thread loop against 2-4 threads joined by lossless SpscRings. "

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cstdio>
+#include <latch>
 #include <memory>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
@@ -199,7 +200,11 @@ Measured run_layout(const ShapeWorkload& w, const std::vector<int>& groups, std:
     m.work.push_back(work);
     m.overhead.push_back(now - f.t_capture_ns - work);
   };
-  const Nanos t0 = monotonic_ns();
+  // Every stage thread first runs its steps once on a private frame (the thread_local Sifter reserves its buffers
+  // then), and the clock starts only when all are warm: the loop's thread was warmed by run_shape, so a pipeline
+  // must not be charged for first-call allocations the loop no longer pays.
+  std::latch warm(stages > 1 ? stages + 1 : 1);
+  Nanos t0 = monotonic_ns();
   if (stages == 1) {
     const Nanos c0 = thread_cpu_ns();
     for (std::uint64_t i = 0; i < frames; ++i) {
@@ -216,6 +221,11 @@ Measured run_layout(const ShapeWorkload& w, const std::vector<int>& groups, std:
       int first = 0;
       for (int k = 0; k < s; ++k) first += groups[static_cast<std::size_t>(k)];
       threads.emplace_back([&, s, first] {
+        ShapeFrame scratch;
+        scratch.source = in.source;
+        scratch.database = &in.database;
+        run_steps(w, scratch, 0, first + groups[static_cast<std::size_t>(s)]);
+        warm.arrive_and_wait();
         const Nanos c0 = rusage_cpu_ns(false);
         const bool last = s == stages - 1;
         for (std::uint64_t done = 0; done < frames;) {
@@ -244,6 +254,8 @@ Measured run_layout(const ShapeWorkload& w, const std::vector<int>& groups, std:
         cpu += rusage_cpu_ns(false) - c0;
       });
     }
+    warm.arrive_and_wait();
+    t0 = monotonic_ns();
     for (std::uint32_t i = 0; i < static_cast<std::uint32_t>(slots); ++i) push(*rings[0], i);
     for (auto& t : threads) t.join();
   }
