@@ -65,6 +65,15 @@ struct DaemonRun {
     env["RANGESIFT_LOG"] = "info";
   }
   [[nodiscard]] std::string err() const { return read_file(dir + "/err"); }
+  // systemd's watchdog on `notify_socket`, with periods short enough that a test sees stalls and recoveries in
+  // about a second (ping 100 ms, stall 300 ms, limit 700 ms, recovery checks every 200 ms).
+  void fast_watchdog(const std::string& notify_socket) {
+    env["NOTIFY_SOCKET"] = notify_socket;
+    env["RANGESIFT__WATCHDOG__PERIOD_MS"] = "100";
+    env["RANGESIFT__WATCHDOG__STALL_MS"] = "300";
+    env["RANGESIFT__WATCHDOG__LIMIT_MS"] = "700";
+    env["RANGESIFT__WATCHDOG__RECOVER_INTERVAL_MS"] = "200";
+  }
 };
 
 }  // namespace rangesift::test

@@ -18,11 +18,7 @@ const std::string kDecoder = RANGESIFT_DECODER_PATH;
 TEST(Daemon, NotifyReadyWatchdogStallRecoveryAndSigterm) {
   DaemonRun run("notify", 0);
   NotifySocket notify(run.dir + "/notify.sock");
-  run.env["NOTIFY_SOCKET"] = notify.path();
-  run.env["RANGESIFT__WATCHDOG__PERIOD_MS"] = "100";
-  run.env["RANGESIFT__WATCHDOG__STALL_MS"] = "300";
-  run.env["RANGESIFT__WATCHDOG__LIMIT_MS"] = "700";
-  run.env["RANGESIFT__WATCHDOG__RECOVER_INTERVAL_MS"] = "200";
+  run.fast_watchdog(notify.path());
   Subprocess d({kDaemon, "--config", kDemoConfig}, run.env, run.dir + "/out", run.dir + "/err");
   ASSERT_TRUE(notify.wait_for("READY=1", 15000)) << read_file(run.dir + "/err");
   std::this_thread::sleep_for(std::chrono::milliseconds(600));

@@ -50,11 +50,7 @@ TEST(FaultMatrix, RangeCameraStallsTwoSecondsThenResumes) {
           ""};
   DaemonRun run("stall", 0);
   NotifySocket notify(run.dir + "/notify.sock");
-  run.env["NOTIFY_SOCKET"] = notify.path();
-  run.env["RANGESIFT__WATCHDOG__PERIOD_MS"] = "100";
-  run.env["RANGESIFT__WATCHDOG__STALL_MS"] = "300";
-  run.env["RANGESIFT__WATCHDOG__LIMIT_MS"] = "700";
-  run.env["RANGESIFT__WATCHDOG__RECOVER_INTERVAL_MS"] = "200";
+  run.fast_watchdog(notify.path());
   Subprocess d({kDaemon, "--config", kDemoConfig}, run.env, run.dir + "/out", run.dir + "/err");
   ASSERT_TRUE(notify.wait_for("READY=1", 20000)) << run.err();
   ASSERT_TRUE(wait_results(run.socket, 10000)) << run.err();
