@@ -665,6 +665,13 @@ void read_all(const toml::table& root_table, Config& c, Diagnostics& d) {
     }
     r.finish("enabled, domain_id, interfaces, topic, xml");
   }
+  if (const toml::table* t = root.subtable("offload")) {
+    Reader r(t, "offload", d);
+    r.choice("mode", c.offload.mode, {{"local", OffloadMode::local}, {"remote", OffloadMode::remote}});
+    r.integer("deadline_ms", c.offload.deadline_ms, 10, 60000);
+    r.integer("max_in_flight", c.offload.max_in_flight, 1, 64);
+    r.finish("mode, deadline_ms, max_in_flight");
+  }
   if (const toml::table* t = root.subtable("threads")) {
     Reader r(t, "threads", d);
     read_thread(r, "capture", c.threads.capture, true, nullptr);
@@ -676,7 +683,8 @@ void read_all(const toml::table& root_table, Config& c, Diagnostics& d) {
     r.finish("capture, fusion, segment, sift, search, broadcast");
   }
   root.finish(
-      "daemon, watchdog, camera, scene, fusion, segment, calibration, rescale, sift, search, output, dds, threads");
+      "daemon, watchdog, camera, scene, fusion, segment, calibration, rescale, sift, search, output, dds, offload, "
+      "threads");
 
   bool synthetic = false;
   for (auto& cam : c.cameras) synthetic |= cam.driver == camera::Driver::synthetic;

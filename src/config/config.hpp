@@ -153,6 +153,15 @@ struct DdsSection {
   std::string xml;  // raw Cyclone XML configuration; replaces the one built from `interfaces`
 };
 
+// Where SIFT + search run (docs/dds.md "Off-loading"): on board only, or on remote workers (`rangesift worker`) over
+// DDS with [dds]'s domain and interfaces, falling back to the board when no worker is live or one misses the deadline.
+enum class OffloadMode : std::uint8_t { local, remote };
+struct OffloadSection {
+  OffloadMode mode = OffloadMode::local;
+  int deadline_ms = 500;  // a segment unanswered this long is re-sent to another worker or processed on board
+  int max_in_flight = 2;  // per worker: segments sent and not yet answered; beyond it segments stay on board
+};
+
 struct Config {
   std::string file;  // as given
   std::string dir;   // directory relative paths are resolved against
@@ -168,6 +177,7 @@ struct Config {
   SearchSection search;
   OutputSection output;
   DdsSection dds;
+  OffloadSection offload;
   Threads threads;
 };
 

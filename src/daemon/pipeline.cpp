@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 #include <optional>
@@ -19,6 +20,7 @@
 #include "daemon/usb_wiring.hpp"
 #include "db/database.hpp"
 #include "dds/detections.hpp"
+#include "dds/worker_link.hpp"
 #include "fusion/fuser.hpp"
 #include "ipc/freshest_ring.hpp"
 #include "ipc/spsc_ring.hpp"
@@ -129,7 +131,24 @@ struct Job {
   sift::Features features;
   std::int32_t object_id = -1, runner_up_id = -1;
   std::uint32_t votes = 0, runner_up_votes = 0;
+  bool remote = false;                   // answered by a remote worker: `features` is not this segment's
+  std::uint32_t remote_descriptors = 0;  // the worker's descriptor count
 };
+
+// [offload] remote: a segment sent to a worker and not answered yet (the offload stage's own table).
+struct InFlight {
+  std::uint32_t slot = 0;
+  std::uint64_t sid = 0, worker = 0;
+  Nanos sent_ns = 0;
+  int attempts = 0;  // sends so far; one re-send to another worker, then on board
+};
+struct RemoteWorker {
+  std::uint64_t id = 0;
+  int in_flight = 0;
+  Nanos shunned_until = 0;  // missed a deadline: no new segments until then
+};
+constexpr Nanos kOffloadWaitNs = 1'000'000;     // the offload stage's wait on either input (segments, answers)
+constexpr Nanos kWorkerRefreshNs = 20'000'000;  // how often the live-worker table is read from DDS
 
 Status validate_stage_options(const config::Config& cfg, const config::RuntimeParams& p, const db::Database& db,
                               const Intrinsics& colour, const Intrinsics& range) {
@@ -209,9 +228,16 @@ struct Pipeline::Impl {
   std::optional<net::Sender> sender;
   std::optional<dds::DetectionWriter> dds_out;  // [dds] enabled: every result also on the DDS topic
   std::atomic<std::uint64_t> dds_published{0}, dds_failures{0};
+  // [offload] remote: segment -> offload (-> workers over DDS, or on board) -> broadcast.
+  std::optional<dds::WorkerLink> offload_link;
+  std::unique_ptr<Edge<JobToken>> to_offload, from_offload;
+  std::atomic<std::uint32_t> offload_live{0};  // live workers; 0 = the segment stage keeps everything on board
+  std::atomic<std::uint64_t> off_sent{0}, off_results{0}, off_resent{0}, off_local{0}, off_duplicates{0},
+      off_send_failures{0};
 
   std::vector<std::unique_ptr<StageRecord>> records;
   StageRecord *fusion_rec = nullptr, *segment_rec = nullptr, *search_rec = nullptr, *broadcast_rec = nullptr;
+  StageRecord* offload_rec = nullptr;
   std::vector<StageRecord*> sift_recs;
   std::vector<std::thread> threads;
 
@@ -419,6 +445,7 @@ struct Pipeline::Impl {
     job.t_capture_ns = cm.t_capture_ns;
     job.flags = 0;
     job.scale = 1;
+    job.remote = false;
     FrameMeta& jm = job_pool->meta(*slot);
     const std::size_t capacity = job_pool->buffer_bytes();
     cv::Mat grey_src;
@@ -469,6 +496,9 @@ struct Pipeline::Impl {
     } else {
       cv::cvtColor(grey_src, dst, cv::COLOR_BGR2GRAY);
     }
+    // [offload] remote with a live worker: to the offload stage, unless its (small) queue is full because every
+    // worker has its fill of segments in flight; then, as with no worker at all, on board.
+    if (to_offload && offload_live.load(std::memory_order_relaxed) > 0 && !to_offload->push(*slot)) return;
     // Round-robin over the workers; a full lossless ring passes the job to the next one.
     for (std::size_t tries = 0; tries < to_sift.size(); ++tries) {
       auto& edge = *to_sift[next_worker];
@@ -585,6 +615,209 @@ struct Pipeline::Impl {
     }
   }
 
+  // ---- offload ([offload] remote): segments to the least-loaded live worker, answers back to broadcast ----
+  // The table of workers and segments in flight is this thread's alone. A worker that loses liveliness, or lets a
+  // segment pass the deadline, has its segments re-sent once to another worker, else done here on board. An answer
+  // for a segment no longer in flight (answered already) is dropped: a SID reaches the broadcast stage once.
+  void offload_loop() {
+    setup_thread("offload", cfg.threads.search, rt_warned);
+    std::uint32_t gen = 0;
+    config::RuntimeParams p = current_params(gen);
+    sift::Sifter sifter(make_sift_options(cfg, p));
+    (void)sifter.reserve(sift_capacity);
+    search::Searcher searcher(*database, make_search_options(cfg, p));
+    searcher.reserve(job_keypoints);
+    std::vector<InFlight> flights;
+    flights.reserve(jobs.size());
+    std::vector<RemoteWorker> workers;
+    workers.reserve(64);
+    std::vector<std::uint64_t> live;
+    live.reserve(64);
+    std::vector<net::ResultDatagram> answers;
+    answers.reserve(256);
+    dds::SegmentSample out;
+    out.pixels.reserve(job_pool->buffer_bytes());
+    const Nanos deadline = static_cast<Nanos>(cfg.offload.deadline_ms) * 1'000'000;
+    const int max_in_flight = cfg.offload.max_in_flight;
+    log::RateLimit limit(1'000'000'000, 1);
+    Nanos next_refresh = 0;
+
+    auto find_worker = [&](std::uint64_t id) -> RemoteWorker* {
+      for (auto& w : workers)
+        if (w.id == id) return &w;
+      return nullptr;
+    };
+    auto finish = [&](JobToken slot) {
+      if (auto back = from_offload->push_patiently(slot, kLosslessWaitNs, [&] {
+            offload_rec->perf.beat(monotonic_ns());
+            return !stopping.load(std::memory_order_relaxed);
+          })) {
+        job_pool->release(*back);
+        segment_drops.fetch_add(1, std::memory_order_relaxed);
+        offload_rec->perf.add_drops(1);
+      }
+    };
+    auto on_board = [&](JobToken slot) {
+      Job& job = jobs[slot];
+      const FrameMeta& jm = job_pool->meta(slot);
+      const cv::Mat img(jm.height, jm.width, CV_8UC1, job_pool->data(slot).data(), static_cast<std::size_t>(jm.stride));
+      job.features.clear();
+      if (!sifter.process(img, job.features)) job.features.clear();
+      if (cfg.sift.max_keypoints > 0 && job.features.size() >= static_cast<std::size_t>(cfg.sift.max_keypoints))
+        job.flags |= net::kKeypointsCapped;
+      if (auto rec = searcher.process(job.features)) {
+        job.object_id = rec->object_id;
+        job.runner_up_id = rec->runner_up_id;
+        job.votes = rec->votes;
+        job.runner_up_votes = rec->runner_up_votes;
+        if (rec->object_id >= 0) job.flags |= net::kRecognised;
+        if (cfg.search.verify_geometry) job.flags |= net::kGeometryChecked;
+      } else {
+        job.object_id = job.runner_up_id = -1;
+        job.votes = job.runner_up_votes = 0;
+      }
+      off_local.fetch_add(1, std::memory_order_relaxed);
+      finish(slot);
+    };
+    // To the least-loaded worker with room (not `exclude`, not shunned), else on board.
+    auto send = [&](JobToken slot, std::uint64_t exclude, int attempts, Nanos now) {
+      RemoteWorker* best = nullptr;
+      for (auto& w : workers) {
+        if (w.id == exclude || w.shunned_until > now || w.in_flight >= max_in_flight) continue;
+        if (best == nullptr || w.in_flight < best->in_flight) best = &w;
+      }
+      if (best == nullptr || attempts >= 2) return on_board(slot);
+      const Job& job = jobs[slot];
+      const FrameMeta& jm = job_pool->meta(slot);
+      out.sid = job.sid;
+      out.frame_id = job.frame_id;
+      out.box_x = job.box.x;
+      out.box_y = job.box.y;
+      out.box_w = job.box.width;
+      out.box_h = job.box.height;
+      out.range_mm = job.range_mm;
+      out.scale = job.scale;
+      out.t_capture_ns = job.t_capture_ns;
+      out.flags = job.flags;
+      out.width = static_cast<std::uint32_t>(jm.width);
+      out.height = static_cast<std::uint32_t>(jm.height);
+      const std::size_t n = static_cast<std::size_t>(jm.width) * static_cast<std::size_t>(jm.height);
+      out.pixels.resize(n);  // within the reserved capacity
+      std::memcpy(out.pixels.data(), job_pool->data(slot).data(), n);
+      out.worker = best->id;
+      if (auto st = offload_link->send(out); !st) {
+        off_send_failures.fetch_add(1, std::memory_order_relaxed);
+        if (limit.allow()) RS_LOG(warning, "offload", "%s: on board", st.error().message().c_str());
+        return on_board(slot);
+      }
+      ++best->in_flight;
+      flights.push_back(InFlight{slot, job.sid, best->id, now, attempts + 1});
+      off_sent.fetch_add(1, std::memory_order_relaxed);
+      if (attempts > 0) off_resent.fetch_add(1, std::memory_order_relaxed);
+    };
+    // Takes flight i out of the table and sends it again (not to the worker that failed it).
+    auto resend = [&](std::size_t i, Nanos now) {
+      const InFlight f = flights[i];
+      flights[i] = flights.back();
+      flights.pop_back();
+      if (RemoteWorker* w = find_worker(f.worker)) --w->in_flight;
+      send(f.slot, f.worker, f.attempts, now);
+    };
+
+    while (!stopping.load(std::memory_order_relaxed)) {
+      offload_rec->perf.beat(monotonic_ns());
+      if (params_gen.load(std::memory_order_acquire) != gen) {
+        p = current_params(gen);
+        (void)sifter.set_options(make_sift_options(cfg, p));
+        (void)searcher.set_options(make_search_options(cfg, p));
+      }
+      Nanos now = monotonic_ns();
+      if (now >= next_refresh) {
+        next_refresh = now + kWorkerRefreshNs;
+        offload_link->live_workers(live);
+        for (std::size_t i = 0; i < workers.size();) {
+          if (std::find(live.begin(), live.end(), workers[i].id) != live.end()) {
+            ++i;
+            continue;
+          }
+          RS_LOG(warning, "offload", "worker %016llx lost (liveliness): its %d segment(s) re-sent",
+                 static_cast<unsigned long long>(workers[i].id), workers[i].in_flight);
+          const std::uint64_t gone = workers[i].id;
+          workers[i] = workers.back();
+          workers.pop_back();
+          for (std::size_t k = 0; k < flights.size();) {
+            if (flights[k].worker == gone) {
+              resend(k, now);
+            } else {
+              ++k;
+            }
+          }
+        }
+        for (const std::uint64_t id : live) {
+          if (find_worker(id) == nullptr && workers.size() < workers.capacity()) {
+            workers.push_back(RemoteWorker{id, 0, 0});
+            RS_LOG(info, "offload", "worker %016llx live", static_cast<unsigned long long>(id));
+          }
+        }
+        offload_live.store(static_cast<std::uint32_t>(workers.size()), std::memory_order_relaxed);
+      }
+      // New segments while a worker has room (else they wait in the queue, and the segment stage keeps the next
+      // ones on board); with no worker left, what is still queued is done here.
+      bool room = false;
+      for (const auto& w : workers) room |= w.shunned_until <= now && w.in_flight < max_in_flight;
+      answers.clear();
+      if (room || workers.empty()) {
+        if (auto tok = to_offload->pop_wait(kOffloadWaitNs)) {
+          const Nanos t0 = monotonic_ns();
+          send(*tok, 0, 0, t0);
+          offload_rec->perf.record(t0, monotonic_ns());
+        }
+        (void)offload_link->take(answers, 0);
+      } else {
+        (void)offload_link->take(answers, kOffloadWaitNs);
+      }
+      now = monotonic_ns();
+      for (const net::ResultDatagram& a : answers) {
+        auto it = std::find_if(flights.begin(), flights.end(), [&](const InFlight& f) { return f.sid == a.sid; });
+        if (it == flights.end()) {
+          off_duplicates.fetch_add(1, std::memory_order_relaxed);  // answered already (re-sent, or late)
+          continue;
+        }
+        Job& job = jobs[it->slot];
+        job.object_id = a.object_id;
+        job.runner_up_id = a.runner_up_id;
+        job.votes = a.votes;
+        job.runner_up_votes = a.runner_up_votes;
+        job.remote = true;
+        job.remote_descriptors = a.descriptors;
+        job.flags |= a.flags & net::kRecognised;
+        if (cfg.search.verify_geometry) job.flags |= net::kGeometryChecked;
+        if (cfg.sift.max_keypoints > 0 && a.descriptors >= static_cast<std::uint32_t>(cfg.sift.max_keypoints))
+          job.flags |= net::kKeypointsCapped;
+        if (RemoteWorker* w = find_worker(it->worker)) --w->in_flight;
+        const JobToken slot = it->slot;
+        *it = flights.back();
+        flights.pop_back();
+        off_results.fetch_add(1, std::memory_order_relaxed);
+        finish(slot);
+      }
+      for (std::size_t i = 0; i < flights.size();) {
+        if (now - flights[i].sent_ns <= deadline) {
+          ++i;
+          continue;
+        }
+        if (RemoteWorker* w = find_worker(flights[i].worker)) {
+          w->shunned_until = now + deadline;
+          if (limit.allow())
+            RS_LOG(warning, "offload", "worker %016llx missed the %d ms deadline: shunned for as long",
+                   static_cast<unsigned long long>(w->id), cfg.offload.deadline_ms);
+        }
+        resend(i, now);
+      }
+    }
+    for (const InFlight& f : flights) job_pool->release(f.slot);  // stopping: unanswered segments back to the pool
+  }
+
   // ---- broadcast: one datagram per segment ----
   void broadcast_loop() {
     setup_thread("broadcast", cfg.threads.broadcast, rt_warned);
@@ -593,7 +826,9 @@ struct Pipeline::Impl {
     log::RateLimit dds_limit(1'000'000'000, 1);
     while (!stopping.load(std::memory_order_relaxed)) {
       broadcast_rec->perf.beat(monotonic_ns());
-      auto tok = to_broadcast->pop_wait(kPollNs);
+      std::optional<JobToken> tok = to_broadcast->try_pop();
+      if (!tok && from_offload) tok = from_offload->try_pop();
+      if (!tok) tok = to_broadcast->pop_wait(from_offload ? kOffloadWaitNs : kPollNs);
       if (!tok) continue;
       const Nanos t0 = monotonic_ns();
       const Job& job = jobs[*tok];
@@ -605,7 +840,7 @@ struct Pipeline::Impl {
       d.runner_up_id = job.runner_up_id;
       d.votes = job.votes;
       d.runner_up_votes = job.runner_up_votes;
-      d.descriptors = static_cast<std::uint32_t>(job.features.size());
+      d.descriptors = job.remote ? job.remote_descriptors : static_cast<std::uint32_t>(job.features.size());
       d.box_x = job.box.x;
       d.box_y = job.box.y;
       d.box_w = job.box.width;
@@ -787,13 +1022,34 @@ Result<std::unique_ptr<Pipeline>> Pipeline::create(const config::Config& cfg, Ta
   auto sender = net::Sender::open(make_endpoint(cfg));
   if (!sender) return std::unexpected(sender.error().context("output"));
   m.sender.emplace(std::move(*sender));
+  const bool remote = cfg.offload.mode == config::OffloadMode::remote;
+  std::shared_ptr<dds::Participant> participant;  // one per process and domain: results and offload share it
+  if (cfg.dds.enabled || remote) {
+    auto p = dds::Participant::open(cfg.dds);
+    if (!p) return std::unexpected(p.error().context(remote ? "offload" : "dds"));
+    participant = std::move(*p);
+  }
   if (cfg.dds.enabled) {
-    auto participant = dds::Participant::open(cfg.dds);
-    if (!participant) return std::unexpected(participant.error().context("dds"));
-    auto writer = dds::DetectionWriter::open(std::move(*participant), cfg.dds.topic);
+    auto writer = dds::DetectionWriter::open(participant, cfg.dds.topic);
     if (!writer) return std::unexpected(writer.error().context("dds"));
     m.dds_out.emplace(std::move(*writer));
     RS_LOG(info, "dds", "publishing results on \"%s\" (domain %d)", cfg.dds.topic.c_str(), cfg.dds.domain_id);
+  }
+  if (remote) {
+    auto link = dds::WorkerLink::open(participant);
+    if (!link) return std::unexpected(link.error().context("offload"));
+    m.offload_link.emplace(std::move(*link));
+    // Lossless and short: a full queue means every worker has its fill in flight, and the segment stage then keeps
+    // the segment on board instead of waiting.
+    config::ThreadSpec spec = t.segment;
+    spec.queue_kind = config::QueueKind::lossless;
+    spec.queue_depth = 2;
+    m.to_offload = std::make_unique<Edge<JobToken>>(spec);
+    spec = t.search;
+    spec.queue_kind = config::QueueKind::lossless;
+    m.from_offload = std::make_unique<Edge<JobToken>>(spec);
+    RS_LOG(info, "offload", "SIFT + search on remote workers (domain %d, deadline %d ms, %d in flight per worker)",
+           cfg.dds.domain_id, cfg.offload.deadline_ms, cfg.offload.max_in_flight);
   }
 
   // Stage records and their input edges.
@@ -826,6 +1082,12 @@ Result<std::unique_ptr<Pipeline>> Pipeline::create(const config::Config& cfg, Ta
     for (auto& e : m.from_sift) n += e->drops();
     return n;
   };
+  if (m.to_offload) {
+    // Its queue's refusals are not drops (the segment stays on board), so no queue_drops.
+    m.offload_rec = m.add_record("offload", false);
+    m.offload_rec->queue_size = [&m] { return m.to_offload->size(); };
+    m.offload_rec->queue_capacity = m.to_offload->capacity();
+  }
   m.broadcast_rec = m.add_record("broadcast", false);
   m.broadcast_rec->queue_size = [&m] { return m.to_broadcast->size(); };
   m.broadcast_rec->queue_capacity = m.to_broadcast->capacity();
@@ -855,6 +1117,7 @@ Status Pipeline::start() {
   }
   m.threads.emplace_back([&m] { m.broadcast_loop(); });
   m.threads.emplace_back([&m] { m.search_loop(); });
+  if (m.to_offload) m.threads.emplace_back([&m] { m.offload_loop(); });
   for (std::size_t w = 0; w < m.to_sift.size(); ++w) m.threads.emplace_back([&m, w] { m.sift_loop(w); });
   m.threads.emplace_back([&m] { m.segment_loop(); });
   m.threads.emplace_back([&m] { m.fusion_loop(); });
@@ -881,6 +1144,10 @@ void Pipeline::stop() noexcept {
   for (auto& e : m.to_sift) e->wake();
   for (auto& e : m.from_sift) e->wake();
   m.to_broadcast->wake();
+  if (m.to_offload) {
+    m.to_offload->wake();
+    m.from_offload->wake();
+  }
   for (auto it = m.threads.rbegin(); it != m.threads.rend(); ++it) {
     if (it->joinable()) it->join();
   }
@@ -897,6 +1164,10 @@ void Pipeline::stop() noexcept {
     while (auto t = e->try_pop()) m.job_pool->release(*t);
   }
   while (auto t = m.to_broadcast->try_pop()) m.job_pool->release(*t);
+  for (Edge<JobToken>* e : {m.to_offload.get(), m.from_offload.get()}) {
+    if (e == nullptr) continue;
+    while (auto t = e->try_pop()) m.job_pool->release(*t);
+  }
 }
 
 bool Pipeline::all_running() const noexcept {
@@ -964,6 +1235,13 @@ PipelineTotals Pipeline::totals() const {
   t.send_failures = m.sender ? m.sender->failures() : 0;
   t.dds_published = m.dds_published.load(std::memory_order_relaxed);
   t.dds_failures = m.dds_failures.load(std::memory_order_relaxed);
+  t.offload.workers = m.offload_live.load(std::memory_order_relaxed);
+  t.offload.sent = m.off_sent.load(std::memory_order_relaxed);
+  t.offload.results = m.off_results.load(std::memory_order_relaxed);
+  t.offload.resent = m.off_resent.load(std::memory_order_relaxed);
+  t.offload.local = m.off_local.load(std::memory_order_relaxed);
+  t.offload.duplicates = m.off_duplicates.load(std::memory_order_relaxed);
+  t.offload.send_failures = m.off_send_failures.load(std::memory_order_relaxed);
   t.segment_drops = m.segment_drops.load(std::memory_order_relaxed);
   t.latency = m.latency.snapshot().work;
   t.accuracy = Accuracy{m.gt_segments.load(), m.gt_right.load(), m.gt_objects.load(), m.gt_objects_right.load()};

@@ -24,10 +24,18 @@ struct Accuracy {
   std::uint64_t objects_right = 0;
 };
 
+// [offload] remote (all 0 when local): workers live now; segments sent (re-sends included), answered by a worker,
+// re-sent after a lost worker or a missed deadline, done on board by the offload stage, answers dropped as already
+// answered, sends DDS refused.
+struct OffloadTotals {
+  std::uint64_t workers = 0, sent = 0, results = 0, resent = 0, local = 0, duplicates = 0, send_failures = 0;
+};
+
 struct PipelineTotals {
   std::uint64_t results = 0, send_failures = 0, segment_drops = 0;
   std::uint64_t dds_published = 0, dds_failures = 0;  // [dds] output (0 when disabled)
-  Percentiles latency;                                // capture -> publish, ns
+  OffloadTotals offload;
+  Percentiles latency;  // capture -> publish, ns
   Accuracy accuracy;
   std::uint32_t params_generation = 0;
   std::uint64_t sift_growths = 0;  // SIFT jobs that outgrew the workers' start-up reservation (0 when it fits)

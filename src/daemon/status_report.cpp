@@ -65,6 +65,14 @@ std::string format_json(const std::vector<StageView>& stages, const PipelineTota
          static_cast<unsigned long long>(t.segment_drops), static_cast<unsigned long long>(pets));
   append(out, "\"dds_published\":%llu,\"dds_failures\":%llu,", static_cast<unsigned long long>(t.dds_published),
          static_cast<unsigned long long>(t.dds_failures));
+  const OffloadTotals& o = t.offload;
+  append(out,
+         "\"offload_workers\":%llu,\"offload_sent\":%llu,\"offload_results\":%llu,\"offload_resent\":%llu,"
+         "\"offload_local\":%llu,\"offload_duplicates\":%llu,\"offload_send_failures\":%llu,",
+         static_cast<unsigned long long>(o.workers), static_cast<unsigned long long>(o.sent),
+         static_cast<unsigned long long>(o.results), static_cast<unsigned long long>(o.resent),
+         static_cast<unsigned long long>(o.local), static_cast<unsigned long long>(o.duplicates),
+         static_cast<unsigned long long>(o.send_failures));
   append(out, "\"latency_p50_ms\":%.3f,\"latency_p99_ms\":%.3f,\"latency_max_ms\":%.3f,", ms(t.latency.p50),
          ms(t.latency.p99), ms(t.latency.max));
   append(out, "\"gt_segments\":%llu,\"gt_right\":%llu,\"gt_objects\":%llu,\"gt_objects_right\":%llu,",

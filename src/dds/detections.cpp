@@ -5,6 +5,7 @@
 #include <array>
 
 #include "Detection.h"  // idlc output (build tree)
+#include "dds/internal.hpp"
 #include "dds/qos.hpp"
 #include "dds/waiting_reader.hpp"
 
@@ -36,7 +37,28 @@ void to_sample(const net::ResultDatagram& d, const std::string& name, Sample& s)
 
 Detection from_sample(const Sample& s) {
   Detection out;
-  net::ResultDatagram& d = out.result;
+  datagram_from_detection(&s, out.result);
+  if (s.object_name != nullptr) out.object_name = s.object_name;
+  return out;
+}
+
+Result<dds_entity_t> make_topic(const Participant& p, const std::string& topic) {
+  const dds_entity_t t =
+      dds_create_topic(p.handle(), &rangesift_msgs_msg_dds__Detection__desc, topic.c_str(), nullptr, nullptr);
+  if (t < 0) return fail(Errc::invalid_argument, "dds: topic \"" + topic + "\": " + dds_strretcode(t));
+  return t;
+}
+
+}  // namespace
+
+std::uint64_t fold_guid(const dds_guid_t& g) noexcept {
+  std::uint64_t h = 14695981039346656037ull;
+  for (const std::uint8_t b : g.v) h = (h ^ b) * 1099511628211ull;
+  return h == 0 ? 1 : h;
+}
+
+void datagram_from_detection(const void* sample, net::ResultDatagram& d) noexcept {
+  const Sample& s = *static_cast<const Sample*>(sample);
   d.sequence = s.result_seq;
   d.sid = s.sid;
   d.frame_id = s.frame_id;
@@ -54,18 +76,7 @@ Detection from_sample(const Sample& s) {
   d.t_capture_ns = s.t_capture_ns;
   d.t_publish_ns = s.t_publish_ns;
   d.flags = s.flags;
-  if (s.object_name != nullptr) out.object_name = s.object_name;
-  return out;
 }
-
-Result<dds_entity_t> make_topic(const Participant& p, const std::string& topic) {
-  const dds_entity_t t =
-      dds_create_topic(p.handle(), &rangesift_msgs_msg_dds__Detection__desc, topic.c_str(), nullptr, nullptr);
-  if (t < 0) return fail(Errc::invalid_argument, "dds: topic \"" + topic + "\": " + dds_strretcode(t));
-  return t;
-}
-
-}  // namespace
 
 // ---- writer ----
 
@@ -122,6 +133,12 @@ std::string DetectionWriter::type_name() const {
   std::array<char, 256> buf{};
   if (dds_get_type_name(impl_->topic, buf.data(), buf.size()) < 0) return {};
   return buf.data();
+}
+
+std::uint64_t DetectionWriter::endpoint_id() const {
+  dds_guid_t g{};
+  if (dds_get_guid(impl_->writer, &g) < 0) return 0;
+  return fold_guid(g);
 }
 
 std::string DetectionWriter::topic_name() const {

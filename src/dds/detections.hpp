@@ -2,6 +2,7 @@
 // The results topic: one rangesift_msgs::msg::dds_::Detection_ per segment (idl/Detection.idl, laid out as the
 // ROS 2 message rangesift_msgs/msg/Detection), reliable, on `dds.topic` ("rt/rangesift/detections").
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -41,6 +42,9 @@ class DetectionWriter {
   // The DDS type name on the wire (kDetectionTypeName) and the topic name, as Cyclone reports them.
   [[nodiscard]] std::string type_name() const;
   [[nodiscard]] std::string topic_name() const;
+  // This writer's identity on the network (its DDS GUID folded to 64 bits, never 0): a worker's id, the value the
+  // daemon puts in a segment's `worker` field (see endpoint_id() in worker_link.hpp for the reader's side).
+  [[nodiscard]] std::uint64_t endpoint_id() const;
 
  private:
   struct Impl;

@@ -1,6 +1,7 @@
 // Built without Cyclone DDS (RANGESIFT_WITH_DDS=OFF): every open() says so; nothing else is reachable.
 #include "dds/detections.hpp"
 #include "dds/segments.hpp"
+#include "dds/worker_link.hpp"
 
 namespace rangesift::dds {
 namespace {
@@ -23,6 +24,7 @@ Status DetectionWriter::publish(const net::ResultDatagram&, std::string_view) { 
 std::size_t DetectionWriter::matched_readers() const { return 0; }
 std::string DetectionWriter::type_name() const { return {}; }
 std::string DetectionWriter::topic_name() const { return {}; }
+std::uint64_t DetectionWriter::endpoint_id() const { return 0; }
 
 struct DetectionReader::Impl {};
 Result<DetectionReader> DetectionReader::open(std::shared_ptr<Participant>, const std::string&) {
@@ -60,5 +62,15 @@ Status SegmentReader::take(std::vector<SegmentSample>& out, Nanos) {
 }
 std::uint64_t SegmentReader::bad() const noexcept { return 0; }
 std::size_t SegmentReader::matched_writers() const { return 0; }
+
+struct WorkerLink::Impl {};
+Result<WorkerLink> WorkerLink::open(std::shared_ptr<Participant>) { return unsupported(); }
+WorkerLink::WorkerLink(std::unique_ptr<Impl> impl) noexcept : impl_(std::move(impl)) {}
+WorkerLink::WorkerLink(WorkerLink&&) noexcept = default;
+WorkerLink& WorkerLink::operator=(WorkerLink&&) noexcept = default;
+WorkerLink::~WorkerLink() = default;
+void WorkerLink::live_workers(std::vector<std::uint64_t>& out) { out.clear(); }
+Status WorkerLink::send(const SegmentSample&) { return unsupported(); }
+Status WorkerLink::take(std::vector<net::ResultDatagram>&, Nanos) { return unsupported(); }
 
 }  // namespace rangesift::dds

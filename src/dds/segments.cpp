@@ -73,6 +73,7 @@ Status SegmentWriter::publish(const SegmentSample& in) {
   s.pixels._buffer = const_cast<std::uint8_t*>(in.pixels.data());
   s.pixels._length = s.pixels._maximum = static_cast<std::uint32_t>(in.pixels.size());
   s.pixels._release = false;
+  s.worker = in.worker;
   if (const dds_return_t rc = dds_write(impl_->writer, &s); rc < 0) {
     return fail(Errc::io, std::string("dds: segment write: ") + dds_strretcode(rc));
   }
@@ -129,6 +130,7 @@ Status SegmentReader::take(std::vector<SegmentSample>& out, Nanos timeout_ns) {
     o.width = s.width;
     o.height = s.height;
     o.pixels.assign(s.pixels._buffer, s.pixels._buffer + s.pixels._length);
+    o.worker = s.worker;
     out.push_back(std::move(o));
   });
 }

@@ -27,6 +27,7 @@ struct SegmentSample {
   std::uint32_t flags = 0;
   std::uint32_t width = 0, height = 0;
   std::vector<std::uint8_t> pixels;  // 8-bit grey, row-major, width * height
+  std::uint64_t worker = 0;          // the addressed worker (DetectionWriter::endpoint_id()); 0 = any
   friend bool operator==(const SegmentSample&, const SegmentSample&) = default;
 };
 

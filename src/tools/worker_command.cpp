@@ -2,6 +2,7 @@
 // "rt/rangesift/segments" (best-effort, freshest wins), runs our SIFT and the database search with the
 // configuration's [sift]/[search] settings, and answers with a Detection on "rt/rangesift/worker_results" whose
 // writer asserts liveliness (lease dds::kWorkerLeaseNs), so the daemon side sees a dead worker (docs/dds.md).
+// Segments addressed to another worker (the topic's key) are skipped; 0 = any worker.
 #include <signal.h>
 
 #include <cstdio>
@@ -93,8 +94,11 @@ void register_worker(CLI::App& app, int& exit_code) {
       exit_code = 1;
       return;
     }
-    std::fprintf(stderr, "rangesift worker: domain %d, segments from \"%s\", results to \"%s\"\n", cfg->dds.domain_id,
-                 dds::kSegmentsTopic.data(), dds::kWorkerResultsTopic.data());
+    // The daemon addresses each segment to one worker by this id (its results writer's GUID, which it discovers).
+    const std::uint64_t self = results->endpoint_id();
+    std::fprintf(stderr, "rangesift worker: id %016llx, domain %d, segments from \"%s\", results to \"%s\"\n",
+                 static_cast<unsigned long long>(self), cfg->dds.domain_id, dds::kSegmentsTopic.data(),
+                 dds::kWorkerResultsTopic.data());
     const Nanos end = a->seconds > 0 ? monotonic_ns() + static_cast<Nanos>(a->seconds * 1e9) : 0;
     std::vector<dds::SegmentSample> batch;
     sift::Features features;
@@ -107,6 +111,7 @@ void register_worker(CLI::App& app, int& exit_code) {
         return;
       }
       for (auto& seg : batch) {
+        if (seg.worker != 0 && seg.worker != self) continue;  // another worker's
         const cv::Mat img(static_cast<int>(seg.height), static_cast<int>(seg.width), CV_8UC1, seg.pixels.data());
         net::ResultDatagram d;
         d.sequence = sequence++;

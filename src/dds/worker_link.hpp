@@ -1,0 +1,39 @@
+#pragma once
+// The daemon's side of the remote workers (`rangesift worker`, docs/dds.md "Off-loading"): segments out on
+// kSegmentsTopic addressed to one worker each, results in from kWorkerResultsTopic, and which workers are live.
+// A worker is known by its results writer: discovered by DDS, live while that writer's liveliness holds (automatic,
+// lease kWorkerLeaseNs), gone when it is deleted or its lease runs out (killed, frozen, link down).
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "base/clock.hpp"
+#include "base/error.hpp"
+#include "dds/participant.hpp"
+#include "dds/segments.hpp"
+#include "net/protocol.hpp"
+
+namespace rangesift::dds {
+
+class WorkerLink {
+ public:
+  static Result<WorkerLink> open(std::shared_ptr<Participant> participant);
+  WorkerLink(WorkerLink&&) noexcept;
+  WorkerLink& operator=(WorkerLink&&) noexcept;
+  ~WorkerLink();
+
+  // Replaces `out` with the ids (DetectionWriter::endpoint_id()) of the workers whose liveliness holds now, in a
+  // stable order. Allocates nothing once `out` and the link's table have seen that many workers.
+  void live_workers(std::vector<std::uint64_t>& out);
+  // Best-effort, never blocks; `s.worker` names the addressed worker.
+  Status send(const SegmentSample& s);
+  // Waits up to `timeout_ns` (0 = not at all), then appends to `out` every worker result that arrived.
+  Status take(std::vector<net::ResultDatagram>& out, Nanos timeout_ns);
+
+ private:
+  struct Impl;
+  explicit WorkerLink(std::unique_ptr<Impl> impl) noexcept;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace rangesift::dds
