@@ -25,3 +25,15 @@ if(TARGET rangesift)
     RANGESIFTD_PATH="$<TARGET_FILE:rangesiftd>" RANGESIFT_CLI_PATH="$<TARGET_FILE:rangesift>"
     RANGESIFT_DEMO_CONFIG_PATH="${CMAKE_BINARY_DIR}/config/demo.toml")
 endif()
+
+if(TARGET rangesiftd AND TARGET rangesift)
+  # [offload] remote: rangesiftd and two `rangesift worker`s in network namespaces of the test's own (bridge + veth).
+  rangesift_test(test_dds_offload SOURCES dds_offload_test.cpp ${PROJECT_SOURCE_DIR}/tests/drivers/netns.cpp
+                 LIBS rangesift_daemon rangesift_dds LABELS functional)
+  target_include_directories(test_dds_offload PRIVATE ${PROJECT_SOURCE_DIR}/tests/drivers
+                             ${PROJECT_SOURCE_DIR}/tests/functional)
+  add_dependencies(test_dds_offload rangesiftd rangesift rangesift_demo)
+  target_compile_definitions(test_dds_offload PRIVATE
+    RANGESIFTD_PATH="$<TARGET_FILE:rangesiftd>" RANGESIFT_CLI_PATH="$<TARGET_FILE:rangesift>"
+    RANGESIFT_DEMO_CONFIG_PATH="${CMAKE_BINARY_DIR}/config/demo.toml")
+endif()

@@ -1,0 +1,319 @@
+// [offload] remote across "hosts": the test process is the robot's network namespace (a bridge br0, 10.79.0.1),
+// each `rangesift worker` runs in a namespace of its own on a veth pair into that bridge (10.79.0.2, .3); all of it
+// is created here and deleted in TearDown. rangesiftd runs in the robot's namespace with [offload] mode = "remote".
+// The test also subscribes to the segments topic, so it sees exactly which segments went to which worker, runs our
+// SIFT + search on each itself (the on-board result for that input) and compares with the UDP datagram of that SID.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <map>
+#include <opencv2/core.hpp>
+#include <set>
+
+#include "config/config.hpp"
+#include "daemon/stage_options.hpp"
+#include "daemon_harness.hpp"
+#include "db/database.hpp"
+#include "dds/segments.hpp"
+#include "net/protocol.hpp"
+#include "net/udp.hpp"
+#include "netns.hpp"
+#include "search/searcher.hpp"
+#include "sift/sifter.hpp"
+
+namespace rangesift::test {
+namespace {
+
+constexpr int kDeadlineMs = 300;
+const std::string kIp = "/usr/sbin/ip";
+
+template <class Pred>
+bool eventually(Pred pred, int timeout_ms) {
+  const Nanos end = monotonic_ns() + static_cast<Nanos>(timeout_ms) * 1'000'000;
+  while (monotonic_ns() < end) {
+    if (pred()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return pred();
+}
+
+int sh(const std::string& cmd) { return std::system((cmd + " >/dev/null 2>&1").c_str()); }
+
+// What the test sees from the robot's namespace: segments on DDS (with their addressed worker) and UDP results.
+struct Observer {
+  struct Seen {
+    dds::SegmentSample seg;
+    Nanos at = 0;
+  };
+  std::map<std::uint64_t, Seen> segments;                         // by SID
+  std::map<std::uint64_t, std::vector<net::ResultDatagram>> udp;  // by SID: more than one = published twice
+  std::optional<net::Receiver> rx;
+  std::optional<dds::SegmentReader> reader;
+
+  void pump(int ms) {
+    const Nanos end = monotonic_ns() + static_cast<Nanos>(ms) * 1'000'000;
+    std::vector<dds::SegmentSample> batch;
+    std::array<std::uint8_t, 2048> buf{};
+    while (monotonic_ns() < end) {
+      for (int i = 0; i < 64; ++i) {
+        auto n = rx->receive(buf, i == 0 ? 2 : 0);
+        if (!n || *n == 0) break;
+        auto dg = net::decode(std::span<const std::uint8_t>(buf.data(), *n));
+        if (dg) udp[dg->sid].push_back(*dg);
+      }
+      if (reader->take(batch, 1'000'000)) {
+        for (auto& s : batch) segments.try_emplace(s.sid, Seen{std::move(s), monotonic_ns()});
+      }
+    }
+  }
+  // SIDs sent before `until` without exactly one UDP result.
+  [[nodiscard]] std::vector<std::uint64_t> unanswered(Nanos until) const {
+    std::vector<std::uint64_t> out;
+    for (const auto& [sid, s] : segments) {
+      auto it = udp.find(sid);
+      if (s.at < until && (it == udp.end() || it->second.size() != 1)) out.push_back(sid);
+    }
+    return out;
+  }
+  [[nodiscard]] std::size_t duplicated() const {
+    return static_cast<std::size_t>(
+        std::count_if(udp.begin(), udp.end(), [](const auto& kv) { return kv.second.size() > 1; }));
+  }
+};
+
+class Offload : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!dds::available()) GTEST_SKIP() << "built without Cyclone DDS";
+    if (!rangesift::testing::enter_private_netns()) GTEST_SKIP() << "no private network namespace";
+    const std::string tag = std::to_string(::getpid() % 100000);
+    std::string cmd =
+        "set -e; ip link add br0 type bridge mcast_snooping 0; ip addr add 10.79.0.1/24 dev br0; ip link set br0 up";
+    for (int i = 1; i <= 2; ++i) {
+      const std::string ns = "rsoff" + tag + "w" + std::to_string(i), v = "vb" + std::to_string(i);
+      namespaces_.push_back(ns);
+      cmd += "; ip netns add " + ns + "; ip link add " + v + " type veth peer name eth0 netns " + ns +
+             "; ip link set " + v + " master br0; ip link set " + v + " up; ip -n " + ns + " addr add 10.79.0." +
+             std::to_string(1 + i) + "/24 dev eth0; ip -n " + ns + " link set eth0 up; ip -n " + ns + " link set lo up";
+    }
+    if (sh("sh -c '" + cmd + "'") != 0) GTEST_SKIP() << "cannot build the bridge + veth topology: " << cmd;
+    dir_ = temp_dir("dds-offload");
+  }
+  void TearDown() override {
+    workers_.clear();  // killed before their namespaces go
+    for (const auto& ns : namespaces_) sh(kIp + " netns del " + ns);
+  }
+
+  // The daemon's configuration and environment; domain per test so that nothing of another test is seen.
+  void start_daemon(int domain) {
+    run_.emplace("offload", 9);
+    domain_ = domain;
+    run_->env["RANGESIFT__OFFLOAD__MODE"] = "\"remote\"";
+    run_->env["RANGESIFT__OFFLOAD__DEADLINE_MS"] = std::to_string(kDeadlineMs);
+    run_->env["RANGESIFT__DDS__DOMAIN_ID"] = std::to_string(domain);
+    run_->env["RANGESIFT__DDS__INTERFACES"] = "[\"br0\"]";
+    std::vector<std::string> env_text;
+    for (auto& [k, v] : run_->env) env_text.push_back(k + "=" + v);
+    std::vector<char*> envp;
+    for (auto& e : env_text) envp.push_back(e.data());
+    envp.push_back(nullptr);
+    auto cfg = config::load_file(kDemoConfig, envp.data());
+    ASSERT_TRUE(cfg) << cfg.error().message();
+    ASSERT_EQ(cfg->offload.mode, config::OffloadMode::remote);
+    cfg_ = *cfg;
+    auto rx = net::Receiver::open(daemon::make_endpoint(*cfg));
+    ASSERT_TRUE(rx) << rx.error().message();
+    obs_.rx.emplace(std::move(*rx));
+    auto participant = dds::Participant::open(cfg->dds);
+    ASSERT_TRUE(participant) << participant.error().message();
+    auto reader = dds::SegmentReader::open(*participant, std::string(dds::kSegmentsTopic));
+    ASSERT_TRUE(reader) << reader.error().message();
+    obs_.reader.emplace(std::move(*reader));
+    daemon_.emplace(std::vector<std::string>{kDaemon, "--config", kDemoConfig}, run_->env, run_->dir + "/d.out",
+                    run_->dir + "/d.err");
+  }
+  // Worker `i` (1, 2) in its namespace; returns its index in workers_.
+  std::size_t start_worker(int i) {
+    const std::map<std::string, std::string> env{{"RANGESIFT__DDS__DOMAIN_ID", std::to_string(domain_)},
+                                                 {"RANGESIFT__DDS__INTERFACES", "[\"eth0\"]"}};
+    const std::string err = dir_ + "/w" + std::to_string(workers_.size()) + ".err";
+    workers_.push_back(std::make_unique<Subprocess>(
+        std::vector<std::string>{kIp, "netns", "exec", namespaces_[static_cast<std::size_t>(i - 1)], kCli, "worker",
+                                 "--config", kDemoConfig, "--seconds", "90"},
+        env, dir_ + "/w.out", err));
+    worker_err_.push_back(err);
+    return workers_.size() - 1;
+  }
+  // The id a worker prints at start-up ("id %016llx"), 0 if not yet.
+  std::uint64_t worker_id(std::size_t w) const {
+    const std::string e = read_file(worker_err_[w]);
+    const auto pos = e.find(" id ");
+    return pos == std::string::npos ? 0 : std::strtoull(e.c_str() + pos + 4, nullptr, 16);
+  }
+  double stat(const std::string& key) { return json_number(status(run_->socket), key); }
+  std::string diagnostics() {
+    std::string s = "daemon:\n" + read_file(run_->dir + "/d.err");
+    for (auto& e : worker_err_) s += "\n" + e + ":\n" + read_file(e);
+    return s;
+  }
+  void stop_daemon() {
+    daemon_->signal(SIGTERM);
+    EXPECT_EQ(daemon_->wait(5000), 0) << diagnostics();
+  }
+
+  std::vector<std::string> namespaces_;
+  std::string dir_;
+  int domain_ = 0;
+  std::optional<DaemonRun> run_;
+  config::Config cfg_;
+  Observer obs_;
+  std::optional<Subprocess> daemon_;
+  std::vector<std::unique_ptr<Subprocess>> workers_;
+  std::vector<std::string> worker_err_;
+};
+
+TEST_F(Offload, TwoWorkersShareTheSegmentsAndAnswerAsOnBoardProcessing) {
+  ASSERT_NO_FATAL_FAILURE(start_daemon(31));
+  start_worker(1);
+  start_worker(2);
+  ASSERT_TRUE(eventually([&] { return stat("offload_workers") == 2; }, 20000)) << diagnostics();
+  obs_.pump(6000);
+  const std::string json = status(run_->socket);
+  stop_daemon();
+
+  auto database = db::Database::open(cfg_.search.database);
+  ASSERT_TRUE(database) << database.error().message();
+  const config::RuntimeParams params = config::runtime_params(cfg_);
+  sift::Sifter sifter(daemon::make_sift_options(cfg_, params));
+  search::Searcher searcher(*database, daemon::make_search_options(cfg_, params));
+  std::set<std::uint64_t> addressed;
+  std::size_t compared = 0, differing = 0;
+  sift::Features features;
+  for (auto& [sid, s] : obs_.segments) {
+    addressed.insert(s.seg.worker);
+    auto it = obs_.udp.find(sid);
+    if (it == obs_.udp.end()) continue;
+    const net::ResultDatagram& d = it->second.front();
+    const cv::Mat img(static_cast<int>(s.seg.height), static_cast<int>(s.seg.width), CV_8UC1, s.seg.pixels.data());
+    if (!sifter.process(img, features)) features.clear();
+    net::ResultDatagram ref;
+    if (auto rec = searcher.process(features)) {
+      ref.object_id = rec->object_id;
+      ref.runner_up_id = rec->runner_up_id;
+      ref.votes = rec->votes;
+      ref.runner_up_votes = rec->runner_up_votes;
+    }
+    ++compared;
+    const bool same = d.object_id == ref.object_id && d.runner_up_id == ref.runner_up_id && d.votes == ref.votes &&
+                      d.runner_up_votes == ref.runner_up_votes && d.descriptors == features.size() &&
+                      d.box_x == s.seg.box_x && d.box_w == s.seg.box_w && d.frame_id == s.seg.frame_id;
+    if (!same) {
+      ++differing;
+      ADD_FAILURE() << "sid " << sid << ": datagram object " << d.object_id << " votes " << d.votes << " descriptors "
+                    << d.descriptors << ", on board object " << ref.object_id << " votes " << ref.votes
+                    << " descriptors " << features.size();
+    }
+  }
+  EXPECT_GE(compared, 20u) << json << diagnostics();
+  EXPECT_EQ(differing, 0u);
+  EXPECT_EQ(addressed.size(), 2u) << "both workers got segments (least-loaded)";
+  EXPECT_FALSE(addressed.contains(0));
+  EXPECT_EQ(obs_.duplicated(), 0u);
+  EXPECT_GT(json_number(json, "offload_results"), 0) << json;
+  EXPECT_EQ(json_number(json, "offload_send_failures"), 0) << json;
+  std::printf("%zu segments seen on DDS, %zu compared with on-board processing; %s\n", obs_.segments.size(), compared,
+              json.substr(json.find("\"offload_workers\"")).substr(0, 200).c_str());
+}
+
+TEST_F(Offload, KilledWorkersLoseNoSegmentAndTheBoardTakesOverWithoutRestart) {
+  ASSERT_NO_FATAL_FAILURE(start_daemon(32));
+  const std::size_t w1 = start_worker(1);
+  const std::size_t w2 = start_worker(2);
+  ASSERT_TRUE(eventually([&] { return stat("offload_workers") == 2; }, 20000)) << diagnostics();
+  obs_.pump(2000);
+  const std::uint64_t id1 = worker_id(w1);
+  ASSERT_NE(id1, 0u) << diagnostics();
+
+  // One worker killed (no goodbye: its segments in flight are answered by nobody).
+  workers_[w1]->signal(SIGKILL);
+  const Nanos kill1 = monotonic_ns();
+  obs_.pump(3000);
+  EXPECT_EQ(stat("offload_workers"), 1) << "lease 1 s";
+  std::size_t to_killed = 0;
+  for (auto& [sid, s] : obs_.segments) to_killed += s.seg.worker == id1 && s.at < kill1 ? 1 : 0;
+  EXPECT_GT(to_killed, 0u);
+  // Every segment sent up to deadline + lease + slack before now has its one result.
+  auto lost = obs_.unanswered(monotonic_ns() - 1'500'000'000);
+  EXPECT_TRUE(lost.empty()) << lost.size() << " segments unanswered, first sid " << (lost.empty() ? 0 : lost[0]) << "\n"
+                            << diagnostics();
+
+  // All workers gone: on board, same daemon.
+  workers_[w2]->signal(SIGKILL);
+  ASSERT_TRUE(eventually([&] { return stat("offload_workers") == 0; }, 5000)) << diagnostics();
+  const double results0 = stat("results");
+  obs_.pump(2500);
+  EXPECT_GT(stat("results"), results0 + 10) << "on board after the last worker went";
+  lost = obs_.unanswered(monotonic_ns());
+  EXPECT_TRUE(lost.empty()) << lost.size() << " segments unanswered after both workers were killed";
+
+  // A worker comes back: segments go out again, still without a restart.
+  const double sent0 = stat("offload_sent");
+  start_worker(1);
+  ASSERT_TRUE(eventually([&] { return stat("offload_workers") == 1; }, 20000)) << diagnostics();
+  EXPECT_TRUE(eventually([&] { return stat("offload_results") > 0 && stat("offload_sent") > sent0 + 5; }, 10000));
+  obs_.pump(1500);
+  EXPECT_EQ(obs_.duplicated(), 0u);
+  const std::string json = status(run_->socket);
+  EXPECT_TRUE(daemon_->running());
+  stop_daemon();
+  std::printf("%zu segments seen (%zu to the first killed worker); %s\n", obs_.segments.size(), to_killed,
+              json.substr(json.find("\"offload_workers\"")).substr(0, 200).c_str());
+}
+
+TEST_F(Offload, ShapedLinksDoNotStallTheOnboardPipeline) {
+  ASSERT_NO_FATAL_FAILURE(start_daemon(33));
+  start_worker(1);
+  start_worker(2);
+  ASSERT_TRUE(eventually([&] { return stat("offload_workers") == 2; }, 20000)) << diagnostics();
+  auto counters = [&] {
+    const std::string j = status(run_->socket);
+    return std::array<double, 2>{stage_number(j, "fusion", "cycles"), json_number(j, "results")};
+  };
+  const auto a0 = counters();
+  obs_.pump(2000);
+  const auto a1 = counters();
+  // netem (delay + loss) if the kernel has it; else a token bucket throttling the link to 200 kbit/s.
+  std::string shaping = "netem delay 20ms loss 10%";
+  auto shape = [&](const std::string& q) {
+    bool ok = sh("tc qdisc add dev vb1 root " + q) == 0 && sh("tc qdisc add dev vb2 root " + q) == 0;
+    for (const auto& ns : namespaces_)
+      ok = ok && sh(kIp + " netns exec " + ns + " tc qdisc add dev eth0 root " + q) == 0;
+    return ok;
+  };
+  if (!shape(shaping)) {
+    sh("tc qdisc del dev vb1 root");
+    sh("tc qdisc del dev vb2 root");
+    for (const auto& ns : namespaces_) sh(kIp + " netns exec " + ns + " tc qdisc del dev eth0 root");
+    shaping = "tbf rate 200kbit burst 4kb latency 100ms";
+    ASSERT_TRUE(shape(shaping)) << "neither netem nor tbf available";
+  }
+  const auto b0 = counters();
+  obs_.pump(3000);
+  const auto b1 = counters();
+  const std::string json = status(run_->socket);
+  EXPECT_TRUE(daemon_->running());
+  stop_daemon();
+  const double fusion_before = (a1[0] - a0[0]) / 2, fusion_shaped = (b1[0] - b0[0]) / 3;
+  const double results_before = (a1[1] - a0[1]) / 2, results_shaped = (b1[1] - b0[1]) / 3;
+  // Fusion (capture pairs) keeps its rate; results keep coming (on board where the link cannot carry them).
+  EXPECT_GT(fusion_shaped, 0.5 * fusion_before) << json;
+  EXPECT_GT(results_shaped, 0.25 * results_before) << json;
+  EXPECT_EQ(obs_.duplicated(), 0u);
+  std::printf("%s: fusion %.1f -> %.1f /s, results %.1f -> %.1f /s; %s\n", shaping.c_str(), fusion_before,
+              fusion_shaped, results_before, results_shaped,
+              json.substr(json.find("\"offload_workers\"")).substr(0, 200).c_str());
+}
+
+}  // namespace
+}  // namespace rangesift::test
