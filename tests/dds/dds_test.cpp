@@ -78,6 +78,29 @@ TEST(DdsConfig, SectionIsReadAndBadValuesAreNamed) {
   EXPECT_NE(m.find("t.toml:"), std::string::npos) << m;
 }
 
+TEST(OffloadConfig, LocalUnlessAskedAndBadValuesAreNamed) {
+  auto d = load("");
+  ASSERT_TRUE(d);
+  EXPECT_EQ(d->offload.mode, config::OffloadMode::local);
+  EXPECT_EQ(d->offload.deadline_ms, 500);
+  EXPECT_EQ(d->offload.max_in_flight, 2);
+
+  auto c = load("[offload]\nmode = \"remote\"\ndeadline_ms = 250\nmax_in_flight = 3\n");
+  ASSERT_TRUE(c) << c.error().message();
+  EXPECT_EQ(c->offload.mode, config::OffloadMode::remote);
+  EXPECT_EQ(c->offload.deadline_ms, 250);
+  EXPECT_EQ(c->offload.max_in_flight, 3);
+
+  auto bad = load("[offload]\nmode = \"cluster\"\ndeadline_ms = 5\nmax_in_flight = 0\nworkers = 2\n");
+  ASSERT_FALSE(bad);
+  const std::string m = bad.error().message();
+  EXPECT_NE(m.find("offload.mode"), std::string::npos) << m;
+  EXPECT_NE(m.find("cluster"), std::string::npos) << m;
+  EXPECT_NE(m.find("offload.deadline_ms: 5: out of range"), std::string::npos) << m;
+  EXPECT_NE(m.find("offload.max_in_flight: 0: out of range"), std::string::npos) << m;
+  EXPECT_NE(m.find("workers"), std::string::npos) << m;  // unknown key named
+}
+
 // (name, IDL type) of each field, in order; the .msg's ROS types mapped to IDL's.
 std::vector<std::pair<std::string, std::string>> idl_fields() {
   const std::string text = read(RANGESIFT_SOURCE_DIR "/src/dds/idl/Detection.idl");
