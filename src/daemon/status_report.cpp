@@ -33,6 +33,12 @@ std::string format_table(const std::vector<StageView>& stages, const PipelineTot
          static_cast<unsigned long long>(t.segment_drops), static_cast<unsigned long long>(pets));
   append(out, "latency capture->publish ms: p50 %.2f p99 %.2f max %.2f (%u samples)\n", ms(t.latency.p50),
          ms(t.latency.p99), ms(t.latency.max), t.latency.samples);
+  if (const OffloadTotals& o = t.offload; o.workers > 0 || o.sent > 0) {
+    append(out, "offload: %llu workers live, %llu sent, %llu answered, %llu re-sent, %llu on board, %llu duplicates\n",
+           static_cast<unsigned long long>(o.workers), static_cast<unsigned long long>(o.sent),
+           static_cast<unsigned long long>(o.results), static_cast<unsigned long long>(o.resent),
+           static_cast<unsigned long long>(o.local), static_cast<unsigned long long>(o.duplicates));
+  }
   if (t.accuracy.segments > 0) {
     append(out, "ground truth: %llu/%llu segments right (%.1f %%), %llu/%llu object segments right\n",
            static_cast<unsigned long long>(t.accuracy.right), static_cast<unsigned long long>(t.accuracy.segments),
