@@ -1,5 +1,6 @@
 // Speed of our SIFT against OpenCV 4.6 cv::SIFT and VLFeat, measured side by side in one run, single-threaded.
-// Prints a markdown table (p50 / p99 / max per call, ratios, our time split). `--smoke` runs 2 calls per case.
+// Prints a markdown table (p50 / p99 / max per call, ratios, our time split). `--smoke` runs 2 calls per case;
+// `--ours-only` skips the references (development runs; the ratio column is then against ours full).
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
@@ -73,7 +74,7 @@ struct Case {
 }  // namespace
 
 int main(int argc, char** argv) {
-  bool smoke = false;
+  bool smoke = false, ours_only = false;
   int repeat = 21;
   std::string image_path = std::string(RANGESIFT_DATA_DIR) + "/oxford_affine/graf/img1.png";
   for (int i = 1; i < argc; ++i) {
@@ -81,10 +82,12 @@ int main(int argc, char** argv) {
       smoke = true;
     } else if (!std::strcmp(argv[i], "--repeat") && i + 1 < argc) {
       repeat = std::atoi(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--ours-only")) {
+      ours_only = true;
     } else if (!std::strcmp(argv[i], "--image") && i + 1 < argc) {
       image_path = argv[++i];
     } else {
-      std::fprintf(stderr, "usage: bench_sift [--smoke] [--repeat N] [--image FILE]\n");
+      std::fprintf(stderr, "usage: bench_sift [--smoke] [--ours-only] [--repeat N] [--image FILE]\n");
       return 2;
     }
   }
@@ -141,6 +144,7 @@ int main(int argc, char** argv) {
     cases.emplace_back("ours full (first_octave -1, all)", [&] { return ours(full, full_split); });
     cases.emplace_back("ours single octave (first_octave 0, octaves 1)", [&] { return ours(one, one_split); });
     // Warm-up (buffers, caches), then interleaved rounds so machine noise hits every case alike.
+    if (ours_only) cases.erase(cases.begin(), cases.begin() + 4);  // development runs: ratios are then vs ours full
     for (Case& c : cases) c.keypoints = c.run();
     full_split = one_split = {};
     for (int r = 0; r < repeat; ++r) {
@@ -170,7 +174,7 @@ int main(int argc, char** argv) {
     };
     split_line("ours full", full_split);
     split_line("ours single octave", one_split);
-    if (size == cv::Size(640, 480)) {
+    if (size == cv::Size(640, 480) && !ours_only) {
       const double one_p50 = stats(cases[5].ms).p50;
       std::printf(
           "\n640x480 single octave: %.2f ms = 1/%.1f of OpenCV full (target <= 1/16), %.1fx the ~2 ms bound, "

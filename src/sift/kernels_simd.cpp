@@ -9,6 +9,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "hwy/cache_control.h"
 #include "hwy/highway.h"
 #include "sift/kernels.hpp"
 
@@ -224,17 +225,29 @@ void FindExtremaRow(const Plane& prev, const Plane& cur, const Plane& next, int 
 
 void DescriptorAccumulate(const Plane& mag, const Plane& ori, const DescriptorGeometry& g, DescriptorScratch& scratch,
                           float* hist) {
-  // Bin coordinates and the 8 trilinear weights are computed a vector at a time; only the scatter into the
-  // 360-bin histogram stays scalar (neighbouring samples hit the same bins, so vector scatter would conflict).
+  // Two passes per window row. First, a vector of samples at a time: bin coordinates, the magnitude times the
+  // Gaussian window and the four spatial bilinear weights. Second, per sample, a vector over the histogram: the
+  // orientation interpolation max(0, 1 - circular distance to each of the 8 bins) is computed for all bins at once
+  // and added, times the spatial weights, into the four cells (one aligned vector of 8 bins each), instead of eight
+  // scalar read-modify-writes. Orientation bins are circular in this layout, so no guard bins.
   const hn::ScalableTag<float> d;
   const int n = static_cast<int>(hn::Lanes(d));
   constexpr float kTwoPi = 2.f * std::numbers::pi_v<float>;
+  constexpr int kPrefetchRows = 3;
+  constexpr int kCells = (kDescWidth + 2) * (kDescWidth + 2);
+  constexpr int kLen = kCells * kDescBins;  // [row][column][bin], guard cells around the 4x4
+  constexpr int kRowFloats = (kDescWidth + 2) * kDescBins;
   const int span = 2 * g.radius + 1;
   scratch.samples.resize(span + n, 9);
-  float* w[8];
-  for (int k = 0; k < 8; ++k) w[k] = scratch.samples.row(k);
-  float* idx_out = scratch.samples.row(8);
-  alignas(64) float copies[4 * kDescHistLen] = {};
+  float* w00 = scratch.samples.row(0);  // weight of cell (r0, c0); w01: (r0, c0 + 1); w10: (r0 + 1, c0) ...
+  float* w01 = scratch.samples.row(1);
+  float* w10 = scratch.samples.row(2);
+  float* w11 = scratch.samples.row(3);
+  float* obins = scratch.samples.row(4);  // orientation bin in [0, 8]
+  float* cells = scratch.samples.row(5);  // first float of cell (r0, c0)
+  // Neighbouring samples mostly hit the same cells: spreading them over 4 histogram copies breaks the
+  // load-add-store dependency chains. Fixed assignment (sample k -> copy k % 4) keeps results deterministic.
+  alignas(64) float copies[4 * kLen] = {};
   const auto cos_t = hn::Set(d, g.cos_t), sin_t = hn::Set(d, g.sin_t);
   const auto bins_per_rad = hn::Set(d, static_cast<float>(kDescBins) / kTwoPi);
   const auto angle = hn::Set(d, g.angle);
@@ -242,9 +255,14 @@ void DescriptorAccumulate(const Plane& mag, const Plane& ori, const DescriptorGe
   const auto minus_one = hn::Set(d, -1.f), width = hn::Set(d, static_cast<float>(kDescWidth));
   const auto width_minus_one = hn::Set(d, static_cast<float>(kDescWidth - 1));
   const auto bins = hn::Set(d, static_cast<float>(kDescBins)), zero = hn::Zero(d), one = hn::Set(d, 1.f);
-  const auto max_bin = hn::Set(d, static_cast<float>(kDescBins - 1));
-  const auto row_stride = hn::Set(d, static_cast<float>(kDescWidth + 2));
-  const auto cell_stride = hn::Set(d, static_cast<float>(kDescBins + 2));
+  const auto row_floats = hn::Set(d, static_cast<float>(kRowFloats));
+  const auto bin_count = hn::Set(d, static_cast<float>(kDescBins));
+  // Histogram side: one cell's 8 bins per vector (at most 8 lanes: a wider vector over two cells would straddle
+  // cache lines half the time, which defeats store-to-load forwarding on the next sample's update).
+  const hn::CappedTag<float, kDescBins> dh;
+  const int nh = static_cast<int>(hn::Lanes(dh));
+  const auto h_bins = hn::Set(dh, static_cast<float>(kDescBins)), h_one = hn::Set(dh, 1.f);
+  const auto h_zero = hn::Zero(dh);
   const float* wcol = scratch.weights_col.data() + g.radius;
   for (int i = g.i0; i <= g.i1; ++i) {
     int j_lo = 0, j_hi = 0;
@@ -255,6 +273,16 @@ void DescriptorAccumulate(const Plane& mag, const Plane& ori, const DescriptorGe
     const float* orow = ori.row(g.py + i) + g.px;
     const auto wr = hn::Set(d, scratch.weights_row[static_cast<std::size_t>(i + g.radius)]);
     const int count = j_hi - j_lo + 1;
+    if (i + kPrefetchRows <= g.i1) {
+      // Window rows are far apart in the gradient images (cache misses the hardware prefetcher does not foresee):
+      // ask for a later row's span while this one is computed.
+      const float* mnext = mag.row(g.py + i + kPrefetchRows) + g.px;
+      const float* onext = ori.row(g.py + i + kPrefetchRows) + g.px;
+      for (int j = j_lo; j <= j_hi + 15; j += 16) {
+        hwy::Prefetch(mnext + j);
+        hwy::Prefetch(onext + j);
+      }
+    }
     for (int k = 0; k < count; k += n) {
       const int j = j_lo + k;
       const auto dj = hn::Iota(d, static_cast<float>(j) - g.fx);
@@ -264,50 +292,46 @@ void DescriptorAccumulate(const Plane& mag, const Plane& ori, const DescriptorGe
                                   hn::And(hn::Gt(cbin, minus_one), hn::Lt(cbin, width)));
       const auto live = hn::And(inside, hn::FirstN(d, static_cast<std::size_t>(count - k)));
       const auto m = hn::IfThenElseZero(live, hn::Mul(hn::Mul(hn::LoadU(d, mrow + j), wr), hn::LoadU(d, wcol + j)));
-      const auto obin = hn::Mul(hn::Sub(hn::LoadU(d, orow + j), angle), bins_per_rad);
-      auto r0 = hn::Floor(rbin), c0 = hn::Floor(cbin), o0 = hn::Floor(obin);
-      const auto rf = hn::Sub(rbin, r0), cf = hn::Sub(cbin, c0), of = hn::Sub(obin, o0);
-      o0 = hn::IfThenElse(hn::Lt(o0, zero), hn::Add(o0, bins), o0);
-      o0 = hn::IfThenElse(hn::Ge(o0, bins), hn::Sub(o0, bins), o0);
+      auto obin = hn::Mul(hn::Sub(hn::LoadU(d, orow + j), angle), bins_per_rad);
+      obin = hn::IfThenElse(hn::Lt(obin, zero), hn::Add(obin, bins), obin);
+      auto r0 = hn::Floor(rbin), c0 = hn::Floor(cbin);
+      const auto rf = hn::Sub(rbin, r0), cf = hn::Sub(cbin, c0);
       // Dead lanes carry weight 0 but must still index inside the histogram.
       r0 = hn::Min(hn::Max(r0, minus_one), width_minus_one);
       c0 = hn::Min(hn::Max(c0, minus_one), width_minus_one);
-      o0 = hn::Min(hn::Max(o0, zero), max_bin);
-      const auto idx = hn::MulAdd(hn::MulAdd(hn::Add(r0, one), row_stride, hn::Add(c0, one)), cell_stride, o0);
+      const auto cell = hn::MulAdd(hn::Add(r0, one), row_floats, hn::Mul(hn::Add(c0, one), bin_count));
       const auto v_r1 = hn::Mul(m, rf), v_r0 = hn::Sub(m, v_r1);
-      const auto v_rc11 = hn::Mul(v_r1, cf), v_rc10 = hn::Sub(v_r1, v_rc11);
-      const auto v_rc01 = hn::Mul(v_r0, cf), v_rc00 = hn::Sub(v_r0, v_rc01);
-      const auto v_rco111 = hn::Mul(v_rc11, of), v_rco110 = hn::Sub(v_rc11, v_rco111);
-      const auto v_rco101 = hn::Mul(v_rc10, of), v_rco100 = hn::Sub(v_rc10, v_rco101);
-      const auto v_rco011 = hn::Mul(v_rc01, of), v_rco010 = hn::Sub(v_rc01, v_rco011);
-      const auto v_rco001 = hn::Mul(v_rc00, of), v_rco000 = hn::Sub(v_rc00, v_rco001);
-      hn::StoreU(v_rco000, d, w[0] + k);
-      hn::StoreU(v_rco001, d, w[1] + k);
-      hn::StoreU(v_rco010, d, w[2] + k);
-      hn::StoreU(v_rco011, d, w[3] + k);
-      hn::StoreU(v_rco100, d, w[4] + k);
-      hn::StoreU(v_rco101, d, w[5] + k);
-      hn::StoreU(v_rco110, d, w[6] + k);
-      hn::StoreU(v_rco111, d, w[7] + k);
-      hn::StoreU(idx, d, idx_out + k);
+      const auto v_rc11 = hn::Mul(v_r1, cf), v_rc01 = hn::Mul(v_r0, cf);
+      hn::StoreU(hn::Sub(v_r0, v_rc01), d, w00 + k);
+      hn::StoreU(v_rc01, d, w01 + k);
+      hn::StoreU(hn::Sub(v_r1, v_rc11), d, w10 + k);
+      hn::StoreU(v_rc11, d, w11 + k);
+      hn::StoreU(obin, d, obins + k);
+      hn::StoreU(cell, d, cells + k);
     }
-    constexpr int kRow = (kDescWidth + 2) * (kDescBins + 2), kCell = kDescBins + 2;
-    // Neighbouring samples mostly hit the same bins: spreading them over 4 histogram copies breaks the
-    // load-add-store dependency chains. Fixed assignment (sample k -> copy k % 4) keeps results deterministic.
     for (int k = 0; k < count; ++k) {
-      float* h = copies + (k & 3) * kDescHistLen + static_cast<int>(idx_out[k]);
-      h[0] += w[0][k];
-      h[1] += w[1][k];
-      h[kCell] += w[2][k];
-      h[kCell + 1] += w[3][k];
-      h[kRow] += w[4][k];
-      h[kRow + 1] += w[5][k];
-      h[kRow + kCell] += w[6][k];
-      h[kRow + kCell + 1] += w[7][k];
+      float* h = copies + (k & 3) * kLen + static_cast<int>(cells[k]);
+      const auto ob = hn::Set(dh, obins[k]);
+      const auto a0 = hn::Set(dh, w00[k]), b0 = hn::Set(dh, w01[k]);
+      const auto a1 = hn::Set(dh, w10[k]), b1 = hn::Set(dh, w11[k]);
+      for (int v = 0; v < kDescBins; v += nh) {
+        const auto t = hn::Abs(hn::Sub(hn::Iota(dh, static_cast<float>(v)), ob));
+        const auto ow = hn::Max(h_zero, hn::Sub(h_one, hn::Min(t, hn::Sub(h_bins, t))));
+        float* p = h + v;
+        hn::Store(hn::MulAdd(ow, a0, hn::Load(dh, p)), dh, p);
+        hn::Store(hn::MulAdd(ow, b0, hn::Load(dh, p + kDescBins)), dh, p + kDescBins);
+        hn::Store(hn::MulAdd(ow, a1, hn::Load(dh, p + kRowFloats)), dh, p + kRowFloats);
+        hn::Store(hn::MulAdd(ow, b1, hn::Load(dh, p + kRowFloats + kDescBins)), dh, p + kRowFloats + kDescBins);
+      }
     }
   }
-  for (int b = 0; b < kDescHistLen; ++b)
-    hist[b] += (copies[b] + copies[kDescHistLen + b]) + (copies[2 * kDescHistLen + b] + copies[3 * kDescHistLen + b]);
+  // Into the caller's layout (kDescBins + 2 bins per cell; the guard bins stay 0 here).
+  for (int c = 0; c < kCells; ++c) {
+    for (int b = 0; b < kDescBins; ++b) {
+      const int s = c * kDescBins + b;
+      hist[c * (kDescBins + 2) + b] += (copies[s] + copies[kLen + s]) + (copies[2 * kLen + s] + copies[3 * kLen + s]);
+    }
+  }
 }
 
 }  // namespace rangesift::sift::HWY_NAMESPACE

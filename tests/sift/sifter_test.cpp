@@ -172,6 +172,38 @@ TEST(Kernels, ExtremaSimdMatchesScalar) {
   EXPECT_GT(total, 5u);
 }
 
+TEST(Kernels, DescriptorHistogramSimdMatchesScalar) {
+  // Windows at many positions, angles and scales, some clipped by the image edge: the SIMD histogram (a vector over
+  // the orientation bins per sample) must equal the scalar reference's up to rounding.
+  cv::Mat img = textured(120, 90, 5);
+  Plane f, mag, ori;
+  const Kernels& s = scalar_kernels();
+  s.u8_to_float(img.ptr<std::uint8_t>(0), static_cast<std::ptrdiff_t>(img.step[0]), img.cols, img.rows, f);
+  s.gradient_polar(f, mag, ori);
+  DescriptorScratch scratch;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> ux(2.f, 117.f), uy(2.f, 87.f), us(1.6f, 6.f), ua(0.f, 6.2831f);
+  constexpr int n = kDescBins + 2;
+  for (int t = 0; t < 300; ++t) {
+    const float x = ux(rng), y = uy(rng), scale = us(rng), angle = t == 0 ? 0.f : ua(rng);
+    const DescriptorGeometry g = descriptor_geometry(mag, x, y, scale, angle, scratch);
+    float a[kDescHistLen] = {}, b[kDescHistLen] = {};
+    descriptor_accumulate_scalar(mag, ori, g, scratch, a);
+    simd_kernels().descriptor_accumulate(mag, ori, g, scratch, b);
+    double total = 0, worst = 0;
+    for (int c = 0; c < kDescHistLen / n; ++c) {
+      for (int k = 0; k < kDescBins; ++k) {
+        // The scalar path spills bin 7's upper neighbour into guard bin 8; the SIMD one wraps it into bin 0.
+        const float ref = a[c * n + k] + (k < 2 ? a[c * n + kDescBins + k] : 0.f);
+        total += ref;
+        worst = std::max(worst, static_cast<double>(std::abs(ref - b[c * n + k])));
+      }
+    }
+    ASSERT_GT(total, 0.0) << t;
+    EXPECT_LT(worst, 1e-5 * total) << "window " << t << " at " << x << "," << y << " scale " << scale;
+  }
+}
+
 struct Blob {
   double x, y, sigma;
 };
