@@ -6,6 +6,7 @@
 #include <numeric>
 #include <opencv2/imgproc.hpp>
 #include <string>
+#include <utility>
 
 #include "base/resident.hpp"
 #include "sift/kernels.hpp"
@@ -136,8 +137,23 @@ class Sifter::Impl {
     reserve_resident(xs_, static_cast<std::size_t>(w0));
     reserve_resident(layers_, s);
     reserve_resident(candidates_, candidates);
+    reserve_resident(sorted_, candidates);
     reserve_resident(angles_, candidates);
     reserve_resident(oriented_, 2 * candidates);  // a candidate has 1.15-1.3 orientations on real images
+  }
+
+  // Stable counting sort of candidates_[first..] by layer (refinement keeps the detection layer): detection order
+  // (layer, row, column) as documented, whatever order the search visited the layers in.
+  void sort_by_layer(std::size_t first, int layers) {
+    std::array<std::size_t, 17> start{};
+    for (std::size_t i = first; i < candidates_.size(); ++i) ++start[static_cast<std::size_t>(candidates_[i].layer)];
+    std::size_t sum = 0;
+    for (int l = 0; l <= layers; ++l) sum += std::exchange(start[static_cast<std::size_t>(l)], sum);
+    sorted_.resize(candidates_.size() - first);
+    for (std::size_t i = first; i < candidates_.size(); ++i) {
+      sorted_[start[static_cast<std::size_t>(candidates_[i].layer)]++] = candidates_[i];
+    }
+    std::copy(sorted_.begin(), sorted_.end(), candidates_.begin() + static_cast<std::ptrdiff_t>(first));
   }
 
   [[nodiscard]] std::size_t footprint_bytes() const {
@@ -154,7 +170,7 @@ class Sifter::Impl {
       floats += d.samples.capacity() + d.weights_row.capacity() + d.weights_col.capacity();
     }
     return floats * sizeof(float) + grey_.total() + xs_.capacity() * sizeof(int) + layers_.capacity() * sizeof(int) +
-           candidates_.capacity() * sizeof(Candidate) + angles_.capacity() * sizeof(Angles) +
+           (candidates_.capacity() + sorted_.capacity()) * sizeof(Candidate) + angles_.capacity() * sizeof(Angles) +
            oriented_.capacity() * sizeof(Oriented);
   }
 
@@ -255,13 +271,14 @@ class Sifter::Impl {
       const std::size_t first_candidate = candidates_.size();
       const int w = gauss_[0].width(), h = gauss_[0].height();
       const float to_input = std::ldexp(1.f, base_octave + o);
-      for (int layer = 1; layer <= s; ++layer) {
-        const Plane& prev = dog_[static_cast<std::size_t>(layer - 1)];
-        const Plane& cur = dog_[static_cast<std::size_t>(layer)];
-        const Plane& next = dog_[static_cast<std::size_t>(layer + 1)];
-        for (int y = kImageBorder; y < h - kImageBorder; ++y) {
+      // Row by row over all layers, so that the rows of the S + 2 DoG images a search reads stay in cache (layer by
+      // layer would stream the DoG images from memory S times each); the layer order is restored below.
+      for (int y = kImageBorder; y < h - kImageBorder; ++y) {
+        for (int layer = 1; layer <= s; ++layer) {
           xs_.clear();
-          kn.find_extrema_row(prev, cur, next, y, kImageBorder, w - kImageBorder, threshold, xs_);
+          kn.find_extrema_row(dog_[static_cast<std::size_t>(layer - 1)], dog_[static_cast<std::size_t>(layer)],
+                              dog_[static_cast<std::size_t>(layer + 1)], y, kImageBorder, w - kImageBorder, threshold,
+                              xs_);
           for (int x : xs_) {
             Candidate cand;
             if (!refine_extremum(dog_, params, layer, y, x, cand)) continue;
@@ -275,6 +292,7 @@ class Sifter::Impl {
           }
         }
       }
+      sort_by_layer(first_candidate, s);
       t2 = monotonic_ns();
       timing_.detection += t2 - t;
       t = t2;
@@ -397,6 +415,7 @@ class Sifter::Impl {
   std::vector<int> layers_;
   std::vector<int> xs_;
   std::vector<Candidate> candidates_;
+  std::vector<Candidate> sorted_;  // sort_by_layer's scratch
   std::vector<Oriented> oriented_;
   SiftCapacity capacity_;      // what reserve() was asked for (none: buffers grow on demand)
   std::size_t footprint_ = 0;  // footprint_bytes() after the last growth
