@@ -51,6 +51,8 @@ struct Kernels {
   // Adds the window's samples into the (guarded) descriptor histogram.
   void (*descriptor_accumulate)(const Plane& mag, const Plane& ori, const DescriptorGeometry& g,
                                 DescriptorScratch& scratch, float* hist);
+  // The raw 36-bin orientation histogram of a window (orientation_histogram_scalar's contract).
+  OrientationHistogramFn orientation_histogram;
 };
 
 const Kernels& simd_kernels();

@@ -182,8 +182,15 @@ float atan2_positive(float y, float x) {
 }
 
 const Kernels& scalar_kernels() {
-  static constexpr Kernels kScalar{u8_to_float, upsample2x,     downsample2x,     gaussian_blur,
-                                   subtract,    gradient_polar, find_extrema_row, descriptor_accumulate};
+  static constexpr Kernels kScalar{u8_to_float,
+                                   upsample2x,
+                                   downsample2x,
+                                   gaussian_blur,
+                                   subtract,
+                                   gradient_polar,
+                                   find_extrema_row,
+                                   descriptor_accumulate,
+                                   orientation_histogram_scalar};
   return kScalar;
 }
 

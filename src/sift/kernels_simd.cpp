@@ -334,6 +334,47 @@ void DescriptorAccumulate(const Plane& mag, const Plane& ori, const DescriptorGe
   }
 }
 
+void OrientationHistogram(const Plane& mag, const Plane& ori, const OrientationWindow& win, float* hist) {
+  // Weights and bins a vector of samples at a time, then a scalar add per sample into 4 histogram copies: a
+  // gradient's neighbours mostly share its bin, and one copy would chain every add on the previous one's store.
+  // Fixed assignment (sample k -> copy k % 4) keeps the result deterministic.
+  const hn::ScalableTag<float> d;
+  const hn::RebindToSigned<decltype(d)> di;
+  const int n = static_cast<int>(hn::Lanes(d));
+  constexpr int kBins = kOrientationBins;
+  constexpr int kSpan = 2 * kMaxOrientationRadius + 1;
+  constexpr float kTwoPi = 2.f * std::numbers::pi_v<float>;
+  alignas(64) float weights[kSpan + 64];
+  alignas(64) std::int32_t bins[kSpan + 64];
+  float copies[4 * kBins] = {};
+  const auto bins_per_rad = hn::Set(d, static_cast<float>(kBins) / kTwoPi), half = hn::Set(d, 0.5f);
+  const auto wrap = hn::Set(di, kBins), last = hn::Set(di, kBins - 1);
+  const int count = win.x1 - win.x0 + 1;
+  const float* wx = win.wtab + win.x0 - win.c + win.rad;
+  for (int y = win.y0; y <= win.y1; ++y) {
+    const float* m = mag.row(y) + win.x0;
+    const float* o = ori.row(y) + win.x0;
+    const auto wy = hn::Set(d, win.wtab[y - win.r + win.rad]);
+    for (int k = 0; k < count; k += n) {
+      // Lanes past the window read padding (or the next columns) and are never added.
+      hn::Store(hn::Mul(hn::Mul(wy, hn::LoadU(d, wx + k)), hn::LoadU(d, m + k)), d, weights + k);
+      auto b = hn::ConvertTo(di, hn::MulAdd(bins_per_rad, hn::LoadU(d, o + k), half));  // o >= 0: truncation rounds
+      b = hn::IfThenElse(hn::Gt(b, last), hn::Sub(b, wrap), b);
+      hn::Store(b, di, bins + k);
+    }
+    int k = 0;
+    for (; k + 4 <= count; k += 4) {
+      copies[bins[k]] += weights[k];
+      copies[kBins + bins[k + 1]] += weights[k + 1];
+      copies[2 * kBins + bins[k + 2]] += weights[k + 2];
+      copies[3 * kBins + bins[k + 3]] += weights[k + 3];
+    }
+    for (; k < count; ++k) copies[(k & 3) * kBins + bins[k]] += weights[k];
+  }
+  for (int b = 0; b < kBins; ++b)
+    hist[b] += (copies[b] + copies[kBins + b]) + (copies[2 * kBins + b] + copies[3 * kBins + b]);
+}
+
 }  // namespace rangesift::sift::HWY_NAMESPACE
 HWY_AFTER_NAMESPACE();
 
@@ -348,6 +389,7 @@ HWY_EXPORT(Subtract);
 HWY_EXPORT(GradientPolar);
 HWY_EXPORT(FindExtremaRow);
 HWY_EXPORT(DescriptorAccumulate);
+HWY_EXPORT(OrientationHistogram);
 
 namespace {
 // Thin wrappers: HWY_DYNAMIC_DISPATCH resolves the best compiled target for
@@ -373,11 +415,15 @@ void descriptor_accumulate(const Plane& mag, const Plane& ori, const DescriptorG
                            float* hist) {
   HWY_DYNAMIC_DISPATCH(DescriptorAccumulate)(mag, ori, g, scratch, hist);
 }
+void orientation_histogram(const Plane& mag, const Plane& ori, const OrientationWindow& win, float* hist) {
+  HWY_DYNAMIC_DISPATCH(OrientationHistogram)(mag, ori, win, hist);
+}
 }  // namespace
 
 const Kernels& simd_kernels() {
-  static constexpr Kernels kSimd{u8_to_float, upsample2x,     downsample2x,     gaussian_blur,
-                                 subtract,    gradient_polar, find_extrema_row, descriptor_accumulate};
+  static constexpr Kernels kSimd{
+      u8_to_float,    upsample2x,       downsample2x,          gaussian_blur,        subtract,
+      gradient_polar, find_extrema_row, descriptor_accumulate, orientation_histogram};
   return kSimd;
 }
 

@@ -116,8 +116,23 @@ bool refine_extremum(std::span<const Plane> dog, const RefineParams& params, int
   return true;
 }
 
+void orientation_histogram_scalar(const Plane& mag, const Plane& ori, const OrientationWindow& w, float* hist) {
+  constexpr int n = kOrientationBins;
+  const float bins_per_rad = static_cast<float>(n) / kTwoPi;
+  for (int y = w.y0; y <= w.y1; ++y) {
+    const float* m = mag.row(y);
+    const float* o = ori.row(y);
+    const float wy = w.wtab[y - w.r + w.rad];
+    for (int x = w.x0; x <= w.x1; ++x) {
+      int bin = static_cast<int>(bins_per_rad * o[x] + 0.5f);  // o >= 0: truncation rounds
+      if (bin >= n) bin -= n;
+      hist[bin] += wy * w.wtab[x - w.c + w.rad] * m[x];
+    }
+  }
+}
+
 int orientations(const Plane& mag, const Plane& ori, int r, int c, float scale,
-                 std::array<float, kOrientationBins>& angles) {
+                 std::array<float, kOrientationBins>& angles, OrientationHistogramFn histogram) {
   constexpr int n = kOrientationBins;
   const int radius = static_cast<int>(std::lround(kOriRadiusFactor * scale));
   const float sigma = kOriSigmaFactor * scale;
@@ -125,25 +140,23 @@ int orientations(const Plane& mag, const Plane& ori, int r, int c, float scale,
   const int rows = mag.height(), cols = mag.width();
   // Gaussian weight exp(-(i^2+j^2)/2s^2) is separable: one table serves rows
   // and columns.
-  float wtab[64 * 2 + 1];
-  const int rad = std::min(radius, 64);
+  // Padded by a vector's worth: SIMD histograms read whole vectors past the window's last column (and ignore them).
+  float wtab[kMaxOrientationRadius * 2 + 1 + Plane::kAlign] = {};
+  const int rad = std::min(radius, kMaxOrientationRadius);
   for (int i = -rad; i <= rad; ++i) wtab[i + rad] = std::exp(static_cast<float>(i * i) * exp_scale);
 
   float raw[n + 4] = {};
   float* temp = raw + 2;
-  const float bins_per_rad = static_cast<float>(n) / kTwoPi;
-  const int y0 = std::max(r - rad, 1), y1 = std::min(r + rad, rows - 2);
-  const int x0 = std::max(c - rad, 1), x1 = std::min(c + rad, cols - 2);
-  for (int y = y0; y <= y1; ++y) {
-    const float* m = mag.row(y);
-    const float* o = ori.row(y);
-    const float wy = wtab[y - r + rad];
-    for (int x = x0; x <= x1; ++x) {
-      int bin = static_cast<int>(bins_per_rad * o[x] + 0.5f);  // o >= 0: truncation rounds
-      if (bin >= n) bin -= n;
-      temp[bin] += wy * wtab[x - c + rad] * m[x];
-    }
-  }
+  OrientationWindow win;
+  win.r = r;
+  win.c = c;
+  win.rad = rad;
+  win.y0 = std::max(r - rad, 1);
+  win.y1 = std::min(r + rad, rows - 2);
+  win.x0 = std::max(c - rad, 1);
+  win.x1 = std::min(c + rad, cols - 2);
+  win.wtab = wtab;
+  histogram(mag, ori, win, temp);
   temp[-1] = temp[n - 1];
   temp[-2] = temp[n - 2];
   temp[n] = temp[0];

@@ -36,12 +36,23 @@ struct RefineParams {
 // is the detected extremum. Returns false when rejected.
 bool refine_extremum(std::span<const Plane> dog, const RefineParams& params, int layer, int r, int c, Candidate& out);
 
-// Dominant orientations (radians, in the gradient images' y-up frame, [0,
-// 2pi)): every smoothed-histogram peak
-// >= 80 % of the maximum, parabolically interpolated. Returns how many were
-// written to `angles`.
+// The raw orientation histogram of a window: for y in [y0, y1], x in [x0, x1] adds wtab[y - r + rad] *
+// wtab[x - c + rad] * mag(y, x) to bin round(36 ori(y, x) / 2pi) mod 36 of hist (36 bins, zeroed by the caller).
+struct OrientationWindow {
+  int r = 0, c = 0, rad = 0;
+  int y0 = 0, y1 = 0, x0 = 0, x1 = 0;
+  const float* wtab = nullptr;  // 2 rad + 1 separable Gaussian weights
+};
+using OrientationHistogramFn = void (*)(const Plane& mag, const Plane& ori, const OrientationWindow& w, float* hist);
+void orientation_histogram_scalar(const Plane& mag, const Plane& ori, const OrientationWindow& w, float* hist);
+inline constexpr int kMaxOrientationRadius = 64;
+
+// Dominant orientations (radians, in the gradient images' y-up frame, [0, 2pi)): every smoothed-histogram peak
+// >= 80 % of the maximum, parabolically interpolated. Returns how many were written to `angles`. `histogram` computes
+// the raw histogram (the scalar reference or a SIMD kernel).
 int orientations(const Plane& mag, const Plane& ori, int r, int c, float scale,
-                 std::array<float, kOrientationBins>& angles);
+                 std::array<float, kOrientationBins>& angles,
+                 OrientationHistogramFn histogram = orientation_histogram_scalar);
 
 inline constexpr int kDescWidth = 4;  // d: 4x4 spatial cells
 inline constexpr int kDescBins = 8;   // n: orientation bins per cell

@@ -327,7 +327,7 @@ class Sifter::Impl {
           const Candidate& cand = candidates_[first_candidate + static_cast<std::size_t>(k)];
           const auto l = static_cast<std::size_t>(cand.layer - 1);
           Angles& a = angles_[static_cast<std::size_t>(k)];
-          a.count = orientations(mags[l], oris[l], cand.r, cand.c, cand.scale, a.values);
+          a.count = orientations(mags[l], oris[l], cand.r, cand.c, cand.scale, a.values, kn.orientation_histogram);
         }
       };
       pool_->run(static_cast<int>(count), orient);

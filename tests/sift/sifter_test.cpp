@@ -204,6 +204,39 @@ TEST(Kernels, DescriptorHistogramSimdMatchesScalar) {
   }
 }
 
+TEST(Kernels, OrientationHistogramSimdMatchesScalar) {
+  cv::Mat img = textured(150, 110, 9);
+  Plane f, mag, ori;
+  const Kernels& s = scalar_kernels();
+  s.u8_to_float(img.ptr<std::uint8_t>(0), static_cast<std::ptrdiff_t>(img.step[0]), img.cols, img.rows, f);
+  s.gradient_polar(f, mag, ori);
+  std::mt19937 rng(3);
+  std::uniform_int_distribution<int> ur(0, 109), uc(0, 149), urad(1, kMaxOrientationRadius);
+  float wtab[2 * kMaxOrientationRadius + 1 + Plane::kAlign] = {};
+  for (int t = 0; t < 300; ++t) {
+    OrientationWindow w;
+    w.r = ur(rng);
+    w.c = uc(rng);
+    w.rad = urad(rng);
+    for (int i = 0; i <= 2 * w.rad; ++i) wtab[i] = std::exp(-0.02f * static_cast<float>((i - w.rad) * (i - w.rad)));
+    w.wtab = wtab;
+    w.y0 = std::max(w.r - w.rad, 1);
+    w.y1 = std::min(w.r + w.rad, 108);
+    w.x0 = std::max(w.c - w.rad, 1);
+    w.x1 = std::min(w.c + w.rad, 148);
+    float a[kOrientationBins] = {}, b[kOrientationBins] = {};
+    orientation_histogram_scalar(mag, ori, w, a);
+    simd_kernels().orientation_histogram(mag, ori, w, b);
+    double total = 0, worst = 0;
+    for (int k = 0; k < kOrientationBins; ++k) {
+      total += a[k];
+      worst = std::max(worst, static_cast<double>(std::abs(a[k] - b[k])));
+    }
+    ASSERT_GT(total, 0.0) << t;
+    EXPECT_LT(worst, 1e-5 * total) << "window " << t << " at " << w.r << "," << w.c << " radius " << w.rad;
+  }
+}
+
 struct Blob {
   double x, y, sigma;
 };
