@@ -6,6 +6,7 @@
 #include "hwy/foreach_target.h"  // IWYU pragma: keep
 //
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 
@@ -90,20 +91,53 @@ void GaussianBlur(const Plane& src, Plane& dst, const GaussKernel& kernel, Kerne
   const hn::ScalableTag<float> d;
   const int n = static_cast<int>(hn::Lanes(d));
   const int w = src.width(), h = src.height(), r = kernel.radius();
+  constexpr int kMaxRadius = 256;  // sigma <= 8 and S >= 1 give radius <= 222
+  if (r > kMaxRadius) {
+    scalar_kernels().gaussian_blur(src, dst, kernel, scratch, dog);
+    return;
+  }
   const float* k = kernel.taps.data();
   dst.resize(w, h);
   if (dog) dog->resize(w, h);
   scratch.row.resize(w + 2 * r + n, 1);
   float* tmp = scratch.row.row(0) + r;  // tmp[-r .. w+r) holds the vertically blurred row with reflected ends
+  const int wv = (w + n - 1) / n * n;   // every pass covers whole vectors (rows are padded)
   const auto k0 = hn::Set(d, k[0]);
+  // Four vectors per step: each output pixel is a chain of r dependent multiply-adds, and four independent chains
+  // keep the FMA pipeline busy. The per-pixel order of operations is that of one vector at a time.
+  const int step4 = 4 * n;
+  std::array<const float*, kMaxRadius + 1> up{}, dn{};
   for (int y = 0; y < h; ++y) {
     const float* centre = src.row(y);
-    for (int x = 0; x < w; x += n) {
+    for (int t = 1; t <= r; ++t) {
+      up[static_cast<std::size_t>(t)] = src.row(y - t >= 0 ? y - t : Reflect101(y - t, h));
+      dn[static_cast<std::size_t>(t)] = src.row(y + t < h ? y + t : Reflect101(y + t, h));
+    }
+    int x = 0;
+    for (; x + step4 <= wv; x += step4) {
+      auto a0 = hn::Mul(k0, hn::LoadU(d, centre + x)), a1 = hn::Mul(k0, hn::LoadU(d, centre + x + n));
+      auto a2 = hn::Mul(k0, hn::LoadU(d, centre + x + 2 * n)), a3 = hn::Mul(k0, hn::LoadU(d, centre + x + 3 * n));
+      for (int t = 1; t <= r; ++t) {
+        const float* u = up[static_cast<std::size_t>(t)] + x;
+        const float* v = dn[static_cast<std::size_t>(t)] + x;
+        const auto kt = hn::Set(d, k[t]);
+        a0 = hn::MulAdd(kt, hn::Add(hn::LoadU(d, u), hn::LoadU(d, v)), a0);
+        a1 = hn::MulAdd(kt, hn::Add(hn::LoadU(d, u + n), hn::LoadU(d, v + n)), a1);
+        a2 = hn::MulAdd(kt, hn::Add(hn::LoadU(d, u + 2 * n), hn::LoadU(d, v + 2 * n)), a2);
+        a3 = hn::MulAdd(kt, hn::Add(hn::LoadU(d, u + 3 * n), hn::LoadU(d, v + 3 * n)), a3);
+      }
+      hn::StoreU(a0, d, tmp + x);
+      hn::StoreU(a1, d, tmp + x + n);
+      hn::StoreU(a2, d, tmp + x + 2 * n);
+      hn::StoreU(a3, d, tmp + x + 3 * n);
+    }
+    for (; x < wv; x += n) {
       auto acc = hn::Mul(k0, hn::LoadU(d, centre + x));
       for (int t = 1; t <= r; ++t) {
-        const float* up = src.row(y - t >= 0 ? y - t : Reflect101(y - t, h));
-        const float* dn = src.row(y + t < h ? y + t : Reflect101(y + t, h));
-        acc = hn::MulAdd(hn::Set(d, k[t]), hn::Add(hn::LoadU(d, up + x), hn::LoadU(d, dn + x)), acc);
+        acc = hn::MulAdd(hn::Set(d, k[t]),
+                         hn::Add(hn::LoadU(d, up[static_cast<std::size_t>(t)] + x),
+                                 hn::LoadU(d, dn[static_cast<std::size_t>(t)] + x)),
+                         acc);
       }
       hn::StoreU(acc, d, tmp + x);
     }
@@ -112,13 +146,37 @@ void GaussianBlur(const Plane& src, Plane& dst, const GaussKernel& kernel, Kerne
       tmp[w - 1 + t] = tmp[Reflect101(w - 1 + t, w)];
     }
     float* o = dst.row(y);
-    for (int x = 0; x < w; x += n) {
+    float* g = dog ? dog->row(y) : nullptr;
+    x = 0;
+    for (; x + step4 <= wv; x += step4) {
+      const float* c = tmp + x;
+      auto a0 = hn::Mul(k0, hn::LoadU(d, c)), a1 = hn::Mul(k0, hn::LoadU(d, c + n));
+      auto a2 = hn::Mul(k0, hn::LoadU(d, c + 2 * n)), a3 = hn::Mul(k0, hn::LoadU(d, c + 3 * n));
+      for (int t = 1; t <= r; ++t) {
+        const auto kt = hn::Set(d, k[t]);
+        a0 = hn::MulAdd(kt, hn::Add(hn::LoadU(d, c - t), hn::LoadU(d, c + t)), a0);
+        a1 = hn::MulAdd(kt, hn::Add(hn::LoadU(d, c + n - t), hn::LoadU(d, c + n + t)), a1);
+        a2 = hn::MulAdd(kt, hn::Add(hn::LoadU(d, c + 2 * n - t), hn::LoadU(d, c + 2 * n + t)), a2);
+        a3 = hn::MulAdd(kt, hn::Add(hn::LoadU(d, c + 3 * n - t), hn::LoadU(d, c + 3 * n + t)), a3);
+      }
+      hn::StoreU(a0, d, o + x);
+      hn::StoreU(a1, d, o + x + n);
+      hn::StoreU(a2, d, o + x + 2 * n);
+      hn::StoreU(a3, d, o + x + 3 * n);
+      if (g) {
+        hn::StoreU(hn::Sub(a0, hn::LoadU(d, centre + x)), d, g + x);
+        hn::StoreU(hn::Sub(a1, hn::LoadU(d, centre + x + n)), d, g + x + n);
+        hn::StoreU(hn::Sub(a2, hn::LoadU(d, centre + x + 2 * n)), d, g + x + 2 * n);
+        hn::StoreU(hn::Sub(a3, hn::LoadU(d, centre + x + 3 * n)), d, g + x + 3 * n);
+      }
+    }
+    for (; x < wv; x += n) {
       auto acc = hn::Mul(k0, hn::LoadU(d, tmp + x));
       for (int t = 1; t <= r; ++t) {
         acc = hn::MulAdd(hn::Set(d, k[t]), hn::Add(hn::LoadU(d, tmp + x - t), hn::LoadU(d, tmp + x + t)), acc);
       }
       hn::StoreU(acc, d, o + x);
-      if (dog) hn::StoreU(hn::Sub(acc, hn::LoadU(d, centre + x)), d, dog->row(y) + x);
+      if (g) hn::StoreU(hn::Sub(acc, hn::LoadU(d, centre + x)), d, g + x);
     }
   }
 }
