@@ -53,6 +53,10 @@ struct Kernels {
                                 DescriptorScratch& scratch, float* hist);
   // The raw 36-bin orientation histogram of a window (orientation_histogram_scalar's contract).
   OrientationHistogramFn orientation_histogram;
+  // gaussian_blur's output rows [y0, y1) only, into dst (and dog) already sized as src; reads the source rows
+  // within the kernel radius of them (reflected at the edges). Lets the blurs of an octave run as one sweep.
+  void (*gaussian_blur_rows)(const Plane& src, Plane& dst, const GaussKernel& kernel, KernelScratch& scratch,
+                             Plane* dog, int y0, int y1);
 };
 
 const Kernels& simd_kernels();

@@ -64,14 +64,13 @@ void downsample2x(const Plane& src, Plane& dst) {
   }
 }
 
-void gaussian_blur(const Plane& src, Plane& dst, const GaussKernel& kernel, KernelScratch& scratch, Plane* dog) {
+void gaussian_blur_rows(const Plane& src, Plane& dst, const GaussKernel& kernel, KernelScratch& scratch, Plane* dog,
+                        int y0, int y1) {
   const int w = src.width(), h = src.height(), r = kernel.radius();
   const float* k = kernel.taps.data();
-  dst.resize(w, h);
-  if (dog) dog->resize(w, h);
   scratch.row.resize(w, 1);
   float* tmp = scratch.row.row(0);
-  for (int y = 0; y < h; ++y) {
+  for (int y = y0; y < y1; ++y) {
     // Vertical pass into one row, then the horizontal pass from it: the working
     // set stays in cache.
     for (int x = 0; x < w; ++x) {
@@ -91,6 +90,12 @@ void gaussian_blur(const Plane& src, Plane& dst, const GaussKernel& kernel, Kern
       for (int x = 0; x < w; ++x) g[x] = d[x] - c[x];
     }
   }
+}
+
+void gaussian_blur(const Plane& src, Plane& dst, const GaussKernel& kernel, KernelScratch& scratch, Plane* dog) {
+  dst.resize(src.width(), src.height());
+  if (dog) dog->resize(src.width(), src.height());
+  gaussian_blur_rows(src, dst, kernel, scratch, dog, 0, src.height());
 }
 
 void subtract(const Plane& a, const Plane& b, Plane& out) {
@@ -190,7 +195,8 @@ const Kernels& scalar_kernels() {
                                    gradient_polar,
                                    find_extrema_row,
                                    descriptor_accumulate,
-                                   orientation_histogram_scalar};
+                                   orientation_histogram_scalar,
+                                   gaussian_blur_rows};
   return kScalar;
 }
 

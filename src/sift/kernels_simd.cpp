@@ -87,18 +87,17 @@ void Downsample2x(const Plane& src, Plane& dst) {
   }
 }
 
-void GaussianBlur(const Plane& src, Plane& dst, const GaussKernel& kernel, KernelScratch& scratch, Plane* dog) {
+void GaussianBlurRows(const Plane& src, Plane& dst, const GaussKernel& kernel, KernelScratch& scratch, Plane* dog,
+                      int y0, int y1) {
   const hn::ScalableTag<float> d;
   const int n = static_cast<int>(hn::Lanes(d));
   const int w = src.width(), h = src.height(), r = kernel.radius();
   constexpr int kMaxRadius = 256;  // sigma <= 8 and S >= 1 give radius <= 222
   if (r > kMaxRadius) {
-    scalar_kernels().gaussian_blur(src, dst, kernel, scratch, dog);
+    scalar_kernels().gaussian_blur_rows(src, dst, kernel, scratch, dog, y0, y1);
     return;
   }
   const float* k = kernel.taps.data();
-  dst.resize(w, h);
-  if (dog) dog->resize(w, h);
   scratch.row.resize(w + 2 * r + n, 1);
   float* tmp = scratch.row.row(0) + r;  // tmp[-r .. w+r) holds the vertically blurred row with reflected ends
   const int wv = (w + n - 1) / n * n;   // every pass covers whole vectors (rows are padded)
@@ -107,7 +106,7 @@ void GaussianBlur(const Plane& src, Plane& dst, const GaussKernel& kernel, Kerne
   // keep the FMA pipeline busy. The per-pixel order of operations is that of one vector at a time.
   const int step4 = 4 * n;
   std::array<const float*, kMaxRadius + 1> up{}, dn{};
-  for (int y = 0; y < h; ++y) {
+  for (int y = y0; y < y1; ++y) {
     const float* centre = src.row(y);
     for (int t = 1; t <= r; ++t) {
       up[static_cast<std::size_t>(t)] = src.row(y - t >= 0 ? y - t : Reflect101(y - t, h));
@@ -179,6 +178,12 @@ void GaussianBlur(const Plane& src, Plane& dst, const GaussKernel& kernel, Kerne
       if (g) hn::StoreU(hn::Sub(acc, hn::LoadU(d, centre + x)), d, g + x);
     }
   }
+}
+
+void GaussianBlur(const Plane& src, Plane& dst, const GaussKernel& kernel, KernelScratch& scratch, Plane* dog) {
+  dst.resize(src.width(), src.height());
+  if (dog) dog->resize(src.width(), src.height());
+  GaussianBlurRows(src, dst, kernel, scratch, dog, 0, src.height());
 }
 
 void Subtract(const Plane& a, const Plane& b, Plane& out) {
@@ -305,7 +310,7 @@ void DescriptorAccumulate(const Plane& mag, const Plane& ori, const DescriptorGe
   float* cells = scratch.samples.row(5);  // first float of cell (r0, c0)
   // Neighbouring samples mostly hit the same cells: spreading them over 4 histogram copies breaks the
   // load-add-store dependency chains. Fixed assignment (sample k -> copy k % 4) keeps results deterministic.
-  alignas(64) float copies[4 * kLen] = {};
+  alignas(64) float copies[8 * kLen] = {};
   const auto cos_t = hn::Set(d, g.cos_t), sin_t = hn::Set(d, g.sin_t);
   const auto bins_per_rad = hn::Set(d, static_cast<float>(kDescBins) / kTwoPi);
   const auto angle = hn::Set(d, g.angle);
@@ -368,7 +373,7 @@ void DescriptorAccumulate(const Plane& mag, const Plane& ori, const DescriptorGe
       hn::StoreU(cell, d, cells + k);
     }
     for (int k = 0; k < count; ++k) {
-      float* h = copies + (k & 3) * kLen + static_cast<int>(cells[k]);
+      float* h = copies + (k & 7) * kLen + static_cast<int>(cells[k]);
       const auto ob = hn::Set(dh, obins[k]);
       const auto a0 = hn::Set(dh, w00[k]), b0 = hn::Set(dh, w01[k]);
       const auto a1 = hn::Set(dh, w10[k]), b1 = hn::Set(dh, w11[k]);
@@ -387,7 +392,9 @@ void DescriptorAccumulate(const Plane& mag, const Plane& ori, const DescriptorGe
   for (int c = 0; c < kCells; ++c) {
     for (int b = 0; b < kDescBins; ++b) {
       const int s = c * kDescBins + b;
-      hist[c * (kDescBins + 2) + b] += (copies[s] + copies[kLen + s]) + (copies[2 * kLen + s] + copies[3 * kLen + s]);
+      hist[c * (kDescBins + 2) + b] +=
+          ((copies[s] + copies[kLen + s]) + (copies[2 * kLen + s] + copies[3 * kLen + s])) +
+          ((copies[4 * kLen + s] + copies[5 * kLen + s]) + (copies[6 * kLen + s] + copies[7 * kLen + s]));
     }
   }
 }
@@ -443,6 +450,7 @@ HWY_EXPORT(U8ToFloat);
 HWY_EXPORT(Upsample2x);
 HWY_EXPORT(Downsample2x);
 HWY_EXPORT(GaussianBlur);
+HWY_EXPORT(GaussianBlurRows);
 HWY_EXPORT(Subtract);
 HWY_EXPORT(GradientPolar);
 HWY_EXPORT(FindExtremaRow);
@@ -462,6 +470,10 @@ void downsample2x(const Plane& src, Plane& dst) { HWY_DYNAMIC_DISPATCH(Downsampl
 void gaussian_blur(const Plane& src, Plane& dst, const GaussKernel& kernel, KernelScratch& scratch, Plane* dog) {
   HWY_DYNAMIC_DISPATCH(GaussianBlur)(src, dst, kernel, scratch, dog);
 }
+void gaussian_blur_rows(const Plane& src, Plane& dst, const GaussKernel& kernel, KernelScratch& scratch, Plane* dog,
+                        int y0, int y1) {
+  HWY_DYNAMIC_DISPATCH(GaussianBlurRows)(src, dst, kernel, scratch, dog, y0, y1);
+}
 void subtract(const Plane& a, const Plane& b, Plane& out) { HWY_DYNAMIC_DISPATCH(Subtract)(a, b, out); }
 void gradient_polar(const Plane& img, Plane& mag, Plane& ori) { HWY_DYNAMIC_DISPATCH(GradientPolar)(img, mag, ori); }
 void find_extrema_row(const Plane& prev, const Plane& cur, const Plane& next, int y, int x0, int x1, float threshold,
@@ -480,8 +492,8 @@ void orientation_histogram(const Plane& mag, const Plane& ori, const Orientation
 
 const Kernels& simd_kernels() {
   static constexpr Kernels kSimd{
-      u8_to_float,    upsample2x,       downsample2x,          gaussian_blur,        subtract,
-      gradient_polar, find_extrema_row, descriptor_accumulate, orientation_histogram};
+      u8_to_float,    upsample2x,       downsample2x,          gaussian_blur,         subtract,
+      gradient_polar, find_extrema_row, descriptor_accumulate, orientation_histogram, gaussian_blur_rows};
   return kSimd;
 }
 

@@ -142,6 +142,36 @@ class Sifter::Impl {
     reserve_resident(oriented_, 2 * candidates);  // a candidate has 1.15-1.3 orientations on real images
   }
 
+  // Images first..S+2 of an octave (from image first - 1) as one top-to-bottom sweep: a band of image i's rows is
+  // made as soon as the rows of image i - 1 within its kernel radius exist, so each blur reads rows the previous one
+  // has just written (still in cache) instead of streaming whole images through memory. Same arithmetic per pixel
+  // as whole-image blurs.
+  void blur_sweep(const Kernels& kn, int first, bool with_dog) {
+    constexpr int kBand = 8;  // rows per step of the first blur
+    const int last = opt_.intervals + 2;
+    const int w = gauss_[static_cast<std::size_t>(first - 1)].width();
+    const int h = gauss_[static_cast<std::size_t>(first - 1)].height();
+    std::array<int, 16> done{};  // rows made so far, per image
+    done[static_cast<std::size_t>(first - 1)] = h;
+    for (int i = first; i <= last; ++i) {
+      gauss_[static_cast<std::size_t>(i)].resize(w, h);
+      if (with_dog) dog_[static_cast<std::size_t>(i - 1)].resize(w, h);
+    }
+    while (done[static_cast<std::size_t>(last)] < h) {
+      for (int i = first; i <= last; ++i) {
+        const auto ui = static_cast<std::size_t>(i);
+        const GaussKernel& kernel = layer_kernels_[ui - 1];
+        // Output row y reads source rows up to y + r (and reflected rows below r at the top).
+        const int ready = done[ui - 1] >= h ? h : std::max(0, done[ui - 1] - kernel.radius());
+        const int limit = i == first ? std::min(h, done[ui] + kBand) : ready;
+        if (limit <= done[ui]) continue;
+        kn.gaussian_blur_rows(gauss_[ui - 1], gauss_[ui], kernel, scratch_, with_dog ? &dog_[ui - 1] : nullptr,
+                              done[ui], limit);
+        done[ui] = limit;
+      }
+    }
+  }
+
   // Stable counting sort of candidates_[first..] by layer (refinement keeps the detection layer): detection order
   // (layer, row, column) as documented, whatever order the search visited the layers in.
   void sort_by_layer(std::size_t first, int layers) {
@@ -254,12 +284,8 @@ class Sifter::Impl {
         }
         first_blur = 3;
       }
-      for (int i = first_blur; i < s + 3; ++i) {
-        // The DoG comes out of the same pass (one sweep over memory less); skipped octaves need no DoG.
-        kn.gaussian_blur(gauss_[static_cast<std::size_t>(i - 1)], gauss_[static_cast<std::size_t>(i)],
-                         layer_kernels_[static_cast<std::size_t>(i - 1)], scratch_,
-                         o < skip ? nullptr : &dog_[static_cast<std::size_t>(i - 1)]);
-      }
+      // The DoG comes out of the same pass (one sweep over memory less); skipped octaves need no DoG.
+      blur_sweep(kn, first_blur, o >= skip);
       if (o < skip) {
         timing_.scale_space += monotonic_ns() - t;
         continue;

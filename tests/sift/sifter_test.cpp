@@ -237,6 +237,29 @@ TEST(Kernels, OrientationHistogramSimdMatchesScalar) {
   }
 }
 
+TEST(Kernels, BlurInRowBandsEqualsWholeImageBlur) {
+  // The octave sweep makes a blur's rows in bands, in any split: every band must give exactly the whole-image result.
+  cv::Mat img = textured(71, 45, 13);
+  for (const Kernels* k : {&scalar_kernels(), &simd_kernels()}) {
+    Plane src, whole, whole_dog, banded, banded_dog;
+    KernelScratch scratch;
+    k->u8_to_float(img.ptr<std::uint8_t>(0), static_cast<std::ptrdiff_t>(img.step[0]), img.cols, img.rows, src);
+    const GaussKernel kernel = make_gauss_kernel(2.7);
+    k->gaussian_blur(src, whole, kernel, scratch, &whole_dog);
+    banded.resize(src.width(), src.height());
+    banded_dog.resize(src.width(), src.height());
+    for (int y0 = 0, band = 1; y0 < src.height(); y0 += band, band = band % 7 + 2) {
+      k->gaussian_blur_rows(src, banded, kernel, scratch, &banded_dog, y0, std::min(src.height(), y0 + band));
+    }
+    for (int y = 0; y < src.height(); ++y) {
+      for (int x = 0; x < src.width(); ++x) {
+        ASSERT_EQ(whole.at(y, x), banded.at(y, x)) << y << "," << x;
+        ASSERT_EQ(whole_dog.at(y, x), banded_dog.at(y, x)) << y << "," << x;
+      }
+    }
+  }
+}
+
 struct Blob {
   double x, y, sigma;
 };
