@@ -172,6 +172,94 @@ TEST(Kernels, ExtremaSimdMatchesScalar) {
   EXPECT_GT(total, 5u);
 }
 
+TEST(Kernels, DescriptorHistogramSimdMatchesScalar) {
+  // Windows at many positions, angles and scales, some clipped by the image edge: the SIMD histogram (a vector over
+  // the orientation bins per sample) must equal the scalar reference's up to rounding.
+  cv::Mat img = textured(120, 90, 5);
+  Plane f, mag, ori;
+  const Kernels& s = scalar_kernels();
+  s.u8_to_float(img.ptr<std::uint8_t>(0), static_cast<std::ptrdiff_t>(img.step[0]), img.cols, img.rows, f);
+  s.gradient_polar(f, mag, ori);
+  DescriptorScratch scratch;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> ux(2.f, 117.f), uy(2.f, 87.f), us(1.6f, 6.f), ua(0.f, 6.2831f);
+  constexpr int n = kDescBins + 2;
+  for (int t = 0; t < 300; ++t) {
+    const float x = ux(rng), y = uy(rng), scale = us(rng), angle = t == 0 ? 0.f : ua(rng);
+    const DescriptorGeometry g = descriptor_geometry(mag, x, y, scale, angle, scratch);
+    float a[kDescHistLen] = {}, b[kDescHistLen] = {};
+    descriptor_accumulate_scalar(mag, ori, g, scratch, a);
+    simd_kernels().descriptor_accumulate(mag, ori, g, scratch, b);
+    double total = 0, worst = 0;
+    for (int c = 0; c < kDescHistLen / n; ++c) {
+      for (int k = 0; k < kDescBins; ++k) {
+        // The scalar path spills bin 7's upper neighbour into guard bin 8; the SIMD one wraps it into bin 0.
+        const float ref = a[c * n + k] + (k < 2 ? a[c * n + kDescBins + k] : 0.f);
+        total += ref;
+        worst = std::max(worst, static_cast<double>(std::abs(ref - b[c * n + k])));
+      }
+    }
+    ASSERT_GT(total, 0.0) << t;
+    EXPECT_LT(worst, 1e-5 * total) << "window " << t << " at " << x << "," << y << " scale " << scale;
+  }
+}
+
+TEST(Kernels, OrientationHistogramSimdMatchesScalar) {
+  cv::Mat img = textured(150, 110, 9);
+  Plane f, mag, ori;
+  const Kernels& s = scalar_kernels();
+  s.u8_to_float(img.ptr<std::uint8_t>(0), static_cast<std::ptrdiff_t>(img.step[0]), img.cols, img.rows, f);
+  s.gradient_polar(f, mag, ori);
+  std::mt19937 rng(3);
+  std::uniform_int_distribution<int> ur(0, 109), uc(0, 149), urad(1, kMaxOrientationRadius);
+  float wtab[2 * kMaxOrientationRadius + 1 + Plane::kAlign] = {};
+  for (int t = 0; t < 300; ++t) {
+    OrientationWindow w;
+    w.r = ur(rng);
+    w.c = uc(rng);
+    w.rad = urad(rng);
+    for (int i = 0; i <= 2 * w.rad; ++i) wtab[i] = std::exp(-0.02f * static_cast<float>((i - w.rad) * (i - w.rad)));
+    w.wtab = wtab;
+    w.y0 = std::max(w.r - w.rad, 1);
+    w.y1 = std::min(w.r + w.rad, 108);
+    w.x0 = std::max(w.c - w.rad, 1);
+    w.x1 = std::min(w.c + w.rad, 148);
+    float a[kOrientationBins] = {}, b[kOrientationBins] = {};
+    orientation_histogram_scalar(mag, ori, w, a);
+    simd_kernels().orientation_histogram(mag, ori, w, b);
+    double total = 0, worst = 0;
+    for (int k = 0; k < kOrientationBins; ++k) {
+      total += a[k];
+      worst = std::max(worst, static_cast<double>(std::abs(a[k] - b[k])));
+    }
+    ASSERT_GT(total, 0.0) << t;
+    EXPECT_LT(worst, 1e-5 * total) << "window " << t << " at " << w.r << "," << w.c << " radius " << w.rad;
+  }
+}
+
+TEST(Kernels, BlurInRowBandsEqualsWholeImageBlur) {
+  // The octave sweep makes a blur's rows in bands, in any split: every band must give exactly the whole-image result.
+  cv::Mat img = textured(71, 45, 13);
+  for (const Kernels* k : {&scalar_kernels(), &simd_kernels()}) {
+    Plane src, whole, whole_dog, banded, banded_dog;
+    KernelScratch scratch;
+    k->u8_to_float(img.ptr<std::uint8_t>(0), static_cast<std::ptrdiff_t>(img.step[0]), img.cols, img.rows, src);
+    const GaussKernel kernel = make_gauss_kernel(2.7);
+    k->gaussian_blur(src, whole, kernel, scratch, &whole_dog);
+    banded.resize(src.width(), src.height());
+    banded_dog.resize(src.width(), src.height());
+    for (int y0 = 0, band = 1; y0 < src.height(); y0 += band, band = band % 7 + 2) {
+      k->gaussian_blur_rows(src, banded, kernel, scratch, &banded_dog, y0, std::min(src.height(), y0 + band));
+    }
+    for (int y = 0; y < src.height(); ++y) {
+      for (int x = 0; x < src.width(); ++x) {
+        ASSERT_EQ(whole.at(y, x), banded.at(y, x)) << y << "," << x;
+        ASSERT_EQ(whole_dog.at(y, x), banded_dog.at(y, x)) << y << "," << x;
+      }
+    }
+  }
+}
+
 struct Blob {
   double x, y, sigma;
 };
