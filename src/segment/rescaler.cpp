@@ -83,10 +83,12 @@ Result<Rescaled> Rescaler::process(const cv::Mat& colour, const Segment& seg, cv
   const bool grey = options_.to_grey && colour.channels() == 3;
   // Scratch and tables for the largest possible crop (the whole image) on the first frame: a segment larger than any
   // before must not allocate mid-stream.
-  if (grey && (scratch_.empty() || scratch_.total() * scratch_.elemSize() < colour.total())) {
+  // (The grey crop scratch is only needed for up-scaling: down-scaling reads the colour crop directly.)
+  if (grey && options_.allow_upscale && (scratch_.empty() || scratch_.total() * scratch_.elemSize() < colour.total())) {
     if (auto whole = view_into(scratch_, colour.size(), CV_8UC1); !whole) return std::unexpected(whole.error());
   }
   shrink_.reserve(colour.size());
+  grey_shrink_.reserve(colour.size());
   if (buffer.empty() || buffer.u != nullptr) {  // an OpenCV-owned output buffer: likewise (pooled ones never grow)
     const int out_type = grey ? CV_8UC1 : colour.type();
     if (buffer.total() * buffer.elemSize() < colour.total() * CV_ELEM_SIZE(out_type)) {
@@ -96,21 +98,18 @@ Result<Rescaled> Rescaler::process(const cv::Mat& colour, const Segment& seg, cv
   auto out = view_into(buffer, out_size, grey ? CV_8UC1 : colour.type());
   if (!out) return std::unexpected(out.error());
   const bool same = out_size == box.size();
-  // Down-scaling to grey (the daemon's case) runs on AreaShrink: OpenCV's pixels without its per-call allocations.
+  // Down-scaling to grey (the daemon's case) reads the colour crop once: grey conversion fused into the area shrink
+  // (GreyAreaShrink, SIMD; OpenCV's pixels within one grey level, see grey_area_shrink.hpp).
   if (grey) {
     if (same) {
       AreaShrink::bgr_to_grey(roi, *out);
+    } else if (s < 1) {
+      grey_shrink_.process(roi, *out);
     } else {
-      // Convert first, then shrink: the area filter (the expensive part) then runs on one channel instead of three
-      // (bench_segment: ~2.5x less rescale time than shrinking the colour crop first).
       auto tmp = view_into(scratch_, box.size(), CV_8UC1);
       if (!tmp) return std::unexpected(tmp.error());
       AreaShrink::bgr_to_grey(roi, *tmp);
-      if (s < 1) {
-        shrink_.shrink(*tmp, *out);
-      } else {
-        cv::resize(*tmp, *out, out_size, 0, 0, cv::INTER_LINEAR);
-      }
+      cv::resize(*tmp, *out, out_size, 0, 0, cv::INTER_LINEAR);
     }
   } else if (same) {
     roi.copyTo(*out);

@@ -2,11 +2,13 @@
 // Segment rescaling (thesis 8.3.1): make a segment look as if seen from the database reference distance. By similar
 // triangles (f/h' = d/h) the pixel size of an object is proportional to 1/d, so the factor is s = d_measured / d_ref.
 // Default policy is down-scale only (s <= 1; the thesis found up-scaling adds nothing SIFT can use); interpolation is
-// INTER_AREA, the one suited to shrinking (AreaShrink: the same pixels as cv::resize(INTER_AREA), no allocation).
+// INTER_AREA, the one suited to shrinking (AreaShrink / GreyAreaShrink: cv::resize(INTER_AREA)'s pixels, or within one
+// grey level for BGR -> grey, without allocating).
 #include <opencv2/core/mat.hpp>
 
 #include "base/error.hpp"
 #include "segment/area_shrink.hpp"
+#include "segment/grey_area_shrink.hpp"
 #include "segment/segment.hpp"
 
 namespace rangesift::segment {
@@ -50,8 +52,9 @@ class Rescaler {
 
  private:
   RescaleOptions options_;
-  cv::Mat scratch_;    // backing store of the grey crop before shrinking
-  AreaShrink shrink_;  // its tables are reused: a warmed-up down-scale to grey allocates nothing
+  cv::Mat scratch_;             // backing store of the grey crop before up-scaling
+  AreaShrink shrink_;           // CV_8UC1 input, down-scaled: its tables are reused (no allocation once warmed up)
+  GreyAreaShrink grey_shrink_;  // BGR input down-scaled to grey (the daemon's case): likewise
 };
 
 // A header of `size`/`type` on the front of `backing` (grown if it is OpenCV-owned and too small). Fails if `backing`

@@ -1,6 +1,6 @@
 rangesift_test(test_segment SOURCES median_test.cpp calibration_test.cpp segmenter_test.cpp rescaler_test.cpp
-               external_boxes_test.cpp
-               LIBS rangesift_segment rangesift_segment_synthetic)
+               external_boxes_test.cpp grey_area_shrink_test.cpp
+               LIBS rangesift_segment rangesift_segment_synthetic PkgConfig::HWY)
 if(RANGESIFT_WITH_IMGCODECS)
   # Real RGB-D frames from ../shared/data (PNG/JPEG decoding is test-only here).
   rangesift_test(test_segment_data SOURCES real_data_test.cpp
