@@ -1,7 +1,8 @@
 # Segmentation + projection + rescale per frame (p50/p99/max, wall and thread-CPU time, heap allocations per frame),
-# against OpenCV SIFT on the same frame when the features2d reference is available.
+# against our single-octave SIFT on the rescaled segments, and OpenCV SIFT when the features2d reference is available.
 add_executable(bench_segment segment_bench.cpp)
-target_link_libraries(bench_segment PRIVATE rangesift_segment rangesift_segment_synthetic rangesift_base rangesift_flags)
+target_link_libraries(bench_segment PRIVATE rangesift_segment rangesift_segment_synthetic rangesift_sift rangesift_base
+                                            rangesift_flags)
 target_include_directories(bench_segment PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/tests)  # + counting allocator
 if(RANGESIFT_REFERENCES AND TARGET rangesift::opencv_features2d)
   target_link_libraries(bench_segment PRIVATE rangesift::opencv_features2d)

@@ -2,8 +2,8 @@
 // (176x144 ToF + 1296x964 colour, synthetic posters at 2-5 m before a wall at 7 m) and for 640x480 + 640x480 (real
 // PCL frame if the data is present, else synthetic). Reports p50/p99/max of wall and thread-CPU time, heap allocations
 // per warmed-up frame (malloc family and operator new interposed below), the OpenCV building blocks the stage used to
-// call against their allocation-free replacements (same data, same run), and OpenCV SIFT on the same frame as the
-// reference.
+// call against their allocation-free replacements (same data, same run), and our SIFT (single octave, on the rescaled
+// segments, as the daemon runs it) on the same frame as the figure to compare with, OpenCV SIFT as a reference.
 //   bench_segment [--smoke] [--frames N]
 #include <algorithm>
 #include <atomic>
@@ -20,11 +20,12 @@
 #include "segment/area_shrink.hpp"
 #include "segment/binary_morphology.hpp"
 #include "segment/external_boxes.hpp"
+#include "segment/grey_area_shrink.hpp"
 #include "segment/rescaler.hpp"
 #include "segment/segmenter.hpp"
 #include "segment/synthetic_scene.hpp"
+#include "sift/sifter.hpp"
 #include "support/counting_allocator.hpp"
-
 #if RANGESIFT_BENCH_SIFT
 #include <opencv2/features2d.hpp>
 #endif
@@ -47,11 +48,9 @@ using namespace rangesift;
 using namespace rangesift::segment;
 
 bool g_outputs_differ = false;
-#if defined(__x86_64__)
-constexpr double kShrinkTolerance = 0;
-#else
+// GreyAreaShrink (the rescaler's BGR -> grey down-scale) is OpenCV's pixels within one grey level (exact for
+// whole-number factors; tests/segment/grey_area_shrink_test.cpp).
 constexpr double kShrinkTolerance = 1;
-#endif
 
 struct Stats {
   std::vector<Nanos> v;
@@ -218,18 +217,22 @@ void old_vs_new(Scenario& sc, int reps) {
   const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(3, 3));
   BinaryMorphology morph(kernel, kernel);
   AreaShrink shrink;
+  GreyAreaShrink fused;
+  fused.reserve(sc.colour.size());
   std::vector<cv::Mat> work(masks.size()), grey(crops.size()), small(crops.size());
-  std::vector<cv::Mat> grey_new(crops.size()), small_new(crops.size());
+  std::vector<cv::Mat> grey_new(crops.size()), small_new(crops.size()), small_fused(crops.size());
   for (std::size_t i = 0; i < crops.size(); ++i) {
     const float f = scale_probe.scale_for((*r)[i].median_range_mm);
     const cv::Size out(std::max(1, static_cast<int>(std::lround(crops[i].width * f))),
                        std::max(1, static_cast<int>(std::lround(crops[i].height * f))));
     grey_new[i].create(crops[i].size(), CV_8UC1);
     small_new[i].create(out, CV_8UC1);
+    small_fused[i].create(out, CV_8UC1);
     small[i].create(out, CV_8UC1);
   }
-  Stats t_old[3], t_new[3];
-  std::uint64_t a_old[3] = {0, 0, 0}, a_new[3] = {0, 0, 0};
+  constexpr int kBlocks = 4;
+  Stats t_old[kBlocks], t_new[kBlocks];
+  std::uint64_t a_old[kBlocks] = {0, 0, 0, 0}, a_new[kBlocks] = {0, 0, 0, 0};
   bool same = true;
   auto timed = [](Stats& st, std::uint64_t& allocs, auto&& fn) {
     const std::uint64_t a0 = g_allocs.load();
@@ -281,26 +284,40 @@ void old_vs_new(Scenario& sc, int reps) {
         if (small[i].size() != crops[i].size()) cv::resize(grey[i], small[i], small[i].size(), 0, 0, cv::INTER_AREA);
       }
     });
+    // New: grey conversion fused into the area shrink (GreyAreaShrink, what the rescaler runs now).
     timed(keep ? t_new[2] : scratch, keep ? a_new[2] : ignore, [&] {
+      for (std::size_t i = 0; i < crops.size(); ++i) {
+        if (small_fused[i].size() != crops[i].size()) fused.process(sc.colour(crops[i]), small_fused[i]);
+      }
+    });
+    // The previous allocation-free version (SIMD grey conversion, then AreaShrink's float replica of OpenCV) against
+    // the fused one: row 4 is "previous ours" vs "new ours".
+    timed(keep ? t_old[3] : scratch, keep ? a_old[3] : ignore, [&] {
       for (std::size_t i = 0; i < crops.size(); ++i) {
         AreaShrink::bgr_to_grey(sc.colour(crops[i]), grey_new[i]);
         if (small_new[i].size() != crops[i].size()) shrink.shrink(grey_new[i], small_new[i]);
       }
     });
     for (std::size_t i = 0; i < crops.size(); ++i) {
-      // Bit-exact on x86-64; an FMA-contracting OpenCV build (aarch64) may round one grey level differently.
-      if (small[i].size() != crops[i].size())
+      if (small[i].size() != crops[i].size()) {
+        same &= cv::norm(small[i], small_fused[i], cv::NORM_INF) <= kShrinkTolerance;
+        // The two-pass replica stays bit-exact on x86-64 (an FMA-contracting aarch64 OpenCV may differ by one).
         same &= cv::norm(small[i], small_new[i], cv::NORM_INF) <= kShrinkTolerance;
+      }
     }
   }
-  const char* names[3] = {"contour boxes, all bins (CPU)", "open+close r=1, all bins (CPU)",
-                          "grey+area shrink, all segs (CPU)"};
-  std::printf("\nold (OpenCV) vs new (ours), same data, same run (%d reps; outputs %s):\n\n", reps,
-              same ? "identical" : "DIFFER");
+  t_new[3].v = t_new[2].v;
+  a_new[3] = a_new[2];
+  const char* names[kBlocks] = {"contour boxes, all bins (CPU)", "open+close r=1, all bins (CPU)",
+                                "grey+area shrink, all segs (CPU)", "  same, old = our 2-pass (CPU)"};
+  std::printf(
+      "\nold (OpenCV) vs new (ours), same data, same run (%d reps; outputs %s: contour boxes and morphology "
+      "identical, grey+area shrink within 1 grey level):\n\n",
+      reps, same ? "match" : "DIFFER");
   std::printf("| %-34s | %9s | %9s | %9s | %9s | %9s | %9s | %7s | %11s | %11s |\n", "building block (us)", "old p50",
               "old p99", "old max", "new p50", "new p99", "new max", "old/new", "old allocs", "new allocs");
   std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
-  for (int k = 0; k < 3; ++k) {
+  for (int k = 0; k < kBlocks; ++k) {
     const double o50 = ns_to_us(t_old[k].pct(0.5)), n50 = ns_to_us(t_new[k].pct(0.5));
     std::printf("| %-34s | %9.1f | %9.1f | %9.1f | %9.1f | %9.1f | %9.1f | %7.2f | %11.1f | %11.1f |\n", names[k], o50,
                 ns_to_us(t_old[k].pct(0.99)), ns_to_us(t_old[k].pct(1.0)), n50, ns_to_us(t_new[k].pct(0.99)),
@@ -310,45 +327,81 @@ void old_vs_new(Scenario& sc, int reps) {
   if (!same) g_outputs_differ = true;
 }
 
-#if RANGESIFT_BENCH_SIFT
+// The figure the stage is reported against: our SIFT as the daemon runs it (single octave, first_octave 0, on each
+// rescaled segment), thread CPU per frame; OpenCV's cv::SIFT (whole frame and rescaled segments) as a reference row.
 void sift_reference(Scenario& sc, int reps, double seg_p50_us) {
-  auto sift = cv::SIFT::create();
+  Segmenter seg(sc.options, sc.calibration);
+  Rescaler rescaler(sc.rescale);
+  cv::Mat buffer;
+  auto r = seg.process(sc.colour.size(), RangeInput{sc.range[0]}, 0, 0, 0);
+  std::vector<cv::Mat> rescaled;
+  if (r) {
+    for (const auto& s : *r) {
+      if (auto out = rescaler.process(sc.colour, s, buffer)) rescaled.push_back(out->image.clone());
+    }
+  }
+  sift::SiftOptions so;
+  so.first_octave = 0;
+  so.octaves = 1;
+  sift::Sifter ours(so);
+  sift::Features features;
+  Stats ours_segs;
+  std::size_t kp_ours = 0;
+  for (int i = 0; i < reps + 1; ++i) {  // the first round warms the Sifter's buffers up and is not kept
+    Nanos acc = 0;
+    kp_ours = 0;
+    for (const auto& img : rescaled) {
+      const Nanos t0 = thread_cpu_ns();
+      const Status st = ours.process(img, features);
+      acc += thread_cpu_ns() - t0;
+      if (st) kp_ours += features.size();
+    }
+    if (i > 0) ours_segs.add(acc);
+  }
+  std::printf("\nSIFT on the same frame (thread CPU, one core; %zu rescaled segments):\n\n", rescaled.size());
+  std::printf("| %-34s | %9s | %9s | %9s |\n|%s|%s|%s|%s|\n", "SIFT (us)", "p50", "p99", "max",
+              std::string(36, '-').c_str(), std::string(11, '-').c_str(), std::string(11, '-').c_str(),
+              std::string(11, '-').c_str());
+  std::printf("%s\n", ours_segs.row("ours, 1 octave, rescaled segs").c_str());
+#if RANGESIFT_BENCH_SIFT
+  const int cv_reps = std::max(1, reps / 4);
+  auto cv_sift = cv::SIFT::create();
   cv::Mat grey;
   cv::cvtColor(sc.colour, grey, cv::COLOR_BGR2GRAY);
   Stats full, segs;
   std::size_t kp_full = 0, kp_segs = 0;
-  Segmenter seg(sc.options, sc.calibration);
-  Rescaler rescaler(sc.rescale);
-  cv::Mat buffer;
-  for (int i = 0; i < reps; ++i) {
+  for (int i = 0; i < cv_reps; ++i) {
     std::vector<cv::KeyPoint> kp;
     cv::Mat desc;
     // Thread CPU time: with one OpenCV thread this is SIFT's own cost, unaffected by other load on the machine.
     Nanos t0 = thread_cpu_ns();
-    sift->detectAndCompute(grey, cv::noArray(), kp, desc);
+    cv_sift->detectAndCompute(grey, cv::noArray(), kp, desc);
     full.add(thread_cpu_ns() - t0);
     kp_full = kp.size();
-    auto r = seg.process(sc.colour.size(), RangeInput{sc.range[0]}, 0, 0, 0);
     Nanos acc = 0;
     kp_segs = 0;
-    for (const auto& s : *r) {
-      auto out = rescaler.process(sc.colour, s, buffer);
-      if (!out) continue;
+    for (const auto& img : rescaled) {
       t0 = thread_cpu_ns();
-      sift->detectAndCompute(out->image, cv::noArray(), kp, desc);
+      cv_sift->detectAndCompute(img, cv::noArray(), kp, desc);
       acc += thread_cpu_ns() - t0;
       kp_segs += kp.size();
     }
     segs.add(acc);
   }
-  std::printf("%s\n%s\n", full.row("OpenCV SIFT, whole frame (CPU)").c_str(),
-              segs.row("OpenCV SIFT, rescaled segs (CPU)").c_str());
+  std::printf("%s\n%s\n", full.row("OpenCV SIFT, whole frame").c_str(), segs.row("OpenCV SIFT, rescaled segs").c_str());
+  std::printf("(keypoints: ours %zu in segments; OpenCV %zu whole frame, %zu in segments)\n", kp_ours, kp_full,
+              kp_segs);
   std::printf(
-      "(keypoints: %zu whole frame, %zu in segments; segment+project+rescale thread-CPU p50 = %.3f %% of "
-      "whole-frame SIFT thread-CPU p50)\n",
-      kp_full, kp_segs, 100.0 * seg_p50_us / ns_to_us(full.pct(0.5)));
-}
+      "segment+project+rescale thread-CPU p50 = %.1f %% of our single-octave SIFT on the rescaled segments (p50), "
+      "%.3f %% of OpenCV SIFT on the whole frame\n",
+      100.0 * seg_p50_us / ns_to_us(ours_segs.pct(0.5)), 100.0 * seg_p50_us / ns_to_us(full.pct(0.5)));
+#else
+  std::printf("(keypoints: ours %zu in segments)\n", kp_ours);
+  std::printf(
+      "segment+project+rescale thread-CPU p50 = %.1f %% of our single-octave SIFT on the rescaled segments (p50)\n",
+      100.0 * seg_p50_us / ns_to_us(ours_segs.pct(0.5)));
 #endif
+}
 
 }  // namespace
 
@@ -382,9 +435,7 @@ int main(int argc, char** argv) {
       rc = 1;
     }
     old_vs_new(sc, smoke ? 3 : 200);
-#if RANGESIFT_BENCH_SIFT
-    sift_reference(sc, smoke ? 1 : 5, o.p50_total_cpu_us);
-#endif
+    sift_reference(sc, smoke ? 1 : 20, o.p50_total_cpu_us);
   }
   if (g_outputs_differ) {
     std::fprintf(stderr, "bench_segment: the allocation-free building blocks differ from OpenCV's output\n");
