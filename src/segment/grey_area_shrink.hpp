@@ -1,12 +1,11 @@
 #pragma once
 // BGR crop -> grey, area down-scaled, in one pass over the colour pixels (the rescaler's hot path). The crop is read
 // once, row by row: each row is converted to OpenCV's grey (exact integer weights) and added, with its vertical
-// weight, into an int32 accumulator row (Highway SIMD, dispatched at run time); a finished destination row is then
-// reduced horizontally with the horizontal weights. Doing the vertical step first and in SIMD leaves the table-driven
-// (scalar) horizontal step one pass per destination row instead of one per source row.
-//
-// Both steps are SIMD: the vertical one in integers, the horizontal one gathers each destination cell's taps (a fixed
-// count per cell, zero-padded) into a lane and sums them in float.
+// weight, into an int32 accumulator row; a finished destination row is then reduced horizontally. Doing the vertical
+// step first leaves the table-driven horizontal step one pass per destination row instead of one per source row.
+// Both steps are Highway SIMD (dispatched at run time): the vertical one in integers, the horizontal one gathers each
+// destination cell's taps (a fixed count per cell, zero-padded) into a lane and sums them in float (exact for
+// whole-number factors while the cell area is below 2^24 / 255 source pixels, i.e. any factor up to 256x256).
 //
 // Pixels against cv::cvtColor + cv::resize(INTER_AREA):
 // - whole-number factors (OpenCV's resizeAreaFast_ path): identical (exact integer sums, exact in float, OpenCV's
@@ -26,7 +25,7 @@ namespace rangesift::segment {
 class GreyAreaShrink {
  public:
   // `bgr` CV_8UC3 (a ROI is fine) -> `dst` CV_8UC1, caller-allocated, not larger than `bgr` on either side.
-  // scalar_reference: run the scalar vertical step instead of the SIMD one (tests).
+  // scalar_reference: run the scalar steps instead of the SIMD ones (tests).
   void process(const cv::Mat& bgr, cv::Mat& dst, bool scalar_reference = false);
   // Sizes tables and accumulators for sources up to `max_src` (e.g. the whole colour image) so that no later call
   // allocates.
