@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "base/thread.hpp"
 #include "bench/transport/board.hpp"
 #include "ipc/spsc_ring.hpp"
 #ifdef RANGESIFT_BENCH_REAL_SIFT
@@ -169,11 +170,17 @@ namespace {
 // One run of a layout. synchronous: one frame in flight (latency); else slots = stages + 2 (throughput).
 struct Measured {
   std::vector<Nanos> e2e, work, overhead;
+  std::vector<Nanos> step_work;  // per step, summed over frames
   double seconds = 0;
   Nanos cpu_ns = 0;
 };
 
-Measured run_layout(const ShapeWorkload& w, const std::vector<int>& groups, std::uint64_t frames, bool synchronous) {
+Measured run_layout(const ShapeWorkload& w, const ShapeLayout& layout, std::uint64_t frames, bool synchronous,
+                    const std::vector<int>& cpu_of_stage = {}) {
+  const std::vector<int>& groups = layout.groups;
+  auto workers_of = [&](int s) {
+    return layout.workers.empty() ? 1 : std::max(1, layout.workers[static_cast<std::size_t>(s)]);
+  };
   const Shared& in = shared_inputs();
   const int stages = static_cast<int>(groups.size());
   const int slots = synchronous ? 1 : stages + 2;
@@ -185,9 +192,18 @@ Measured run_layout(const ShapeWorkload& w, const std::vector<int>& groups, std:
   const int steps = static_cast<int>(w.steps.size());
   Measured m;
   m.e2e.reserve(frames);
-  // rings[0]: free slots back to the producer; rings[i]: into stage i.
-  std::vector<std::unique_ptr<ipc::SpscRing<std::uint32_t>>> rings;
-  for (int i = 0; i <= stages; ++i) rings.push_back(std::make_unique<ipc::SpscRing<std::uint32_t>>(slots + 1));
+  m.step_work.assign(static_cast<std::size_t>(steps), 0);
+  // rings[0][0]: free slots back to the producer; rings[s][k]: into stage s. Between two stages frame n takes ring
+  // n % max(workers either side), so each ring has one producer and one consumer (worker k of a pool takes the frames
+  // n = k mod its size, in order; a single-worker stage next to a pool collects them round-robin, in order).
+  std::vector<std::vector<std::unique_ptr<ipc::SpscRing<std::uint32_t>>>> rings(static_cast<std::size_t>(stages));
+  auto fan = [&](int s) { return s == 0 ? 1 : std::max(workers_of(s - 1), workers_of(s)); };
+  for (int s = 0; s < stages; ++s)
+    for (int k = 0; k < fan(s); ++k)
+      rings[static_cast<std::size_t>(s)].push_back(std::make_unique<ipc::SpscRing<std::uint32_t>>(slots + 1));
+  auto ring = [&](int s, std::uint64_t n) -> ipc::SpscRing<std::uint32_t>& {
+    return *rings[static_cast<std::size_t>(s)][static_cast<std::size_t>(n % static_cast<std::uint64_t>(fan(s)))];
+  };
   std::atomic<Nanos> cpu{0};
   auto push = [](ipc::SpscRing<std::uint32_t>& r, std::uint32_t v) {
     while (!r.try_push(v)) std::this_thread::yield();  // never happens: each ring holds every slot
@@ -195,7 +211,10 @@ Measured run_layout(const ShapeWorkload& w, const std::vector<int>& groups, std:
   auto finish = [&](ShapeFrame& f) {
     const Nanos now = monotonic_ns();
     Nanos work = 0;
-    for (int s = 0; s < steps; ++s) work += f.work_ns[s];
+    for (int s = 0; s < steps; ++s) {
+      work += f.work_ns[s];
+      m.step_work[static_cast<std::size_t>(s)] += f.work_ns[s];
+    }
     m.e2e.push_back(now - f.t_capture_ns);
     m.work.push_back(work);
     m.overhead.push_back(now - f.t_capture_ns - work);
@@ -203,7 +222,9 @@ Measured run_layout(const ShapeWorkload& w, const std::vector<int>& groups, std:
   // Every stage thread first runs its steps once on a private frame (the thread_local Sifter reserves its buffers
   // then), and the clock starts only when all are warm: the loop's thread was warmed by run_shape, so a pipeline
   // must not be charged for first-call allocations the loop no longer pays.
-  std::latch warm(stages > 1 ? stages + 1 : 1);
+  int threads_total = 0;
+  for (int st = 0; st < stages; ++st) threads_total += workers_of(st);
+  std::latch warm(stages > 1 ? threads_total + 1 : 1);
   Nanos t0 = monotonic_ns();
   if (stages == 1) {
     const Nanos c0 = thread_cpu_ns();
@@ -217,46 +238,59 @@ Measured run_layout(const ShapeWorkload& w, const std::vector<int>& groups, std:
     cpu = thread_cpu_ns() - c0;
   } else {
     std::vector<std::thread> threads;
+    // Free slots first: the producer waits for the warm-up latch before taking one, so only this thread pushes here
+    // until the last stage starts handing slots back.
+    for (std::uint32_t i = 0; i < static_cast<std::uint32_t>(slots); ++i) push(*rings[0][0], i);
     for (int s = 0; s < stages; ++s) {
       int first = 0;
       for (int k = 0; k < s; ++k) first += groups[static_cast<std::size_t>(k)];
-      threads.emplace_back([&, s, first] {
-        ShapeFrame scratch;
-        scratch.source = in.source;
-        scratch.database = &in.database;
-        run_steps(w, scratch, 0, first + groups[static_cast<std::size_t>(s)]);
-        warm.arrive_and_wait();
-        const Nanos c0 = rusage_cpu_ns(false);
-        const bool last = s == stages - 1;
-        for (std::uint64_t done = 0; done < frames;) {
-          std::uint32_t idx = 0;
-          if (s == 0) {
-            // The producer: takes a free slot (blocks when every slot is in flight: lossless back-pressure).
-            auto slot = rings[0]->pop_wait(1'000'000'000);
-            if (!slot) continue;
-            idx = *slot;
-            pool[idx].seq = done;
-            pool[idx].t_capture_ns = monotonic_ns();
-          } else {
-            auto got = rings[static_cast<std::size_t>(s)]->pop_wait(1'000'000'000);
-            if (!got) continue;
-            idx = *got;
+      const int pool_size = workers_of(s);
+      for (int k = 0; k < pool_size; ++k) {
+        threads.emplace_back([&, s, first, k, pool_size] {
+          if (!cpu_of_stage.empty()) (void)pin_current_thread({cpu_of_stage[static_cast<std::size_t>(s)]});
+          ShapeFrame scratch;
+          scratch.source = in.source;
+          scratch.database = &in.database;
+          run_steps(w, scratch, 0, first + groups[static_cast<std::size_t>(s)]);
+          warm.arrive_and_wait();
+          const Nanos c0 = rusage_cpu_ns(false);
+          const bool last = s == stages - 1;
+          // Worker k of a pool of P runs frames k, k+P, k+2P, ...
+          const std::uint64_t mine =
+              frames > static_cast<std::uint64_t>(k)
+                  ? (frames - static_cast<std::uint64_t>(k) + static_cast<std::uint64_t>(pool_size) - 1) /
+                        static_cast<std::uint64_t>(pool_size)
+                  : 0;
+          for (std::uint64_t done = 0; done < mine;) {
+            const std::uint64_t n = static_cast<std::uint64_t>(k) + done * static_cast<std::uint64_t>(pool_size);
+            std::uint32_t idx = 0;
+            if (s == 0) {
+              // The producer: takes a free slot (blocks when every slot is in flight: lossless back-pressure).
+              auto slot = rings[0][0]->pop_wait(1'000'000'000);
+              if (!slot) continue;
+              idx = *slot;
+              pool[idx].seq = n;
+              pool[idx].t_capture_ns = monotonic_ns();
+            } else {
+              auto got = ring(s, n).pop_wait(1'000'000'000);
+              if (!got) continue;
+              idx = *got;
+            }
+            run_steps(w, pool[idx], first, groups[static_cast<std::size_t>(s)]);
+            if (last) {
+              finish(pool[idx]);
+              push(*rings[0][0], idx);
+            } else {
+              push(ring(s + 1, n), idx);
+            }
+            ++done;
           }
-          run_steps(w, pool[idx], first, groups[static_cast<std::size_t>(s)]);
-          if (last) {
-            finish(pool[idx]);
-            push(*rings[0], idx);
-          } else {
-            push(*rings[static_cast<std::size_t>(s) + 1], idx);
-          }
-          ++done;
-        }
-        cpu += rusage_cpu_ns(false) - c0;
-      });
+          cpu += rusage_cpu_ns(false) - c0;
+        });
+      }
     }
     warm.arrive_and_wait();
     t0 = monotonic_ns();
-    for (std::uint32_t i = 0; i < static_cast<std::uint32_t>(slots); ++i) push(*rings[0], i);
     for (auto& t : threads) t.join();
   }
   m.seconds = static_cast<double>(monotonic_ns() - t0) / 1e9;
@@ -264,7 +298,30 @@ Measured run_layout(const ShapeWorkload& w, const std::vector<int>& groups, std:
   return m;
 }
 
-std::string describe(const ShapeWorkload& w, const std::vector<int>& groups) {
+// Longest-processing-time-first: each stage, heaviest first, onto the CPU with the least work so far.
+std::vector<int> place_stages(const std::vector<int>& groups, const std::vector<Nanos>& step_work, int cpus) {
+  std::vector<Nanos> stage_work;
+  for (std::size_t g = 0, step = 0; g < groups.size(); ++g) {
+    Nanos sum = 0;
+    for (int k = 0; k < groups[g]; ++k) sum += step_work[step++];
+    stage_work.push_back(sum);
+  }
+  std::vector<std::size_t> order(groups.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return stage_work[a] > stage_work[b]; });
+  std::vector<Nanos> load(static_cast<std::size_t>(std::max(cpus, 1)), 0);
+  std::vector<int> cpu(groups.size(), 0);
+  for (const std::size_t st : order) {
+    const auto least = static_cast<std::size_t>(std::min_element(load.begin(), load.end()) - load.begin());
+    cpu[st] = static_cast<int>(least);
+    load[least] += stage_work[st];
+  }
+  return cpu;
+}
+
+std::string describe(const ShapeWorkload& w, const ShapeLayout& layout) {
+  const std::vector<int>& groups = layout.groups;
   if (groups.size() == 1) return "single-thread loop";
   std::string s = std::to_string(groups.size()) + " stages: ";
   int step = 0;
@@ -274,23 +331,25 @@ std::string describe(const ShapeWorkload& w, const std::vector<int>& groups) {
       if (k) s += "+";
       s += w.steps[static_cast<std::size_t>(step)].name;
     }
+    if (!layout.workers.empty() && layout.workers[g] > 1) s += " x" + std::to_string(layout.workers[g]);
   }
   return s;
 }
 
 }  // namespace
 
-std::vector<ShapeResult> run_shape(const ShapeWorkload& w, const std::vector<std::vector<int>>& layouts,
+std::vector<ShapeResult> run_shape(const ShapeWorkload& w, const std::vector<ShapeLayout>& layouts,
                                    std::uint64_t frames) {
   std::vector<ShapeResult> out;
   run_layout(w, layouts.front(), std::min<std::uint64_t>(frames, 10), true);  // warm caches and allocations
   double loop_fps = 0;
-  for (const auto& groups : layouts) {
+  for (const auto& layout : layouts) {
+    const std::vector<int>& groups = layout.groups;
     ShapeResult r;
-    r.layout = describe(w, groups);
+    r.layout = describe(w, layout);
     r.stages = static_cast<int>(groups.size());
-    const Measured sync = run_layout(w, groups, frames, true);
-    const Measured free = run_layout(w, groups, frames, false);
+    const Measured sync = run_layout(w, layout, frames, true);
+    const Measured free = run_layout(w, layout, frames, false);
     r.fps = static_cast<double>(frames) / free.seconds;
     if (groups.size() == 1) loop_fps = r.fps;
     r.fps_ratio = loop_fps > 0 ? r.fps / loop_fps : 0;
@@ -302,6 +361,22 @@ std::vector<ShapeResult> run_shape(const ShapeWorkload& w, const std::vector<std
     r.overhead_p99 = pct(sync.overhead, 0.99);
     r.overhead_pct = r.e2e_p50 ? 100.0 * static_cast<double>(r.overhead_p50) / static_cast<double>(r.e2e_p50) : 0;
     r.cpu_ms_per_frame = static_cast<double>(free.cpu_ns) / 1e6 / static_cast<double>(frames);
+    for (std::size_t g = 0, step = 0; g < groups.size(); ++g) {
+      Nanos sum = 0;
+      for (int k = 0; k < groups[g]; ++k) sum += sync.step_work[step++];
+      char b[32];
+      std::snprintf(b, sizeof b, "%s%.2f", g ? " / " : "",
+                    static_cast<double>(sum) / 1e6 / static_cast<double>(frames));
+      r.stage_work += b;
+    }
+    if (groups.size() > 1 && layout.workers.empty()) {  // a worker pool is left to the scheduler
+      const std::vector<int> cpus =
+          place_stages(groups, sync.step_work, static_cast<int>(std::thread::hardware_concurrency()));
+      const Measured pinned = run_layout(w, layout, frames, false, cpus);
+      r.fps_pinned = static_cast<double>(frames) / pinned.seconds;
+      r.fps_pinned_ratio = loop_fps > 0 ? r.fps_pinned / loop_fps : 0;
+      for (std::size_t i = 0; i < cpus.size(); ++i) r.pinning += (i ? " | " : "") + std::to_string(cpus[i]);
+    }
     std::fprintf(stderr, "  %-50s %.1f fps (x%.2f), e2e p50 %.2f ms, overhead p50 %.0f us (%.1f %%)\n",
                  r.layout.c_str(), r.fps, r.fps_ratio, static_cast<double>(r.e2e_p50) / 1e6,
                  static_cast<double>(r.overhead_p50) / 1e3, r.overhead_pct);
@@ -318,13 +393,18 @@ std::string markdown_shape(const ShapeWorkload& w, const std::vector<ShapeResult
   };
   std::string s = "Work: " + w.what + ".\n\n";
   s += "| layout | fps (free-running, lossless) | × loop | e2e p50 ms | p99 ms | max ms | stages' work p50 ms | "
-       "overhead p50 µs | p99 µs | overhead % of e2e | CPU ms/frame |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
+       "overhead p50 µs | p99 µs | overhead % of e2e | CPU ms/frame | work per stage ms (mean) | pinned to CPUs | "
+       "fps pinned | × loop pinned |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : rows) {
     char line[512];
-    std::snprintf(line, sizeof line, "| %s | %.1f | %.2f | %s | %s | %s | %s | %.0f | %.0f | %.1f %% | %.2f |\n",
-                  r.layout.c_str(), r.fps, r.fps_ratio, ms(r.e2e_p50).c_str(), ms(r.e2e_p99).c_str(),
-                  ms(r.e2e_max).c_str(), ms(r.work_p50).c_str(), static_cast<double>(r.overhead_p50) / 1e3,
-                  static_cast<double>(r.overhead_p99) / 1e3, r.overhead_pct, r.cpu_ms_per_frame);
+    char pinned[96] = "- | - | -";
+    if (!r.pinning.empty())
+      std::snprintf(pinned, sizeof pinned, "%s | %.1f | %.2f", r.pinning.c_str(), r.fps_pinned, r.fps_pinned_ratio);
+    std::snprintf(
+        line, sizeof line, "| %s | %.1f | %.2f | %s | %s | %s | %s | %.0f | %.0f | %.1f %% | %.2f | %s | %s |\n",
+        r.layout.c_str(), r.fps, r.fps_ratio, ms(r.e2e_p50).c_str(), ms(r.e2e_p99).c_str(), ms(r.e2e_max).c_str(),
+        ms(r.work_p50).c_str(), static_cast<double>(r.overhead_p50) / 1e3, static_cast<double>(r.overhead_p99) / 1e3,
+        r.overhead_pct, r.cpu_ms_per_frame, r.stage_work.c_str(), pinned);
     s += line;
   }
   return s;

@@ -39,10 +39,21 @@ struct ShapeResult {
   Nanos overhead_p50 = 0, overhead_p99 = 0;     // e2e - work, per frame
   double overhead_pct = 0;                      // overhead_p50 / e2e_p50
   double cpu_ms_per_frame = 0;                  // free-running, all threads
+  // Free-running again with each stage pinned to one CPU, as rangesiftd's per-stage `cpu =` does: stages placed
+  // longest-work-first on the least-loaded CPU (work measured in the synchronous run). Empty for the loop.
+  std::string pinning;     // e.g. "0 | 1 | 0"
+  std::string stage_work;  // mean work per stage in the synchronous run, ms, e.g. "1.20 / 17.90"
+  double fps_pinned = 0, fps_pinned_ratio = 0;
 };
 
-// `groups[i]` = how many consecutive steps stage i runs; {n} = the loop.
-std::vector<ShapeResult> run_shape(const ShapeWorkload& w, const std::vector<std::vector<int>>& layouts,
+// `groups[i]` = how many consecutive steps stage i runs ({n} = the loop); `workers[i]` (optional) = threads sharing
+// stage i's frames round-robin, as rangesiftd's SIFT workers do (neither the first nor the last stage, and never two
+// pools side by side).
+struct ShapeLayout {
+  std::vector<int> groups;
+  std::vector<int> workers;
+};
+std::vector<ShapeResult> run_shape(const ShapeWorkload& w, const std::vector<ShapeLayout>& layouts,
                                    std::uint64_t frames);
 
 std::string markdown_shape(const ShapeWorkload& w, const std::vector<ShapeResult>& rows);
