@@ -568,6 +568,21 @@ struct Pipeline::Impl {
     }
   }
 
+  // The Searcher's answer into the job: the search stage's, and the offload stage's when it works on board.
+  void search_job(search::Searcher& searcher, Job& job) const {
+    if (auto rec = searcher.process(job.features)) {
+      job.object_id = rec->object_id;
+      job.runner_up_id = rec->runner_up_id;
+      job.votes = rec->votes;
+      job.runner_up_votes = rec->runner_up_votes;
+      if (rec->object_id >= 0) job.flags |= net::kRecognised;
+      if (cfg.search.verify_geometry) job.flags |= net::kGeometryChecked;
+    } else {
+      job.object_id = job.runner_up_id = -1;
+      job.votes = job.runner_up_votes = 0;
+    }
+  }
+
   // ---- search: nearest neighbours in the database, votes per object ----
   void search_loop() {
     setup_thread("search", cfg.threads.search, rt_warned);
@@ -591,18 +606,7 @@ struct Pipeline::Impl {
       if (!tok) continue;
       const Nanos t0 = monotonic_ns();
       Job& job = jobs[*tok];
-      auto rec = searcher->process(job.features);
-      if (rec) {
-        job.object_id = rec->object_id;
-        job.runner_up_id = rec->runner_up_id;
-        job.votes = rec->votes;
-        job.runner_up_votes = rec->runner_up_votes;
-        if (rec->object_id >= 0) job.flags |= net::kRecognised;
-        if (cfg.search.verify_geometry) job.flags |= net::kGeometryChecked;
-      } else {
-        job.object_id = job.runner_up_id = -1;
-        job.votes = job.runner_up_votes = 0;
-      }
+      search_job(*searcher, job);
       if (auto back = to_broadcast->push_patiently(*tok, kLosslessWaitNs, [&] {
             search_rec->perf.beat(monotonic_ns());
             return !stopping.load(std::memory_order_relaxed);
@@ -665,17 +669,7 @@ struct Pipeline::Impl {
       if (!sifter.process(img, job.features)) job.features.clear();
       if (cfg.sift.max_keypoints > 0 && job.features.size() >= static_cast<std::size_t>(cfg.sift.max_keypoints))
         job.flags |= net::kKeypointsCapped;
-      if (auto rec = searcher.process(job.features)) {
-        job.object_id = rec->object_id;
-        job.runner_up_id = rec->runner_up_id;
-        job.votes = rec->votes;
-        job.runner_up_votes = rec->runner_up_votes;
-        if (rec->object_id >= 0) job.flags |= net::kRecognised;
-        if (cfg.search.verify_geometry) job.flags |= net::kGeometryChecked;
-      } else {
-        job.object_id = job.runner_up_id = -1;
-        job.votes = job.runner_up_votes = 0;
-      }
+      search_job(searcher, job);
       off_local.fetch_add(1, std::memory_order_relaxed);
       finish(slot);
     };
