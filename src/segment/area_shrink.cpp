@@ -4,6 +4,7 @@
 #include <cfloat>
 #include <cmath>
 
+#include "segment/area_taps.hpp"
 #include "segment/grey_simd.hpp"
 
 namespace rangesift::segment {
@@ -33,27 +34,14 @@ void AreaShrink::reserve(cv::Size max_src) {
   }
 }
 
-// OpenCV's computeResizeAreaTab: each destination cell covers `scale` source pixels, the partial ones at its ends
-// weighted by their covered fraction.
+// OpenCV's computeResizeAreaTab (area_taps.hpp) as float weights.
 int AreaShrink::area_table(int ssize, int dsize, double scale, std::vector<Alpha>& tab) {
   const auto need = static_cast<std::size_t>(ssize) * 2 + 2;
   if (tab.size() < need) tab.resize(need);
   int k = 0;
-  for (int dx = 0; dx < dsize; ++dx) {
-    const double fsx1 = dx * scale;
-    const double fsx2 = fsx1 + scale;
-    const double cell = std::min(scale, ssize - fsx1);
-    int sx1 = static_cast<int>(std::ceil(fsx1));
-    int sx2 = static_cast<int>(std::floor(fsx2));
-    sx2 = std::min(sx2, ssize - 1);
-    sx1 = std::min(sx1, sx2);
-    if (sx1 - fsx1 > 1e-3) tab[static_cast<std::size_t>(k++)] = {dx, sx1 - 1, static_cast<float>((sx1 - fsx1) / cell)};
-    for (int sx = sx1; sx < sx2; ++sx) tab[static_cast<std::size_t>(k++)] = {dx, sx, static_cast<float>(1.0 / cell)};
-    if (fsx2 - sx2 > 1e-3) {
-      tab[static_cast<std::size_t>(k++)] = {dx, sx2,
-                                            static_cast<float>(std::min(std::min(fsx2 - sx2, 1.), cell) / cell)};
-    }
-  }
+  for_each_area_tap(ssize, dsize, scale, [&](int dx, int sx, double alpha) {
+    tab[static_cast<std::size_t>(k++)] = {dx, sx, static_cast<float>(alpha)};
+  });
   return k;
 }
 

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstring>
 
+#include "segment/area_taps.hpp"
+
 namespace rangesift::segment {
 namespace {
 
@@ -32,31 +34,21 @@ int GreyAreaShrink::fixed_table(int ssize, int dsize, double scale, std::vector<
   const auto need = static_cast<std::size_t>(ssize) * 2 + 2;
   if (tab.size() < need) tab.resize(need);
   int k = 0;
-  for (int dx = 0; dx < dsize; ++dx) {
-    const double fsx1 = dx * scale;
-    const double fsx2 = fsx1 + scale;
-    const double cell = std::min(scale, ssize - fsx1);
-    int sx1 = static_cast<int>(std::ceil(fsx1));
-    int sx2 = static_cast<int>(std::floor(fsx2));
-    sx2 = std::min(sx2, ssize - 1);
-    sx1 = std::min(sx1, sx2);
-    const int first = k;
-    auto put = [&](int sx, double alpha) {
-      tab[static_cast<std::size_t>(k++)] = {dx, sx, static_cast<std::uint32_t>(std::lround(alpha * kOne))};
-    };
-    if (sx1 - fsx1 > 1e-3) put(sx1 - 1, (sx1 - fsx1) / cell);
-    for (int sx = sx1; sx < sx2; ++sx) put(sx, 1.0 / cell);
-    if (fsx2 - sx2 > 1e-3) put(sx2, std::min(std::min(fsx2 - sx2, 1.), cell) / cell);
+  for_each_area_tap(ssize, dsize, scale, [&](int dx, int sx, double alpha) {
+    tab[static_cast<std::size_t>(k++)] = {dx, sx, static_cast<std::uint32_t>(std::lround(alpha * kOne))};
+  });
+  // Per cell (its taps are consecutive): the rounding remainder onto the largest weight.
+  for (int first = 0; first < k;) {
+    int end = first;
     std::int64_t sum = 0;
     int largest = first;
-    for (int i = first; i < k; ++i) {
-      sum += tab[static_cast<std::size_t>(i)].w;
-      if (tab[static_cast<std::size_t>(i)].w > tab[static_cast<std::size_t>(largest)].w) largest = i;
+    for (; end < k && tab[static_cast<std::size_t>(end)].di == tab[static_cast<std::size_t>(first)].di; ++end) {
+      sum += tab[static_cast<std::size_t>(end)].w;
+      if (tab[static_cast<std::size_t>(end)].w > tab[static_cast<std::size_t>(largest)].w) largest = end;
     }
-    if (k > first) {
-      auto& w = tab[static_cast<std::size_t>(largest)].w;
-      w = static_cast<std::uint32_t>(static_cast<std::int64_t>(w) + (kOne - sum));
-    }
+    auto& w = tab[static_cast<std::size_t>(largest)].w;
+    w = static_cast<std::uint32_t>(static_cast<std::int64_t>(w) + (kOne - sum));
+    first = end;
   }
   return k;
 }
