@@ -88,17 +88,34 @@ WorkerLink::~WorkerLink() {
 
 void WorkerLink::live_workers(std::vector<std::uint64_t>& out) {
   out.clear();
-  std::lock_guard lock(impl_->mu);
-  for (std::size_t i = 0; i < impl_->n_peers; ++i) {
-    Peer& p = impl_->peers[i];
-    if (!p.alive) continue;
-    if (p.id == 0) {
-      dds_builtintopic_endpoint_t* ep = dds_get_matched_publication_data(impl_->results.reader(), p.handle);
-      if (ep == nullptr) continue;  // not matched (any more): not a worker we can address
-      p.id = fold_guid(ep->key);
-      dds_builtintopic_free_endpoint(ep);
+  std::array<dds_instance_handle_t, kMaxPeers> unresolved{};
+  std::size_t n_unresolved = 0;
+  {
+    std::lock_guard lock(impl_->mu);
+    for (std::size_t i = 0; i < impl_->n_peers; ++i) {
+      const Peer& p = impl_->peers[i];
+      if (!p.alive) continue;
+      if (p.id == 0) {
+        unresolved[n_unresolved++] = p.handle;
+      } else {
+        out.push_back(p.id);
+      }
     }
-    out.push_back(p.id);
+  }
+  // Cyclone is asked outside `mu`: its listener thread takes `mu` while it may hold Cyclone's own locks.
+  for (std::size_t k = 0; k < n_unresolved; ++k) {
+    dds_builtintopic_endpoint_t* ep = dds_get_matched_publication_data(impl_->results.reader(), unresolved[k]);
+    if (ep == nullptr) continue;  // not matched (any more): not a worker we can address
+    const std::uint64_t id = fold_guid(ep->key);
+    dds_builtintopic_free_endpoint(ep);
+    std::lock_guard lock(impl_->mu);
+    for (std::size_t i = 0; i < impl_->n_peers; ++i) {
+      Peer& p = impl_->peers[i];
+      if (p.handle != unresolved[k]) continue;
+      p.id = id;
+      if (p.alive) out.push_back(id);
+      break;
+    }
   }
 }
 
