@@ -18,7 +18,7 @@ endif()
 if(TARGET rangesift)
   rangesift_test(test_dds_worker SOURCES dds_worker_test.cpp ${PROJECT_SOURCE_DIR}/tests/drivers/netns.cpp
                  LIBS rangesift_daemon rangesift_dds LABELS functional)
-  target_include_directories(test_dds_worker PRIVATE ${PROJECT_SOURCE_DIR}/tests/drivers
+  target_include_directories(test_dds_worker PRIVATE ${PROJECT_SOURCE_DIR}/tests ${PROJECT_SOURCE_DIR}/tests/drivers
                              ${PROJECT_SOURCE_DIR}/tests/functional)
   add_dependencies(test_dds_worker rangesift rangesift_demo)
   target_compile_definitions(test_dds_worker PRIVATE
@@ -30,7 +30,7 @@ if(TARGET rangesiftd AND TARGET rangesift)
   # [offload] remote: rangesiftd and two `rangesift worker`s in network namespaces of the test's own (bridge + veth).
   rangesift_test(test_dds_offload SOURCES dds_offload_test.cpp ${PROJECT_SOURCE_DIR}/tests/drivers/netns.cpp
                  LIBS rangesift_daemon rangesift_dds LABELS functional)
-  target_include_directories(test_dds_offload PRIVATE ${PROJECT_SOURCE_DIR}/tests/drivers
+  target_include_directories(test_dds_offload PRIVATE ${PROJECT_SOURCE_DIR}/tests ${PROJECT_SOURCE_DIR}/tests/drivers
                              ${PROJECT_SOURCE_DIR}/tests/functional)
   add_dependencies(test_dds_offload rangesiftd rangesift rangesift_demo)
   target_compile_definitions(test_dds_offload PRIVATE

@@ -21,22 +21,13 @@
 #include "netns.hpp"
 #include "search/searcher.hpp"
 #include "sift/sifter.hpp"
+#include "support/eventually.hpp"
 
 namespace rangesift::test {
 namespace {
 
 constexpr int kDeadlineMs = 300;
 const std::string kIp = "/usr/sbin/ip";
-
-template <class Pred>
-bool eventually(Pred pred, int timeout_ms) {
-  const Nanos end = monotonic_ns() + static_cast<Nanos>(timeout_ms) * 1'000'000;
-  while (monotonic_ns() < end) {
-    if (pred()) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  return pred();
-}
 
 int sh(const std::string& cmd) { return std::system((cmd + " >/dev/null 2>&1").c_str()); }
 
@@ -261,7 +252,13 @@ TEST_F(Offload, KilledWorkersLoseNoSegmentAndTheBoardTakesOverWithoutRestart) {
   const double sent0 = stat("offload_sent");
   start_worker(1);
   ASSERT_TRUE(eventually([&] { return stat("offload_workers") == 1; }, 20000)) << diagnostics();
-  EXPECT_TRUE(eventually([&] { return stat("offload_results") > 0 && stat("offload_sent") > sent0 + 5; }, 10000));
+  // Discovery of the new worker's segment reader can lag its liveliness (segments sent before the match are lost
+  // and re-sent on board after the deadline), so allow it time; a stalled offload stage still fails here.
+  EXPECT_TRUE(eventually([&] { return stat("offload_results") > 0 && stat("offload_sent") > sent0 + 5; }, 20000))
+      << "offload_sent " << stat("offload_sent") << " (was " << sent0 << "), offload_results "
+      << stat("offload_results") << "\n"
+      << status(run_->socket) << "\n"
+      << diagnostics();
   obs_.pump(1500);
   EXPECT_EQ(obs_.duplicated(), 0u);
   const std::string json = status(run_->socket);

@@ -15,19 +15,10 @@
 #include "netns.hpp"
 #include "search/searcher.hpp"
 #include "sift/sifter.hpp"
+#include "support/eventually.hpp"
 
 namespace rangesift::test {
 namespace {
-
-template <class Pred>
-bool eventually(Pred pred, int timeout_ms) {
-  const Nanos end = monotonic_ns() + static_cast<Nanos>(timeout_ms) * 1'000'000;
-  while (monotonic_ns() < end) {
-    if (pred()) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  return pred();
-}
 
 TEST(DdsWorker, AnswersASegmentAsLocalProcessingWouldAndIsSeenToDie) {
   if (!dds::available()) GTEST_SKIP() << "built without Cyclone DDS";
