@@ -14,6 +14,7 @@
 
 #include "hwy/highway.h"
 #include "segment/grey_area_shrink.hpp"
+#include "segment/grey_lanes-inl.h"
 #include "segment/grey_simd.hpp"
 
 #ifndef RANGESIFT_GREY_AREA_SCALAR_CELL
@@ -45,18 +46,11 @@ template <bool kTwo>
 void Accumulate(const std::uint8_t* bgr, std::size_t width, std::int32_t w0, std::int32_t* acc0, std::int32_t w1,
                 std::int32_t* acc1) {
   const hn::ScalableTag<std::int32_t> d32;
-  const hn::Rebind<std::uint8_t, decltype(d32)> d8;
   const std::size_t n = hn::Lanes(d32);
-  const auto kb = hn::Set(d32, kGreyB), kg = hn::Set(d32, kGreyG), kr = hn::Set(d32, kGreyR);
-  const auto half = hn::Set(d32, 1 << (kGreyShift - 1));
   const auto v0 = hn::Set(d32, w0), v1 = hn::Set(d32, w1);
   std::size_t x = 0;
   for (; x + n <= width; x += n) {
-    hn::Vec<decltype(d8)> b, g, r;
-    hn::LoadInterleaved3(d8, bgr + 3 * x, b, g, r);
-    const auto sum = hn::Add(hn::Add(hn::Mul(hn::PromoteTo(d32, b), kb), hn::Mul(hn::PromoteTo(d32, g), kg)),
-                             hn::Add(hn::Mul(hn::PromoteTo(d32, r), kr), half));
-    const auto grey = hn::ShiftRight<kGreyShift>(sum);
+    const auto grey = GreyLanes(d32, bgr + 3 * x);
     hn::StoreU(hn::Add(hn::LoadU(d32, acc0 + x), hn::Mul(grey, v0)), d32, acc0 + x);
     if constexpr (kTwo) hn::StoreU(hn::Add(hn::LoadU(d32, acc1 + x), hn::Mul(grey, v1)), d32, acc1 + x);
   }

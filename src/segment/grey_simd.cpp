@@ -9,6 +9,7 @@
 #include <cstdint>
 
 #include "hwy/highway.h"
+#include "segment/grey_lanes-inl.h"
 #include "segment/grey_simd.hpp"
 
 HWY_BEFORE_NAMESPACE();
@@ -19,17 +20,8 @@ void BgrToGreyRow(const std::uint8_t* bgr, std::uint8_t* grey, std::size_t width
   const hn::ScalableTag<std::int32_t> d32;
   const hn::Rebind<std::uint8_t, decltype(d32)> d8;
   const std::size_t n = hn::Lanes(d32);
-  const auto kb = hn::Set(d32, kGreyB), kg = hn::Set(d32, kGreyG), kr = hn::Set(d32, kGreyR);
-  const auto half = hn::Set(d32, 1 << (kGreyShift - 1));
   std::size_t x = 0;
-  for (; x + n <= width; x += n) {
-    hn::Vec<decltype(d8)> b, g, r;
-    hn::LoadInterleaved3(d8, bgr + 3 * x, b, g, r);
-    // Integer lanes: Highway 1.0's MulAdd is float-only.
-    const auto sum = hn::Add(hn::Add(hn::Mul(hn::PromoteTo(d32, b), kb), hn::Mul(hn::PromoteTo(d32, g), kg)),
-                             hn::Add(hn::Mul(hn::PromoteTo(d32, r), kr), half));
-    hn::StoreU(hn::DemoteTo(d8, hn::ShiftRight<kGreyShift>(sum)), d8, grey + x);
-  }
+  for (; x + n <= width; x += n) hn::StoreU(hn::DemoteTo(d8, GreyLanes(d32, bgr + 3 * x)), d8, grey + x);
   for (; x < width; ++x) grey[x] = grey_of(bgr[3 * x], bgr[3 * x + 1], bgr[3 * x + 2]);
 }
 
