@@ -135,6 +135,21 @@ struct Job {
   std::uint32_t remote_descriptors = 0;  // the worker's descriptor count
 };
 
+// The segment's own fields, which the result datagram and the segment sent to a worker both carry.
+template <class Out>
+void copy_segment_fields(const Job& job, Out& out) {
+  out.sid = job.sid;
+  out.frame_id = job.frame_id;
+  out.box_x = job.box.x;
+  out.box_y = job.box.y;
+  out.box_w = job.box.width;
+  out.box_h = job.box.height;
+  out.range_mm = job.range_mm;
+  out.scale = job.scale;
+  out.t_capture_ns = job.t_capture_ns;
+  out.flags = job.flags;
+}
+
 // [offload] remote: a segment sent to a worker and not answered yet (the offload stage's own table).
 struct InFlight {
   std::uint32_t slot = 0;
@@ -683,16 +698,7 @@ struct Pipeline::Impl {
       if (best == nullptr || attempts >= 2) return on_board(slot);
       const Job& job = jobs[slot];
       const FrameMeta& jm = job_pool->meta(slot);
-      out.sid = job.sid;
-      out.frame_id = job.frame_id;
-      out.box_x = job.box.x;
-      out.box_y = job.box.y;
-      out.box_w = job.box.width;
-      out.box_h = job.box.height;
-      out.range_mm = job.range_mm;
-      out.scale = job.scale;
-      out.t_capture_ns = job.t_capture_ns;
-      out.flags = job.flags;
+      copy_segment_fields(job, out);
       out.width = static_cast<std::uint32_t>(jm.width);
       out.height = static_cast<std::uint32_t>(jm.height);
       const std::size_t n = static_cast<std::size_t>(jm.width) * static_cast<std::size_t>(jm.height);
@@ -828,21 +834,12 @@ struct Pipeline::Impl {
       const Job& job = jobs[*tok];
       net::ResultDatagram d;
       d.sequence = sequence.fetch_add(1, std::memory_order_relaxed);
-      d.sid = job.sid;
-      d.frame_id = job.frame_id;
+      copy_segment_fields(job, d);
       d.object_id = job.object_id;
       d.runner_up_id = job.runner_up_id;
       d.votes = job.votes;
       d.runner_up_votes = job.runner_up_votes;
       d.descriptors = job.remote ? job.remote_descriptors : static_cast<std::uint32_t>(job.features.size());
-      d.box_x = job.box.x;
-      d.box_y = job.box.y;
-      d.box_w = job.box.width;
-      d.box_h = job.box.height;
-      d.range_mm = job.range_mm;
-      d.scale = job.scale;
-      d.t_capture_ns = job.t_capture_ns;
-      d.flags = job.flags;
       const std::uint64_t drops_now = total_drops();
       if (drops_now != drops_seen) d.flags |= net::kQueueDropsBefore;
       drops_seen = drops_now;
