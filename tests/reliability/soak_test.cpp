@@ -42,6 +42,13 @@ TEST(Soak, MemoryFdsAndThreadsStayFlat) {
   std::string text = demo_text();
   text = std::regex_replace(text, std::regex("fps = 1[25]\n"), "fps = 1000\n");
   ASSERT_EQ(count_lines(text, "fps = 1000"), 2u);
+  if (env_long("RANGESIFT_SOAK_NO_JITTER", 0) != 0) {
+    // The demo's cameras jitter their frame times by +-2/3 ms, which caps a 1000 fps camera near 250-500 fps (a
+    // late frame is not made up for): without it the cameras run as fast as the machine renders.
+    text = std::regex_replace(text, std::regex("jitter_ms = [0-9]+"), "jitter_ms = 0");
+    ASSERT_EQ(count_lines(text, "jitter_ms = 0"), 2u);
+    std::printf("[ soak ] camera jitter off\n");
+  }
   if (env_long("RANGESIFT_SOAK_SMALL", 0) != 0) {
     // The soak configuration: the colour camera at the range camera's 176x144 (same field of view, so the scene and
     // the pairing are the same, only coarser); capture, fusion, segmentation, rescale, SIFT, search and broadcast
