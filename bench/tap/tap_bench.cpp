@@ -2,6 +2,8 @@
 //   fusion-thread work per frame for the fused tap hook, same run: no tap (the no-op TapSink) against the
 //     iceoryx tap (TapSink::on_fused: hands the pooled pair to the tap's thread) without and with a consumer,
 //     and a plain memcpy of the pair (what a copy on the fusion thread would cost; reference);
+//   capture-thread work per frame for the raw-frame hook with a raw subscriber: copying the frame on the calling
+//     thread (TapSink::on_raw_copy, before) against handing the pooled frame to the tap's thread (on_raw, now);
 //   hop latency: the tap thread has written the sample -> a consumer process has it (one host's CLOCK_MONOTONIC):
 //     the daemon thread's copy into the region, the publisher helper's copy into the loan, iceoryx delivery.
 // Needs RouDi: uses a running one, else starts iox-roudi with config/roudi.toml (killed on every exit path).
@@ -93,6 +95,7 @@ int consume(const std::string& instance, int count) {
   tap::SubscribeOptions o;
   o.instance = instance;
   o.runtime_name = "bench-tap-consumer-" + std::to_string(getpid());
+  o.kinds = {tap::WireKind::fused, tap::WireKind::raw};  // raw: so the raw-frame hook has a subscriber to copy for
   auto sub = tap::TapSubscriber::create(o);
   if (!sub) return 1;
   std::vector<Nanos> hops;
@@ -102,6 +105,8 @@ int consume(const std::string& instance, int count) {
   Nanos last = 0;
   while (static_cast<int>(hops.size()) < count && monotonic_ns() < give_up) {
     (*sub)->wait(50'000'000);
+    while ((*sub)->take(tap::WireKind::raw)) {
+    }
     while (auto s = (*sub)->take(tap::WireKind::fused)) {
       const Nanos now = monotonic_ns();
       auto f = tap::decode_fused(s->bytes());
@@ -207,6 +212,10 @@ int main(int argc, char** argv) {
         } else if (mode == 1) {
           std::memcpy(sink_copy.data(), cb->data().data(), static_cast<std::size_t>(c.w * c.h * 3));
           std::memcpy(sink_copy.data() + c.w * c.h * 3, rb->data().data(), static_cast<std::size_t>(c.w * c.h * 2));
+        } else if (mode == 3) {
+          (*sink)->on_raw_copy(0, cb->meta(), cb->data());
+        } else if (mode == 4) {
+          (*sink)->on_raw(0, *cb);
         } else {
           (*sink)->on_fused(cb->meta().frame_id, *cb, *rb);
         }
@@ -231,6 +240,10 @@ int main(int argc, char** argv) {
     }
     // The subscription reaches the helper and its subscriber flag the sink (bounded).
     for (int i = 0; i < 100; ++i) usleep(10'000);
+    // Capture-thread time of the raw-frame hook (colour frame, a raw subscriber present): copying it there (what
+    // the capture threads did before) against handing the pooled frame to the tap's thread (TapBridge now).
+    const auto raw_copy = phase("raw: copy on capture thread", 3);
+    const auto raw_hand = phase("raw: hand-off to the tap thread", 4);
     const auto with = phase("tap, 1 consumer", 2);
     long long p50 = 0, p99 = 0, mx = 0;
     std::size_t n = 0;
@@ -245,6 +258,9 @@ int main(int argc, char** argv) {
     std::printf(
         "%4dx%-5d p50 added to fusion by the tap: %.1f us (no consumer), %.1f us (1 consumer); memcpy %.1f us\n", c.w,
         c.h, ns_to_us(alone.p50 - none.p50), ns_to_us(with.p50 - none.p50), ns_to_us(ref.p50));
+    std::printf("%4dx%-5d raw frame, capture-thread p50: %.1f us copying there, %.1f us handing off (%.1fx)\n", c.w,
+                c.h, ns_to_us(raw_copy.p50), ns_to_us(raw_hand.p50),
+                raw_hand.p50 > 0 ? static_cast<double>(raw_copy.p50) / static_cast<double>(raw_hand.p50) : 0.0);
     close(fd);
   }
   const auto st = (*sink)->stats();

@@ -324,7 +324,7 @@ struct Pipeline::Impl {
         step = 0;
         last_frame = t1;
         src.record->perf.record(t0, t1);
-        tap->on_frame(src.config.name, frame->meta(), frame->data());
+        tap->on_frame_buffer(src.config.name, *frame);
         const FrameToken tok{frame->index(), static_cast<std::uint32_t>(frame->meta().frame_id)};
         frame->release();
         if (auto back = src.out->push(tok)) src.pool->release(back->index);
@@ -959,9 +959,10 @@ Result<std::unique_ptr<Pipeline>> Pipeline::create(const config::Config& cfg, Ta
       bytes = static_cast<std::size_t>(std::max(1, cc.settings.width)) * std::max(1, cc.settings.height) * bpp;
     }
     if (auto st = wire_usb(m, src); !st) return std::unexpected(st.error());
-    // Every place a frame can wait: its ring, the fuser's history, the pair ring, the segment stage, capture.
+    // Every place a frame can wait: its ring, the fuser's history, the pair ring, the segment stage, capture, the
+    // fused tap's thread; + 2 for the raw tap's thread (one of this camera's frames pending, one being copied).
     const auto count =
-        static_cast<std::uint32_t>(2 * cfg.threads.capture.queue_depth + 2 * cfg.threads.fusion.queue_depth + 8);
+        static_cast<std::uint32_t>(2 * cfg.threads.capture.queue_depth + 2 * cfg.threads.fusion.queue_depth + 10);
     src.pool = std::make_unique<FramePool>(cc.name, count, bytes);
     src.out = std::make_unique<Edge<FrameToken>>(cfg.threads.capture);
     src.record = m.add_record(cc.name, true);

@@ -29,6 +29,11 @@ class Tap {
   // Capture threads (one per camera), after a frame arrived.
   virtual void on_frame(std::string_view /*camera*/, const FrameMeta& /*meta*/,
                         std::span<const std::byte> /*pixels*/) noexcept {}
+  // Capture threads, the same frame as its pool buffer: a tap that copies on its own thread keeps a reference
+  // (share()) instead of copying on the capture thread, and gives it back soon. Default: the hook above.
+  virtual void on_frame_buffer(std::string_view camera, PooledBuffer& frame) noexcept {
+    on_frame(camera, frame.meta(), frame.data());
+  }
   // Fusion thread, for each colour/range pair it forms.
   virtual void on_pair(const FrameMeta& /*colour*/, std::span<const std::byte> /*colour_pixels*/,
                        const FrameMeta& /*range*/, std::span<const std::byte> /*range_pixels*/) noexcept {}

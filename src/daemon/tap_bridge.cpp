@@ -41,6 +41,13 @@ void TapBridge::on_frame(std::string_view camera, const FrameMeta& meta, std::sp
   sink_->on_raw_copy(it == stream_ids_.end() ? 0 : it->second, meta, pixels);
 }
 
+void TapBridge::on_frame_buffer(std::string_view camera, PooledBuffer& frame) noexcept {
+  // No copy here: the sink's own thread copies the frame (and drops it if it falls behind).
+  if (!sink_->attached()) return;
+  const auto it = stream_ids_.find(camera);
+  sink_->on_raw(it == stream_ids_.end() ? 0 : it->second, frame);
+}
+
 void TapBridge::on_pair(const FrameMeta& colour, std::span<const std::byte> colour_pixels, const FrameMeta& range,
                         std::span<const std::byte> range_pixels) noexcept {
   if (!sink_->attached()) return;

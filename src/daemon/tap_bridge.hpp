@@ -34,6 +34,7 @@ class TapBridge final : public Tap {
   [[nodiscard]] tap::TapSink& sink() noexcept { return *sink_; }
 
   void on_frame(std::string_view camera, const FrameMeta& meta, std::span<const std::byte> pixels) noexcept override;
+  void on_frame_buffer(std::string_view camera, PooledBuffer& frame) noexcept override;
   void on_pair(const FrameMeta& colour, std::span<const std::byte> colour_pixels, const FrameMeta& range,
                std::span<const std::byte> range_pixels) noexcept override;
   void on_pair_buffers(PooledBuffer& colour, PooledBuffer& range) noexcept override;

@@ -10,6 +10,7 @@
 
 #include <cstring>
 #include <new>
+#include <utility>
 
 #include "base/log.hpp"
 
@@ -273,6 +274,18 @@ void IceoryxTapSink::run() noexcept {
         write_fused(job.id, job.a.meta(), job.a.data(), job.b.meta(), job.b.data());
       }
     }  // the job's buffers go back to the pool here
+    // Raw frames handed over by the capture threads, the same way.
+    for (std::size_t stream = 0; stream < kRawStreams; ++stream) {
+      PooledBuffer frame;
+      {
+        std::lock_guard lock(jobs_mutex_);
+        frame = std::move(raw_jobs_[stream]);
+      }
+      if (frame && wanted(shm::Channel::raw)) {
+        std::lock_guard lock(raw_mutex_);
+        write_raw(static_cast<std::uint16_t>(stream), frame.meta(), frame.data());
+      }
+    }
     wake_.wait(epoch, std::min<Nanos>(options_.retry_ns, 100'000'000));
   }
 }
@@ -301,9 +314,21 @@ void IceoryxTapSink::on_fused(std::uint64_t fused_id, const PooledBuffer& colour
 
 void IceoryxTapSink::on_raw(std::uint16_t stream_id, const PooledBuffer& frame) noexcept {
   if (!wanted(shm::Channel::raw) || !frame) return;
-  auto f = frame.share();
-  on_raw_copy(stream_id, f.meta(), f.data());
-}
+  if (stream_id >= kRawStreams) {
+    auto f = frame.share();
+    on_raw_copy(stream_id, f.meta(), f.data());
+    return;
+  }
+  std::unique_lock lock(jobs_mutex_, std::try_to_lock);
+  if (!lock.owns_lock()) {
+    dropped_.fetch_add(1, std::memory_order_relaxed);
+    return;  // the thread is taking the pending frames right now: drop rather than wait
+  }
+  if (raw_jobs_[stream_id]) dropped_.fetch_add(1, std::memory_order_relaxed);  // the older frame of this camera
+  PooledBuffer evicted = std::exchange(raw_jobs_[stream_id], frame.share());
+  lock.unlock();
+  wake_.notify();
+}  // an evicted frame goes back to its pool here, outside the lock
 
 void IceoryxTapSink::on_fused_copy(std::uint64_t fused_id, const FrameMeta& colour,
                                    std::span<const std::byte> colour_pixels, const FrameMeta& range,

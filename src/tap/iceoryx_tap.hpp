@@ -9,8 +9,9 @@
 // once RouDi answers again (polled, so the 60 s blocking registration never happens in the daemon). A loan
 // larger than every pool, or anything else going wrong inside iceoryx, ends the helper, not the daemon.
 //
-// Never on the critical path: on_fused() keeps a reference to the pooled pair and the sink's thread copies it
-// into the region (drop-oldest, at most two pairs held); nothing is copied while no subscriber listens.
+// Never on the critical path: on_fused() and on_raw() keep a reference to the pooled buffers and the sink's thread
+// copies them into the region (drop-oldest: at most two pairs, and two frames per camera, held); nothing is copied
+// while no subscriber listens.
 #include <array>
 #include <atomic>
 #include <memory>
@@ -79,6 +80,9 @@ class IceoryxTapSink final : public TapSink {
     PooledBuffer a, b;
   };
   static constexpr std::size_t kPending = 1;  // pairs waiting for the thread (plus the one it copies)
+  // Raw frames waiting for the thread: one per camera stream (plus the one it copies). Streams beyond these
+  // (more cameras than the product has) are copied on the calling thread.
+  static constexpr std::size_t kRawStreams = 4;
 
   void run() noexcept;
   void supervise(Nanos now) noexcept;
@@ -99,6 +103,7 @@ class IceoryxTapSink final : public TapSink {
   std::mutex jobs_mutex_;
   std::array<Job, kPending> jobs_;
   std::size_t job_count_ = 0;
+  std::array<PooledBuffer, kRawStreams> raw_jobs_;  // under jobs_mutex_; index = stream id
   ipc::WakeSignal wake_;
   std::atomic<std::uint64_t> dropped_{0}, too_large_{0}, helper_starts_{0};
   std::uint64_t seq_fused_ = 0, seq_raw_ = 0, seq_segment_ = 0, seq_result_ = 0;  // under their ring's mutex

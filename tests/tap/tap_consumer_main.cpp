@@ -1,5 +1,6 @@
 // Test helper process: subscribes to a tap service and reports what it gets on stdout, one line per sample:
 //   fused <fused_id> <colour crc32c> <range crc32c>
+// With --raw 1 it subscribes to the raw-frame service instead:   raw <stream id> <frame id> <crc32c>
 // With --mempool N it instead prints RouDi's mempool usage N times (iceoryx introspection, about once a second):
 //   mempool <segment> <chunk size> <used chunks> <chunks>   ... then "end" after each snapshot.
 // Gives up after --timeout S seconds (default 30) without the samples it wants, so a test never hangs on it.
@@ -56,19 +57,21 @@ int main(int argc, char** argv) {
   int count = 1000000;
   int timeout_s = 30;
   int mempool = 0;
+  bool raw = false;
   for (int i = 1; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--instance")) instance = argv[i + 1];
     if (!std::strcmp(argv[i], "--hold")) hold = std::atoi(argv[i + 1]);
     if (!std::strcmp(argv[i], "--count")) count = std::atoi(argv[i + 1]);
     if (!std::strcmp(argv[i], "--timeout")) timeout_s = std::atoi(argv[i + 1]);
     if (!std::strcmp(argv[i], "--mempool")) mempool = std::atoi(argv[i + 1]);
+    if (!std::strcmp(argv[i], "--raw")) raw = std::atoi(argv[i + 1]) != 0;
   }
   setvbuf(stdout, nullptr, _IOLBF, 0);
   if (mempool > 0) return print_mempools(mempool, timeout_s);
   tap::SubscribeOptions o;
   o.instance = instance;
   o.queue_depth = 2;
-  o.kinds = {tap::WireKind::fused};
+  o.kinds = {raw ? tap::WireKind::raw : tap::WireKind::fused};
   auto sub = tap::TapSubscriber::create(o);
   if (!sub) {
     std::fprintf(stderr, "tap_consumer: %s\n", sub.error().message().c_str());
@@ -80,6 +83,18 @@ int main(int argc, char** argv) {
   const Nanos give_up = monotonic_ns() + static_cast<Nanos>(timeout_s) * 1'000'000'000;
   while (got < count && monotonic_ns() < give_up) {
     (*sub)->wait(200'000'000);
+    while (raw && got < count) {
+      auto s = (*sub)->take(tap::WireKind::raw);
+      if (!s) break;
+      auto f = tap::decode_raw(s->bytes());
+      if (!f) {
+        std::printf("bad %s\n", f.error().message().c_str());
+        continue;
+      }
+      std::printf("raw %u %llu %08x\n", static_cast<unsigned>(f->wire->stream_id),
+                  static_cast<unsigned long long>(f->image.meta.frame_id), record::crc32c(f->image.pixels));
+      ++got;
+    }
     while (auto s = (*sub)->take(tap::WireKind::fused)) {
       auto f = tap::decode_fused(s->bytes());
       if (!f) {

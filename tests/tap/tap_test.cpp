@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <string>
 #include <thread>
+#include <vector>
 
 #include "record/crc32c.hpp"
 #include "roudi_fixture.hpp"
@@ -138,6 +140,58 @@ TEST(Tap, SamplesArriveIntact) {
     EXPECT_EQ(c, record::crc32c(cb->data().first(kW * kH * 3))) << l;
     EXPECT_EQ(r, record::crc32c(rb->data().first(kW * kH * 2))) << l;
   }
+}
+
+// Raw frames go the way of the fused pairs: on_raw() only keeps a reference to the pooled frame, the sink's thread
+// copies it; the frames arrive intact (stream id, frame id, pixels) and every buffer goes back to the pool.
+TEST(Tap, RawFramesAreHandedOffIntactAndTheirBuffersReturn) {
+  skip_if_roudi_running();
+  if (::testing::Test::IsSkipped()) return;
+  auto roudi = start_roudi();
+  auto sink = IceoryxTapSink::create(test_options());
+  ASSERT_TRUE(sink);
+  ASSERT_TRUE(eventually([&] { return (*sink)->attached(); }));
+  Child consumer({kConsumer, "--instance", "tap-test", "--raw", "1", "--count", "6", "--timeout", "20"}, true);
+  ASSERT_EQ(consumer.line(), "subscribed");
+  FramePool pool("raw-test", 8, kW * kH * 3);
+  std::vector<std::string> lines;  // the reader's until it is joined
+  std::atomic<int> got{0};
+  std::uint64_t id = 0;
+  const Nanos give_up = monotonic_ns() + 20'000'000'000;
+  std::thread reader([&] {
+    for (int i = 0; i < 6; ++i) {
+      auto l = consumer.line_starting("raw");
+      if (l.empty()) return;
+      lines.push_back(l);
+      ++got;
+    }
+  });
+  // Like a capture thread: a frame per 5 ms, handed over and released at once (the tap holds its own reference).
+  while (got.load() < 6 && monotonic_ns() < give_up) {
+    auto f = PooledBuffer::acquire(pool);
+    if (!f) {
+      ADD_FAILURE() << "pool exhausted: the raw tap holds its buffers";
+      break;
+    }
+    Feeder::fill(*f, PixelFormat::bgr8, 3, id++);
+    (*sink)->on_raw(1, *f);
+    f.reset();
+    sleep_until_ns(monotonic_ns() + 5'000'000);
+  }
+  reader.join();
+  ASSERT_EQ(lines.size(), 6u);
+  for (const auto& l : lines) {
+    unsigned stream = 0, crc = 0;
+    unsigned long long frame = 0;
+    ASSERT_EQ(std::sscanf(l.c_str(), "raw %u %llu %x", &stream, &frame, &crc), 3) << l;
+    EXPECT_EQ(stream, 1u) << l;
+    FramePool ref("ref", 1, kW * kH * 3);
+    auto b = PooledBuffer::acquire(ref);
+    Feeder::fill(*b, PixelFormat::bgr8, 3, frame);
+    EXPECT_EQ(crc, record::crc32c(b->data().first(kW * kH * 3))) << l;
+  }
+  EXPECT_TRUE(eventually([&] { return pool.available() == pool.capacity(); }))
+      << pool.available() << " of " << pool.capacity() << " buffers back in the pool";
 }
 
 TEST(Tap, ConsumerKilledWhileHoldingSamplesDoesNotDisturbThePublisher) {
