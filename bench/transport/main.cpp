@@ -271,13 +271,20 @@ int main(int argc, char** argv) {
         const ShapeWorkload& w = workloads[wi];
         // The real stages cost about what the stand-in does (~20 ms CPU a frame); capped to keep a run short.
         const std::uint64_t n = wi == 0 ? shape_frames : std::min<std::uint64_t>(shape_frames, smoke ? 4 : 200);
-        const auto rows =
-            run_shape(w, {{{4}, {}}, {{2, 2}, {}}, {{2, 1, 1}, {}}, {{1, 1, 1, 1}, {}}, {{2, 1, 1}, {1, 2, 1}}}, n);
+        const auto rows = run_shape(w,
+                                    {{{4}, {}},
+                                     {{2, 2}, {}},
+                                     {{2, 1, 1}, {}},
+                                     {{1, 1, 1, 1}, {}},
+                                     {{2, 2}, {1, 2}},
+                                     {{2, 1, 1}, {1, 2, 1}},
+                                     {{1, 1, 1, 1}, {1, 1, 2, 1}}},
+                                    n);
         md << "### Experiment 4: stages sized so a hop is small against the work (the product's answer)\n\n"
            << "Same run, same work: the single-thread loop against 2-4 threads joined by lossless SpscRings. "
               "Latency: synchronous (one frame in flight), overhead = end-to-end minus the stages' own work, per "
-              "frame. Throughput: free-running with stages+2 frames in flight; the last row shares the sift stage "
-              "between two threads as rangesiftd's SIFT workers do. "
+              "frame. Throughput: free-running with stages+2 frames in flight; the rows marked x2 share the stage "
+              "that holds sift between two threads as rangesiftd's SIFT workers do (2, 3 and 4 stages). "
            << n << " frames each.\n\n"
            << markdown_shape(w, rows) << '\n';
       }

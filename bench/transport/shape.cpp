@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <latch>
 #include <memory>
+#include <mutex>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
@@ -205,6 +206,7 @@ Measured run_layout(const ShapeWorkload& w, const ShapeLayout& layout, std::uint
     return *rings[static_cast<std::size_t>(s)][static_cast<std::size_t>(n % static_cast<std::uint64_t>(fan(s)))];
   };
   std::atomic<Nanos> cpu{0};
+  std::mutex finish_mutex;
   auto push = [](ipc::SpscRing<std::uint32_t>& r, std::uint32_t v) {
     while (!r.try_push(v)) std::this_thread::yield();  // never happens: each ring holds every slot
   };
@@ -278,6 +280,9 @@ Measured run_layout(const ShapeWorkload& w, const ShapeLayout& layout, std::uint
             }
             run_steps(w, pool[idx], first, groups[static_cast<std::size_t>(s)]);
             if (last) {
+              // A pool as the last stage: its workers take turns at the results and the one free-slot ring.
+              std::unique_lock lock(finish_mutex, std::defer_lock);
+              if (pool_size > 1) lock.lock();
               finish(pool[idx]);
               push(*rings[0][0], idx);
             } else {
