@@ -3,6 +3,9 @@
 // work p50/p99/max and period, queue drops, end-to-end capture->UDP latency p50/p99/max, results per second, CPU per
 // thread and peak RSS, as a table or one JSON document. A budget file makes it exit 3 when a limit is exceeded.
 //   rangesift-bench [--config FILE] [--recording FILE [--fast]] [--duration S] [--budget FILE] [--json] [--build-db]
+//                   [--taps]
+// --taps publishes on the iceoryx taps as rangesiftd does (a RouDi must run; RANGESIFT_ROUDI_CONFIG and
+// RANGESIFT_TAP_INSTANCE as for the daemon), so a tap's cost on the pipeline is measured with or without consumers.
 #include <dirent.h>
 #include <sys/resource.h>
 #include <toml++/toml.h>
@@ -12,6 +15,7 @@
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -21,6 +25,7 @@
 #include "config/toml_guard.hpp"
 #include "daemon/pipeline.hpp"
 #include "daemon/scene.hpp"
+#include "daemon/tap_bridge.hpp"
 #include "db/builder.hpp"
 #include "db/sift_params.hpp"
 #include "record/reader.hpp"
@@ -198,7 +203,7 @@ int main(int argc, char** argv) {
   std::string config_path = RANGESIFT_DEFAULT_CONFIG;
   std::string recording, budget_path, db_out;
   double duration_s = 10;
-  bool json = false, build_db = false, fast = false;
+  bool json = false, build_db = false, fast = false, taps = false;
   app.add_option("--config", config_path, "daemon configuration (default: the demo, synthetic cameras)");
   app.add_option("--recording", recording, "replay a recording (looped) instead of the configured cameras");
   app.add_flag("--fast", fast, "with --recording: as fast as the pipeline takes pairs, not at the recorded timing");
@@ -208,6 +213,9 @@ int main(int argc, char** argv) {
   app.add_flag("--build-db", build_db,
                "build the database from the scene's photographs if the configured one is missing");
   app.add_option("--db-out", db_out, "where --build-db writes (default: next to the temp dir)");
+  app.add_flag("--taps", taps,
+               "publish on the iceoryx taps like rangesiftd (RouDi must run: RANGESIFT_ROUDI_CONFIG, "
+               "RANGESIFT_TAP_INSTANCE)");
   CLI11_PARSE(app, argc, argv);
 
   auto cfg = config::load_file(config_path, environ);
@@ -239,10 +247,27 @@ int main(int argc, char** argv) {
     budget = *b;
   }
 
-  auto pipeline = daemon::Pipeline::create(*cfg);
+  std::optional<daemon::TapBridge> bridge;  // outlives the pipeline that calls it
+  if (taps) {
+    auto o = daemon::tap_options_from_env();
+    o.enabled = true;
+    bridge.emplace(*cfg, o);
+  }
+  auto pipeline = daemon::Pipeline::create(*cfg, bridge ? &*bridge : nullptr);
   if (!pipeline) {
     std::fprintf(stderr, "rangesift-bench: %s\n", pipeline.error().message().c_str());
     return 2;
+  }
+  if (bridge) {
+    bridge->set_pipeline(pipeline->get());
+    const Nanos attach_deadline = monotonic_ns() + 10'000'000'000;
+    while (!bridge->sink().attached() && monotonic_ns() < attach_deadline) sleep_until_ns(monotonic_ns() + 20'000'000);
+    if (!bridge->sink().attached()) {
+      std::fprintf(stderr,
+                   "rangesift-bench: --taps: the taps did not attach to RouDi within 10 s (is iox-roudi "
+                   "running with the same config?)\n");
+      return 2;
+    }
   }
   if (auto st = (*pipeline)->start(); !st) {
     std::fprintf(stderr, "rangesift-bench: start: %s\n", st.error().message().c_str());
@@ -307,8 +332,8 @@ int main(int argc, char** argv) {
   }
 
   if (json) {
-    std::printf("{\n  \"config\": \"%s\",\n  \"duration_s\": %.2f,\n  \"stages\": [\n",
-                json_escape(config_path).c_str(), seconds);
+    std::printf("{\n  \"config\": \"%s\",\n  \"duration_s\": %.2f,\n  \"taps\": %s,\n  \"stages\": [\n",
+                json_escape(config_path).c_str(), seconds, taps ? "true" : "false");
     for (std::size_t i = 0; i < stages.size(); ++i) {
       const auto& s = stages[i];
       std::printf(
