@@ -4,7 +4,7 @@
 if(RANGESIFT_WITH_DDS)
   set(_gen ${CMAKE_CURRENT_BINARY_DIR}/generated)
   set(_gen_c)
-  foreach(_type Detection Segment)
+  foreach(_type Detection Segment Descriptors)
     set(_idl ${CMAKE_CURRENT_SOURCE_DIR}/idl/${_type}.idl)
     add_custom_command(OUTPUT ${_gen}/${_type}.c ${_gen}/${_type}.h
                        COMMAND ${CMAKE_COMMAND} -E make_directory ${_gen}
@@ -19,7 +19,7 @@ if(RANGESIFT_WITH_DDS)
   target_link_libraries(rangesift_dds_types PUBLIC CycloneDDS::ddsc)
 
   add_library(rangesift_dds participant.cpp cyclone_xml.cpp qos.cpp waiting_reader.cpp detections.cpp
-                            segments.cpp worker_link.cpp)
+                            segments.cpp descriptors.cpp worker_link.cpp)
   target_link_libraries(rangesift_dds PUBLIC rangesift_base rangesift_config rangesift_net
                         PRIVATE rangesift_dds_types CycloneDDS::ddsc rangesift_flags)
   target_compile_definitions(rangesift_dds PUBLIC RANGESIFT_WITH_DDS=1)

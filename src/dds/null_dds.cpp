@@ -1,4 +1,5 @@
 // Built without Cyclone DDS (RANGESIFT_WITH_DDS=OFF): every open() says so; nothing else is reachable.
+#include "dds/descriptors.hpp"
 #include "dds/detections.hpp"
 #include "dds/segments.hpp"
 #include "dds/worker_link.hpp"
@@ -63,14 +64,45 @@ Status SegmentReader::take(std::vector<SegmentSample>& out, Nanos) {
 std::uint64_t SegmentReader::bad() const noexcept { return 0; }
 std::size_t SegmentReader::matched_writers() const { return 0; }
 
+std::string descriptor_sample_problem(std::uint32_t, std::size_t, std::size_t) { return {}; }
+
+struct DescriptorWriter::Impl {};
+Result<DescriptorWriter> DescriptorWriter::open(std::shared_ptr<Participant>, const std::string&) {
+  return unsupported();
+}
+DescriptorWriter::DescriptorWriter(std::unique_ptr<Impl> impl) noexcept : impl_(std::move(impl)) {}
+DescriptorWriter::DescriptorWriter(DescriptorWriter&&) noexcept = default;
+DescriptorWriter& DescriptorWriter::operator=(DescriptorWriter&&) noexcept = default;
+DescriptorWriter::~DescriptorWriter() = default;
+Status DescriptorWriter::publish(const DescriptorSample&) { return unsupported(); }
+std::size_t DescriptorWriter::matched_readers() const { return 0; }
+
+struct DescriptorReader::Impl {};
+Result<DescriptorReader> DescriptorReader::open(std::shared_ptr<Participant>, const std::string&) {
+  return unsupported();
+}
+DescriptorReader::DescriptorReader(std::unique_ptr<Impl> impl) noexcept : impl_(std::move(impl)) {}
+DescriptorReader::DescriptorReader(DescriptorReader&&) noexcept = default;
+DescriptorReader& DescriptorReader::operator=(DescriptorReader&&) noexcept = default;
+DescriptorReader::~DescriptorReader() = default;
+Status DescriptorReader::take(std::vector<DescriptorSample>& out, Nanos) {
+  out.clear();
+  return unsupported();
+}
+std::uint64_t DescriptorReader::bad() const noexcept { return 0; }
+std::string DescriptorReader::last_problem() const { return {}; }
+std::size_t DescriptorReader::matched_writers() const { return 0; }
+
 struct WorkerLink::Impl {};
-Result<WorkerLink> WorkerLink::open(std::shared_ptr<Participant>) { return unsupported(); }
+Result<WorkerLink> WorkerLink::open(std::shared_ptr<Participant>, WorkerRole) { return unsupported(); }
 WorkerLink::WorkerLink(std::unique_ptr<Impl> impl) noexcept : impl_(std::move(impl)) {}
 WorkerLink::WorkerLink(WorkerLink&&) noexcept = default;
 WorkerLink& WorkerLink::operator=(WorkerLink&&) noexcept = default;
 WorkerLink::~WorkerLink() = default;
 void WorkerLink::live_workers(std::vector<std::uint64_t>& out) { out.clear(); }
 Status WorkerLink::send(const SegmentSample&) { return unsupported(); }
+Status WorkerLink::send(const DescriptorSample&) { return unsupported(); }
+WorkerRole WorkerLink::role() const noexcept { return WorkerRole::sifter; }
 Status WorkerLink::take(std::vector<net::ResultDatagram>&, Nanos) { return unsupported(); }
 
 }  // namespace rangesift::dds

@@ -27,7 +27,9 @@ constexpr std::size_t kMaxPeers = 64;
 
 struct WorkerLink::Impl {
   std::shared_ptr<Participant> participant;  // outlives the entities below
-  std::optional<SegmentWriter> segments;
+  WorkerRole role = WorkerRole::sifter;
+  std::optional<SegmentWriter> segments;        // role sifter
+  std::optional<DescriptorWriter> descriptors;  // role searcher
   WaitingReader results;
   std::mutex mu;  // the listener (a Cyclone thread) and live_workers() (the offload thread)
   std::array<Peer, kMaxPeers> peers{};
@@ -56,18 +58,26 @@ struct WorkerLink::Impl {
   }
 };
 
-Result<WorkerLink> WorkerLink::open(std::shared_ptr<Participant> participant) {
+Result<WorkerLink> WorkerLink::open(std::shared_ptr<Participant> participant, WorkerRole role) {
   auto impl = std::make_unique<Impl>();
   impl->participant = participant;
-  auto w = SegmentWriter::open(participant, std::string(kSegmentsTopic));
-  if (!w) return std::unexpected(w.error());
-  impl->segments.emplace(std::move(*w));
+  impl->role = role;
+  std::string_view results_topic = kWorkerResultsTopic;
+  if (role == WorkerRole::sifter) {
+    auto w = SegmentWriter::open(participant, std::string(kSegmentsTopic));
+    if (!w) return std::unexpected(w.error());
+    impl->segments.emplace(std::move(*w));
+  } else {
+    auto w = DescriptorWriter::open(participant, std::string(kDescriptorsTopic));
+    if (!w) return std::unexpected(w.error());
+    impl->descriptors.emplace(std::move(*w));
+    results_topic = kSearchResultsTopic;
+  }
   const dds_entity_t t = dds_create_topic(participant->handle(), &rangesift_msgs_msg_dds__Detection__desc,
-                                          kWorkerResultsTopic.data(), nullptr, nullptr);
-  if (t < 0)
-    return fail(Errc::io, std::string("dds: topic \"") + kWorkerResultsTopic.data() + "\": " + dds_strretcode(t));
+                                          results_topic.data(), nullptr, nullptr);
+  if (t < 0) return fail(Errc::io, std::string("dds: topic \"") + results_topic.data() + "\": " + dds_strretcode(t));
   const Qos qos = results_qos(kDetectionHistory);
-  if (auto st = impl->results.open(participant->handle(), t, qos.get(), std::string(kWorkerResultsTopic)); !st)
+  if (auto st = impl->results.open(participant->handle(), t, qos.get(), std::string(results_topic)); !st)
     return std::unexpected(st.error());
   // Set right after the reader exists, before discovery can have matched a worker (that takes a round trip).
   dds_listener_t* l = dds_create_listener(impl.get());
@@ -119,7 +129,17 @@ void WorkerLink::live_workers(std::vector<std::uint64_t>& out) {
   }
 }
 
-Status WorkerLink::send(const SegmentSample& s) { return impl_->segments->publish(s); }
+Status WorkerLink::send(const SegmentSample& s) {
+  if (!impl_->segments) return fail(Errc::invalid_argument, "dds: a searcher link sends descriptors, not segments");
+  return impl_->segments->publish(s);
+}
+
+Status WorkerLink::send(const DescriptorSample& s) {
+  if (!impl_->descriptors) return fail(Errc::invalid_argument, "dds: a sifter link sends segments, not descriptors");
+  return impl_->descriptors->publish(s);
+}
+
+WorkerRole WorkerLink::role() const noexcept { return impl_->role; }
 
 Status WorkerLink::take(std::vector<net::ResultDatagram>& out, Nanos timeout_ns) {
   return impl_->results.take<16>(timeout_ns, [&](const void* sample) {

@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "config/config.hpp"
+#include "dds/descriptors.hpp"
 #include "dds/detections.hpp"
 #include "dds/participant.hpp"
 #include "netns.hpp"
@@ -91,11 +92,16 @@ TEST(OffloadConfig, LocalUnlessAskedAndBadValuesAreNamed) {
   EXPECT_EQ(c->offload.deadline_ms, 250);
   EXPECT_EQ(c->offload.max_in_flight, 3);
 
+  auto rs = load("[offload]\nmode = \"remote-search\"\n");
+  ASSERT_TRUE(rs) << rs.error().message();
+  EXPECT_EQ(rs->offload.mode, config::OffloadMode::remote_search);
+
   auto bad = load("[offload]\nmode = \"cluster\"\ndeadline_ms = 5\nmax_in_flight = 0\nworkers = 2\n");
   ASSERT_FALSE(bad);
   const std::string m = bad.error().message();
   EXPECT_NE(m.find("offload.mode"), std::string::npos) << m;
   EXPECT_NE(m.find("cluster"), std::string::npos) << m;
+  EXPECT_NE(m.find("expected one of local, remote, remote-search"), std::string::npos) << m;
   EXPECT_NE(m.find("offload.deadline_ms: 5: out of range"), std::string::npos) << m;
   EXPECT_NE(m.find("offload.max_in_flight: 0: out of range"), std::string::npos) << m;
   EXPECT_NE(m.find("workers"), std::string::npos) << m;  // unknown key named
@@ -203,6 +209,56 @@ TEST(DetectionTopic, RosNamedTypeRoundTripsEveryFieldReliably) {
     got.insert(got.end(), batch.begin(), batch.end());
   }
   EXPECT_EQ(got, sent);  // all of them, in order, every field
+}
+
+TEST(DescriptorTopic, SizesAreCheckedBothWaysAndASampleRoundTripsEveryField) {
+  EXPECT_EQ(dds::descriptor_sample_problem(2, 256, 4), "");
+  EXPECT_EQ(dds::descriptor_sample_problem(2, 255, 4), "255 descriptor bytes for 2 descriptors");
+  EXPECT_EQ(dds::descriptor_sample_problem(2, 256, 3), "3 position floats for 2 keypoints");
+  EXPECT_NE(dds::descriptor_sample_problem(dds::kMaxDescriptorCount + 1, 0, 0).find("more than 65536"),
+            std::string::npos);
+  if (!dds::available()) GTEST_SKIP() << "built without Cyclone DDS";
+  if (!private_network()) GTEST_SKIP() << "no private network namespace";
+  auto p = dds::Participant::open(loopback(13));
+  ASSERT_TRUE(p) << p.error().message();
+  auto w = dds::DescriptorWriter::open(*p, std::string(dds::kDescriptorsTopic));
+  ASSERT_TRUE(w) << w.error().message();
+  auto r = dds::DescriptorReader::open(*p, std::string(dds::kDescriptorsTopic));
+  ASSERT_TRUE(r) << r.error().message();
+  for (int i = 0; i < 200 && (w->matched_readers() == 0 || r->matched_writers() == 0); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_EQ(w->matched_readers(), 1u);
+
+  dds::DescriptorSample s;
+  s.sid = 77;
+  s.frame_id = 9;
+  s.box_x = -1;
+  s.box_y = 2;
+  s.box_w = 30;
+  s.box_h = 40;
+  s.range_mm = 1234.5F;
+  s.scale = 0.5F;
+  s.t_capture_ns = 987654321;
+  s.flags = net::kRescaled;
+  s.count = 500;  // the typical segment: 64 000 descriptor bytes
+  for (std::size_t i = 0; i < 500 * dds::kDescriptorBytes; ++i)
+    s.descriptors.push_back(static_cast<std::uint8_t>(i * 7));
+  for (std::size_t i = 0; i < 1000; ++i) s.xy.push_back(static_cast<float>(i) * 0.25F);
+  s.worker = 0x1234;
+  dds::DescriptorSample bad = s;
+  bad.descriptors.pop_back();
+  auto refused = w->publish(bad);
+  ASSERT_FALSE(refused);
+  EXPECT_NE(refused.error().message().find("63999 descriptor bytes for 500 descriptors"), std::string::npos)
+      << refused.error().message();
+
+  ASSERT_TRUE(w->publish(s));
+  std::vector<dds::DescriptorSample> got;
+  for (int i = 0; i < 100 && got.empty(); ++i) ASSERT_TRUE(r->take(got, 50'000'000));
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_EQ(got[0], s);
+  EXPECT_EQ(r->bad(), 0u);
 }
 
 TEST(DetectionTopic, ParticipantRefusesABadConfigurationWithItsText) {

@@ -1,0 +1,157 @@
+#include "dds/descriptors.hpp"
+
+#include <dds/dds.h>
+
+#include "Descriptors.h"  // idlc output (build tree)
+#include "dds/qos.hpp"
+#include "dds/segments.hpp"
+#include "dds/waiting_reader.hpp"
+
+namespace rangesift::dds {
+namespace {
+
+using Sample = rangesift_msgs_msg_dds__Descriptors_;
+
+Result<dds_entity_t> make_topic(const Participant& p, const std::string& topic) {
+  const dds_entity_t t =
+      dds_create_topic(p.handle(), &rangesift_msgs_msg_dds__Descriptors__desc, topic.c_str(), nullptr, nullptr);
+  if (t < 0) return fail(Errc::invalid_argument, "dds: topic \"" + topic + "\": " + dds_strretcode(t));
+  return t;
+}
+
+}  // namespace
+
+std::string descriptor_sample_problem(std::uint32_t count, std::size_t descriptor_bytes, std::size_t xy_floats) {
+  if (count > kMaxDescriptorCount)
+    return std::to_string(count) + " descriptors, more than " + std::to_string(kMaxDescriptorCount);
+  if (descriptor_bytes != std::size_t{count} * kDescriptorBytes)
+    return std::to_string(descriptor_bytes) + " descriptor bytes for " + std::to_string(count) + " descriptors";
+  if (xy_floats != std::size_t{count} * 2)
+    return std::to_string(xy_floats) + " position floats for " + std::to_string(count) + " keypoints";
+  return {};
+}
+
+struct DescriptorWriter::Impl {
+  std::shared_ptr<Participant> participant;
+  dds_entity_t writer = 0;
+  ~Impl() {
+    if (writer > 0) dds_delete(writer);
+  }
+};
+
+Result<DescriptorWriter> DescriptorWriter::open(std::shared_ptr<Participant> participant, const std::string& topic) {
+  auto t = make_topic(*participant, topic);
+  if (!t) return std::unexpected(t.error());
+  auto impl = std::make_unique<Impl>();
+  impl->participant = std::move(participant);
+  const Qos qos = segments_qos(kSegmentHistory);  // as segments: best-effort, freshest wins
+  impl->writer = dds_create_writer(impl->participant->handle(), *t, qos.get(), nullptr);
+  if (impl->writer < 0) {
+    const dds_return_t rc = impl->writer;
+    impl->writer = 0;
+    return fail(Errc::io, "dds: writer on \"" + topic + "\": " + dds_strretcode(rc));
+  }
+  return DescriptorWriter(std::move(impl));
+}
+
+DescriptorWriter::DescriptorWriter(std::unique_ptr<Impl> impl) noexcept : impl_(std::move(impl)) {}
+DescriptorWriter::DescriptorWriter(DescriptorWriter&&) noexcept = default;
+DescriptorWriter& DescriptorWriter::operator=(DescriptorWriter&&) noexcept = default;
+DescriptorWriter::~DescriptorWriter() = default;
+
+Status DescriptorWriter::publish(const DescriptorSample& in) {
+  if (auto why = descriptor_sample_problem(in.count, in.descriptors.size(), in.xy.size()); !why.empty())
+    return fail(Errc::invalid_argument, "dds: descriptors of segment " + std::to_string(in.sid) + ": " + why);
+  Sample s{};
+  s.sid = in.sid;
+  s.frame_id = in.frame_id;
+  s.box_x = in.box_x;
+  s.box_y = in.box_y;
+  s.box_w = in.box_w;
+  s.box_h = in.box_h;
+  s.range_mm = in.range_mm;
+  s.scale = in.scale;
+  s.t_capture_ns = in.t_capture_ns;
+  s.flags = in.flags;
+  s.count = in.count;
+  // Borrowed for the write only (_release false: Cyclone does not free them).
+  s.descriptors._buffer = const_cast<std::uint8_t*>(in.descriptors.data());
+  s.descriptors._length = s.descriptors._maximum = static_cast<std::uint32_t>(in.descriptors.size());
+  s.descriptors._release = false;
+  s.xy._buffer = const_cast<float*>(in.xy.data());
+  s.xy._length = s.xy._maximum = static_cast<std::uint32_t>(in.xy.size());
+  s.xy._release = false;
+  s.worker = in.worker;
+  if (const dds_return_t rc = dds_write(impl_->writer, &s); rc < 0)
+    return fail(Errc::io, std::string("dds: descriptors write: ") + dds_strretcode(rc));
+  return {};
+}
+
+std::size_t DescriptorWriter::matched_readers() const {
+  dds_publication_matched_status_t st{};
+  if (dds_get_publication_matched_status(impl_->writer, &st) < 0) return 0;
+  return st.current_count;
+}
+
+struct DescriptorReader::Impl {
+  std::shared_ptr<Participant> participant;  // outlives the reader
+  WaitingReader reader;
+  std::uint64_t bad = 0;
+  std::string last_problem;
+};
+
+Result<DescriptorReader> DescriptorReader::open(std::shared_ptr<Participant> participant, const std::string& topic) {
+  auto t = make_topic(*participant, topic);
+  if (!t) return std::unexpected(t.error());
+  auto impl = std::make_unique<Impl>();
+  impl->participant = std::move(participant);
+  const Qos qos = segments_qos(kSegmentHistory);
+  if (auto st = impl->reader.open(impl->participant->handle(), *t, qos.get(), topic); !st)
+    return std::unexpected(st.error());
+  return DescriptorReader(std::move(impl));
+}
+
+DescriptorReader::DescriptorReader(std::unique_ptr<Impl> impl) noexcept : impl_(std::move(impl)) {}
+DescriptorReader::DescriptorReader(DescriptorReader&&) noexcept = default;
+DescriptorReader& DescriptorReader::operator=(DescriptorReader&&) noexcept = default;
+DescriptorReader::~DescriptorReader() = default;
+
+Status DescriptorReader::take(std::vector<DescriptorSample>& out, Nanos timeout_ns) {
+  out.clear();
+  return impl_->reader.take<8>(timeout_ns, [&](const void* sample) {
+    const Sample& s = *static_cast<const Sample*>(sample);
+    // Length-checked before anything is copied: the sequences' lengths must be what `count` says.
+    if (auto why = descriptor_sample_problem(s.count, s.descriptors._length, s.xy._length); !why.empty()) {
+      ++impl_->bad;
+      impl_->last_problem = "segment " + std::to_string(s.sid) + ": " + why;
+      return;
+    }
+    DescriptorSample o;
+    o.sid = s.sid;
+    o.frame_id = s.frame_id;
+    o.box_x = s.box_x;
+    o.box_y = s.box_y;
+    o.box_w = s.box_w;
+    o.box_h = s.box_h;
+    o.range_mm = s.range_mm;
+    o.scale = s.scale;
+    o.t_capture_ns = s.t_capture_ns;
+    o.flags = s.flags;
+    o.count = s.count;
+    o.descriptors.assign(s.descriptors._buffer, s.descriptors._buffer + s.descriptors._length);
+    o.xy.assign(s.xy._buffer, s.xy._buffer + s.xy._length);
+    o.worker = s.worker;
+    out.push_back(std::move(o));
+  });
+}
+
+std::uint64_t DescriptorReader::bad() const noexcept { return impl_->bad; }
+std::string DescriptorReader::last_problem() const { return impl_->last_problem; }
+
+std::size_t DescriptorReader::matched_writers() const {
+  dds_subscription_matched_status_t st{};
+  if (dds_get_subscription_matched_status(impl_->reader.reader(), &st) < 0) return 0;
+  return st.current_count;
+}
+
+}  // namespace rangesift::dds
