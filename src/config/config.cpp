@@ -667,7 +667,10 @@ void read_all(const toml::table& root_table, Config& c, Diagnostics& d) {
   }
   if (const toml::table* t = root.subtable("offload")) {
     Reader r(t, "offload", d);
-    r.choice("mode", c.offload.mode, {{"local", OffloadMode::local}, {"remote", OffloadMode::remote}});
+    r.choice("mode", c.offload.mode,
+             {{"local", OffloadMode::local},
+              {"remote", OffloadMode::remote},
+              {"remote-search", OffloadMode::remote_search}});
     r.integer("deadline_ms", c.offload.deadline_ms, 10, 60000);
     r.integer("max_in_flight", c.offload.max_in_flight, 1, 64);
     r.finish("mode, deadline_ms, max_in_flight");

@@ -153,9 +153,12 @@ struct DdsSection {
   std::string xml;  // raw Cyclone XML configuration; replaces the one built from `interfaces`
 };
 
-// Where SIFT + search run (docs/dds.md "Off-loading"): on board only, or on remote workers (`rangesift worker`) over
-// DDS with [dds]'s domain and interfaces, falling back to the board when no worker is live or one misses the deadline.
-enum class OffloadMode : std::uint8_t { local, remote };
+// Where SIFT + search run (docs/dds.md "Off-loading"): on board only; SIFT + search on remote workers (`rangesift
+// worker`) over DDS with [dds]'s domain and interfaces ("remote"); or SIFT on board and the search on remote searchers
+// holding the database, descriptors over DDS ("remote-search"). Remote modes fall back to the board when no worker is
+// live or one misses the deadline. A `rangesift worker` serves the role its own file's mode names: "remote-search" =
+// searcher (descriptors in), anything else = SIFT + search (segments in).
+enum class OffloadMode : std::uint8_t { local, remote, remote_search };
 struct OffloadSection {
   OffloadMode mode = OffloadMode::local;
   int deadline_ms = 500;  // a segment unanswered this long is re-sent to another worker or processed on board

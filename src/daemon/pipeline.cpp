@@ -244,7 +244,10 @@ struct Pipeline::Impl {
   std::optional<dds::DetectionWriter> dds_out;  // [dds] enabled: every result also on the DDS topic
   std::atomic<std::uint64_t> dds_published{0}, dds_failures{0};
   // [offload] remote: segment -> offload (-> workers over DDS, or on board) -> broadcast.
+  // [offload] remote-search: segment -> SIFT -> search stage -> offload (-> searchers over DDS, or on board) ->
+  // broadcast.
   std::optional<dds::WorkerLink> offload_link;
+  bool offload_descriptors = false;  // remote-search: the search stage, not the segment stage, feeds `to_offload`
   std::unique_ptr<Edge<JobToken>> to_offload, from_offload;
   std::atomic<std::uint32_t> offload_live{0};  // live workers; 0 = the segment stage keeps everything on board
   std::atomic<std::uint64_t> off_sent{0}, off_results{0}, off_resent{0}, off_local{0}, off_duplicates{0},
@@ -513,7 +516,9 @@ struct Pipeline::Impl {
     }
     // [offload] remote with a live worker: to the offload stage, unless its (small) queue is full because every
     // worker has its fill of segments in flight; then, as with no worker at all, on board.
-    if (to_offload && offload_live.load(std::memory_order_relaxed) > 0 && !to_offload->push(*slot)) return;
+    if (to_offload && !offload_descriptors && offload_live.load(std::memory_order_relaxed) > 0 &&
+        !to_offload->push(*slot))
+      return;
     // Round-robin over the workers; a full lossless ring passes the job to the next one.
     for (std::size_t tries = 0; tries < to_sift.size(); ++tries) {
       auto& edge = *to_sift[next_worker];
@@ -620,6 +625,12 @@ struct Pipeline::Impl {
       if (!tok) tok = from_sift[next]->pop_wait(kPollNs / static_cast<Nanos>(from_sift.size()));
       if (!tok) continue;
       const Nanos t0 = monotonic_ns();
+      // [offload] remote-search with a live searcher: the descriptors to the offload stage, unless its (small) queue
+      // is full because every searcher has its fill in flight; then, as with no searcher at all, searched here.
+      if (offload_descriptors && offload_live.load(std::memory_order_relaxed) > 0 && !to_offload->push(*tok)) {
+        search_rec->perf.record(t0, monotonic_ns());
+        continue;
+      }
       Job& job = jobs[*tok];
       search_job(*searcher, job);
       if (auto back = to_broadcast->push_patiently(*tok, kLosslessWaitNs, [&] {
@@ -634,16 +645,21 @@ struct Pipeline::Impl {
     }
   }
 
-  // ---- offload ([offload] remote): segments to the least-loaded live worker, answers back to broadcast ----
+  // ---- offload ([offload] remote, remote-search): segments (or their descriptors) to the least-loaded live
+  // worker (or searcher), answers back to broadcast ----
   // The table of workers and segments in flight is this thread's alone. A worker that loses liveliness, or lets a
   // segment pass the deadline, has its segments re-sent once to another worker, else done here on board. An answer
-  // for a segment no longer in flight (answered already) is dropped: a SID reaches the broadcast stage once.
+  // for a segment no longer in flight (answered already) is dropped: a SID reaches the broadcast stage once. In
+  // remote-search the job arrives with its features (SIFT ran on board) and "on board" is the search alone.
   void offload_loop() {
     setup_thread("offload", cfg.threads.search, rt_warned);
     std::uint32_t gen = 0;
     config::RuntimeParams p = current_params(gen);
-    sift::Sifter sifter(make_sift_options(cfg, p));
-    (void)sifter.reserve(sift_capacity);
+    std::optional<sift::Sifter> sifter;  // remote only: remote-search jobs have their features already
+    if (!offload_descriptors) {
+      sifter.emplace(make_sift_options(cfg, p));
+      (void)sifter->reserve(sift_capacity);
+    }
     search::Searcher searcher(*database, make_search_options(cfg, p));
     searcher.reserve(job_keypoints);
     std::vector<InFlight> flights;
@@ -655,7 +671,13 @@ struct Pipeline::Impl {
     std::vector<net::ResultDatagram> answers;
     answers.reserve(256);
     dds::SegmentSample out;
-    out.pixels.reserve(job_pool->buffer_bytes());
+    dds::DescriptorSample out_desc;
+    if (offload_descriptors) {
+      out_desc.descriptors.reserve(job_keypoints * sift::kDescriptorBytes);  // as much as a job slot holds
+      out_desc.xy.reserve(job_keypoints * 2);
+    } else {
+      out.pixels.reserve(job_pool->buffer_bytes());
+    }
     const Nanos deadline = static_cast<Nanos>(cfg.offload.deadline_ms) * 1'000'000;
     const int max_in_flight = cfg.offload.max_in_flight;
     log::RateLimit limit(1'000'000'000, 1);
@@ -678,12 +700,15 @@ struct Pipeline::Impl {
     };
     auto on_board = [&](JobToken slot) {
       Job& job = jobs[slot];
-      const FrameMeta& jm = job_pool->meta(slot);
-      const cv::Mat img(jm.height, jm.width, CV_8UC1, job_pool->data(slot).data(), static_cast<std::size_t>(jm.stride));
-      job.features.clear();
-      if (!sifter.process(img, job.features)) job.features.clear();
-      if (cfg.sift.max_keypoints > 0 && job.features.size() >= static_cast<std::size_t>(cfg.sift.max_keypoints))
-        job.flags |= net::kKeypointsCapped;
+      if (sifter) {
+        const FrameMeta& jm = job_pool->meta(slot);
+        const cv::Mat img(jm.height, jm.width, CV_8UC1, job_pool->data(slot).data(),
+                          static_cast<std::size_t>(jm.stride));
+        job.features.clear();
+        if (!sifter->process(img, job.features)) job.features.clear();
+        if (cfg.sift.max_keypoints > 0 && job.features.size() >= static_cast<std::size_t>(cfg.sift.max_keypoints))
+          job.flags |= net::kKeypointsCapped;
+      }
       search_job(searcher, job);
       off_local.fetch_add(1, std::memory_order_relaxed);
       finish(slot);
@@ -697,15 +722,32 @@ struct Pipeline::Impl {
       }
       if (best == nullptr || attempts >= 2) return on_board(slot);
       const Job& job = jobs[slot];
-      const FrameMeta& jm = job_pool->meta(slot);
-      copy_segment_fields(job, out);
-      out.width = static_cast<std::uint32_t>(jm.width);
-      out.height = static_cast<std::uint32_t>(jm.height);
-      const std::size_t n = static_cast<std::size_t>(jm.width) * static_cast<std::size_t>(jm.height);
-      out.pixels.resize(n);  // within the reserved capacity
-      std::memcpy(out.pixels.data(), job_pool->data(slot).data(), n);
-      out.worker = best->id;
-      if (auto st = offload_link->send(out); !st) {
+      Status st;
+      if (offload_descriptors) {
+        copy_segment_fields(job, out_desc);
+        const std::size_t n = job.features.size();
+        out_desc.count = static_cast<std::uint32_t>(n);
+        // Within the reserved capacity unless SIFT outgrew the job's reservation too (counted as sift_growths).
+        out_desc.descriptors.assign(job.features.descriptors.begin(), job.features.descriptors.end());
+        out_desc.xy.resize(2 * n);
+        for (std::size_t k = 0; k < n; ++k) {
+          out_desc.xy[2 * k] = job.features.keypoints[k].x;
+          out_desc.xy[2 * k + 1] = job.features.keypoints[k].y;
+        }
+        out_desc.worker = best->id;
+        st = offload_link->send(out_desc);
+      } else {
+        const FrameMeta& jm = job_pool->meta(slot);
+        copy_segment_fields(job, out);
+        out.width = static_cast<std::uint32_t>(jm.width);
+        out.height = static_cast<std::uint32_t>(jm.height);
+        const std::size_t n = static_cast<std::size_t>(jm.width) * static_cast<std::size_t>(jm.height);
+        out.pixels.resize(n);  // within the reserved capacity
+        std::memcpy(out.pixels.data(), job_pool->data(slot).data(), n);
+        out.worker = best->id;
+        st = offload_link->send(out);
+      }
+      if (!st) {
         off_send_failures.fetch_add(1, std::memory_order_relaxed);
         if (limit.allow()) RS_LOG(warning, "offload", "%s: on board", st.error().message().c_str());
         return on_board(slot);
@@ -728,7 +770,7 @@ struct Pipeline::Impl {
       offload_rec->perf.beat(monotonic_ns());
       if (params_gen.load(std::memory_order_acquire) != gen) {
         p = current_params(gen);
-        (void)sifter.set_options(make_sift_options(cfg, p));
+        if (sifter) (void)sifter->set_options(make_sift_options(cfg, p));
         (void)searcher.set_options(make_search_options(cfg, p));
       }
       Nanos now = monotonic_ns();
@@ -1013,7 +1055,8 @@ Result<std::unique_ptr<Pipeline>> Pipeline::create(const config::Config& cfg, Ta
   auto sender = net::Sender::open(make_endpoint(cfg));
   if (!sender) return std::unexpected(sender.error().context("output"));
   m.sender.emplace(std::move(*sender));
-  const bool remote = cfg.offload.mode == config::OffloadMode::remote;
+  const bool remote = cfg.offload.mode != config::OffloadMode::local;
+  const bool remote_search = cfg.offload.mode == config::OffloadMode::remote_search;
   std::shared_ptr<dds::Participant> participant;  // one per process and domain: results and offload share it
   if (cfg.dds.enabled || remote) {
     auto p = dds::Participant::open(cfg.dds);
@@ -1027,19 +1070,21 @@ Result<std::unique_ptr<Pipeline>> Pipeline::create(const config::Config& cfg, Ta
     RS_LOG(info, "dds", "publishing results on \"%s\" (domain %d)", cfg.dds.topic.c_str(), cfg.dds.domain_id);
   }
   if (remote) {
-    auto link = dds::WorkerLink::open(participant);
+    auto link = dds::WorkerLink::open(participant, remote_search ? dds::WorkerRole::searcher : dds::WorkerRole::sifter);
     if (!link) return std::unexpected(link.error().context("offload"));
     m.offload_link.emplace(std::move(*link));
-    // Lossless and short: a full queue means every worker has its fill in flight, and the segment stage then keeps
-    // the segment on board instead of waiting.
-    config::ThreadSpec spec = t.segment;
+    m.offload_descriptors = remote_search;
+    // Lossless and short: a full queue means every worker has its fill in flight, and the segment stage (the search
+    // stage in remote-search) then keeps the segment on board instead of waiting.
+    config::ThreadSpec spec = remote_search ? t.sift : t.segment;
     spec.queue_kind = config::QueueKind::lossless;
     spec.queue_depth = 2;
     m.to_offload = std::make_unique<Edge<JobToken>>(spec);
     spec = t.search;
     spec.queue_kind = config::QueueKind::lossless;
     m.from_offload = std::make_unique<Edge<JobToken>>(spec);
-    RS_LOG(info, "offload", "SIFT + search on remote workers (domain %d, deadline %d ms, %d in flight per worker)",
+    RS_LOG(info, "offload", "%s (domain %d, deadline %d ms, %d in flight per worker)",
+           remote_search ? "SIFT on board, search on remote searchers" : "SIFT + search on remote workers",
            cfg.dds.domain_id, cfg.offload.deadline_ms, cfg.offload.max_in_flight);
   }
 

@@ -1,13 +1,16 @@
-// `rangesift worker --config FILE`: a remote SIFT + search worker over DDS. Takes segments from
-// "rt/rangesift/segments" (best-effort, freshest wins), runs our SIFT and the database search with the
-// configuration's [sift]/[search] settings, and answers with a Detection on "rt/rangesift/worker_results" whose
-// writer asserts liveliness (lease dds::kWorkerLeaseNs), so the daemon side sees a dead worker (docs/dds.md).
-// Segments addressed to another worker (the topic's key) are skipped; 0 = any worker.
+// `rangesift worker --config FILE`: a remote worker over DDS, in the role its file's [offload] mode names.
+// SIFT + search (any mode but "remote-search"): takes segments from "rt/rangesift/segments" (best-effort, freshest
+// wins), runs our SIFT and the database search with the configuration's [sift]/[search] settings, and answers with a
+// Detection on "rt/rangesift/worker_results". Searcher ("remote-search"): takes descriptors from
+// "rt/rangesift/descriptors", searches the database, answers on "rt/rangesift/search_results". The results writer
+// asserts liveliness (lease dds::kWorkerLeaseNs), so the daemon side sees a dead worker (docs/dds.md). Samples
+// addressed to another worker (the topic's key) are skipped; 0 = any worker.
 #include <signal.h>
 
 #include <cstdio>
 #include <memory>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -15,6 +18,7 @@
 #include "config/config.hpp"
 #include "daemon/stage_options.hpp"
 #include "db/database.hpp"
+#include "dds/descriptors.hpp"
 #include "dds/detections.hpp"
 #include "dds/segments.hpp"
 #include "search/searcher.hpp"
@@ -33,10 +37,54 @@ bool stop_requested(const sigset_t& set) {
   return sigtimedwait(&set, nullptr, &zero) > 0;
 }
 
+// The fields a result copies from the segment it answers (a segment or its descriptors).
+template <class In>
+net::ResultDatagram answer_for(const In& in, std::uint64_t sequence) {
+  net::ResultDatagram d;
+  d.sequence = sequence;
+  d.sid = in.sid;
+  d.frame_id = in.frame_id;
+  d.box_x = in.box_x;
+  d.box_y = in.box_y;
+  d.box_w = in.box_w;
+  d.box_h = in.box_h;
+  d.range_mm = in.range_mm;
+  d.scale = in.scale;
+  d.t_capture_ns = in.t_capture_ns;
+  d.flags = in.flags;
+  return d;
+}
+
+void search_into(search::Searcher& searcher, const sift::Features& features, net::ResultDatagram& d) {
+  d.descriptors = static_cast<std::uint32_t>(features.size());
+  if (auto rec = searcher.process(features)) {
+    d.object_id = rec->object_id;
+    d.runner_up_id = rec->runner_up_id;
+    d.votes = rec->votes;
+    d.runner_up_votes = rec->runner_up_votes;
+    if (rec->object_id >= 0) d.flags |= net::kRecognised;
+  }
+}
+
+// A descriptor sample as the Searcher's query (buffers reused); only x, y of a keypoint travel, which is all the
+// search reads. The reader has checked the sizes against `count`.
+void features_from(const dds::DescriptorSample& in, sift::Features& f) {
+  f.clear();
+  f.descriptors.assign(in.descriptors.begin(), in.descriptors.end());
+  f.keypoints.resize(in.count);
+  for (std::size_t k = 0; k < in.count; ++k) {
+    f.keypoints[k] = sift::Keypoint{};
+    f.keypoints[k].x = in.xy[2 * k];
+    f.keypoints[k].y = in.xy[2 * k + 1];
+  }
+}
+
 }  // namespace
 
 void register_worker(CLI::App& app, int& exit_code) {
-  auto* cmd = app.add_subcommand("worker", "remote SIFT + search over DDS: segments in, detections out (docs/dds.md)");
+  auto* cmd = app.add_subcommand("worker",
+                                 "remote SIFT + search over DDS: segments in, detections out; with [offload] mode = "
+                                 "\"remote-search\" a searcher: descriptors in (docs/dds.md)");
   struct Args {
     std::string config = "/etc/rangesift/rangesift.toml";
     double seconds = 0;
@@ -86,60 +134,77 @@ void register_worker(CLI::App& app, int& exit_code) {
       exit_code = 1;
       return;
     }
-    auto segments = dds::SegmentReader::open(*participant, std::string(dds::kSegmentsTopic));
-    auto results = dds::DetectionWriter::open(*participant, std::string(dds::kWorkerResultsTopic), dds::kWorkerLeaseNs);
-    if (!segments || !results) {
-      std::fprintf(stderr, "rangesift worker: %s\n",
-                   (!segments ? segments.error() : results.error()).message().c_str());
+    // The role is the file's: a searcher has a topic pair of its own, so no daemon takes it for a SIFT worker.
+    const bool searcher_role = cfg->offload.mode == config::OffloadMode::remote_search;
+    const std::string in_topic(searcher_role ? dds::kDescriptorsTopic : dds::kSegmentsTopic);
+    const std::string out_topic(searcher_role ? dds::kSearchResultsTopic : dds::kWorkerResultsTopic);
+    std::optional<dds::SegmentReader> segments;
+    std::optional<dds::DescriptorReader> descriptors;
+    Status opened;
+    if (searcher_role) {
+      auto r = dds::DescriptorReader::open(*participant, in_topic);
+      if (r)
+        descriptors.emplace(std::move(*r));
+      else
+        opened = std::unexpected(r.error());
+    } else {
+      auto r = dds::SegmentReader::open(*participant, in_topic);
+      if (r)
+        segments.emplace(std::move(*r));
+      else
+        opened = std::unexpected(r.error());
+    }
+    auto results = dds::DetectionWriter::open(*participant, out_topic, dds::kWorkerLeaseNs);
+    if (!opened || !results) {
+      std::fprintf(stderr, "rangesift worker: %s\n", (!opened ? opened.error() : results.error()).message().c_str());
       exit_code = 1;
       return;
     }
     // The daemon addresses each segment to one worker by this id (its results writer's GUID, which it discovers).
     const std::uint64_t self = results->endpoint_id();
-    std::fprintf(stderr, "rangesift worker: id %016llx, domain %d, segments from \"%s\", results to \"%s\"\n",
-                 static_cast<unsigned long long>(self), cfg->dds.domain_id, dds::kSegmentsTopic.data(),
-                 dds::kWorkerResultsTopic.data());
+    std::fprintf(stderr, "rangesift worker: id %016llx (%s), domain %d, %s from \"%s\", results to \"%s\"\n",
+                 static_cast<unsigned long long>(self), searcher_role ? "searcher" : "SIFT + search",
+                 cfg->dds.domain_id, searcher_role ? "descriptors" : "segments", in_topic.c_str(), out_topic.c_str());
     const Nanos end = a->seconds > 0 ? monotonic_ns() + static_cast<Nanos>(a->seconds * 1e9) : 0;
     std::vector<dds::SegmentSample> batch;
+    std::vector<dds::DescriptorSample> desc_batch;
     sift::Features features;
-    std::uint64_t sequence = 0;
+    std::uint64_t sequence = 0, bad_seen = 0;
+    auto publish = [&](net::ResultDatagram& d) {
+      d.t_publish_ns = monotonic_ns();
+      const std::string_view name = d.object_id >= 0 ? database->object_name(d.object_id) : std::string_view();
+      if (auto st = results->publish(d, name); !st) {
+        std::fprintf(stderr, "rangesift worker: segment %llu: %s\n", static_cast<unsigned long long>(d.sid),
+                     st.error().message().c_str());
+      }
+    };
     exit_code = 0;
     while (!stop_requested(stop_set) && (end == 0 || monotonic_ns() < end)) {
-      if (auto st = segments->take(batch, 100'000'000); !st) {
+      const Status st = searcher_role ? descriptors->take(desc_batch, 100'000'000) : segments->take(batch, 100'000'000);
+      if (!st) {
         std::fprintf(stderr, "rangesift worker: %s\n", st.error().message().c_str());
         exit_code = 1;
         return;
       }
+      if (searcher_role && descriptors->bad() != bad_seen) {
+        bad_seen = descriptors->bad();
+        std::fprintf(stderr, "rangesift worker: refused a descriptor sample (%llu so far): %s\n",
+                     static_cast<unsigned long long>(bad_seen), descriptors->last_problem().c_str());
+      }
+      for (auto& in : desc_batch) {
+        if (in.worker != 0 && in.worker != self) continue;  // another searcher's
+        net::ResultDatagram d = answer_for(in, sequence++);
+        features_from(in, features);
+        search_into(searcher, features, d);
+        publish(d);
+      }
       for (auto& seg : batch) {
         if (seg.worker != 0 && seg.worker != self) continue;  // another worker's
         const cv::Mat img(static_cast<int>(seg.height), static_cast<int>(seg.width), CV_8UC1, seg.pixels.data());
-        net::ResultDatagram d;
-        d.sequence = sequence++;
-        d.sid = seg.sid;
-        d.frame_id = seg.frame_id;
-        d.box_x = seg.box_x;
-        d.box_y = seg.box_y;
-        d.box_w = seg.box_w;
-        d.box_h = seg.box_h;
-        d.range_mm = seg.range_mm;
-        d.scale = seg.scale;
-        d.t_capture_ns = seg.t_capture_ns;
-        d.flags = seg.flags;
+        net::ResultDatagram d = answer_for(seg, sequence++);
         if (!sifter.process(img, features)) features.clear();  // too small or odd: an empty result, still answered
-        d.descriptors = static_cast<std::uint32_t>(features.size());
-        if (auto rec = searcher.process(features)) {
-          d.object_id = rec->object_id;
-          d.runner_up_id = rec->runner_up_id;
-          d.votes = rec->votes;
-          d.runner_up_votes = rec->runner_up_votes;
-          if (rec->object_id >= 0) d.flags |= net::kRecognised;
-        }
-        d.t_publish_ns = monotonic_ns();
-        const std::string_view name = d.object_id >= 0 ? database->object_name(d.object_id) : std::string_view();
-        if (auto st = results->publish(d, name); !st) {
-          std::fprintf(stderr, "rangesift worker: segment %llu: %s\n", static_cast<unsigned long long>(seg.sid),
-                       st.error().message().c_str());
-        }
+        search_into(searcher, features, d);
+        publish(d);
       }
     }
   });
