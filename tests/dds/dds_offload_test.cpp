@@ -3,6 +3,8 @@
 // is created here and deleted in TearDown. rangesiftd runs in the robot's namespace with [offload] mode = "remote".
 // The test also subscribes to the segments topic, so it sees exactly which segments went to which worker, runs our
 // SIFT + search on each itself (the on-board result for that input) and compares with the UDP datagram of that SID.
+// [offload] remote-search likewise with `rangesift worker`s as searchers: the test subscribes to the descriptors
+// topic and searches each segment's descriptors itself.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -15,6 +17,7 @@
 #include "daemon/stage_options.hpp"
 #include "daemon_harness.hpp"
 #include "db/database.hpp"
+#include "dds/descriptors.hpp"
 #include "dds/segments.hpp"
 #include "net/protocol.hpp"
 #include "net/udp.hpp"
@@ -31,20 +34,33 @@ const std::string kIp = "/usr/sbin/ip";
 
 int sh(const std::string& cmd) { return std::system((cmd + " >/dev/null 2>&1").c_str()); }
 
-// What the test sees from the robot's namespace: segments on DDS (with their addressed worker) and UDP results.
+// What the test sees from the robot's namespace: segments or descriptors on DDS (with their addressed worker) and
+// UDP results.
 struct Observer {
   struct Seen {
     dds::SegmentSample seg;
     Nanos at = 0;
   };
-  std::map<std::uint64_t, Seen> segments;                         // by SID
+  struct SeenDescriptors {
+    dds::DescriptorSample desc;
+    Nanos at = 0;
+  };
+  struct Sent {
+    std::uint64_t worker = 0;
+    Nanos at = 0;  // first seen
+  };
+  std::map<std::uint64_t, Seen> segments;                         // by SID (remote)
+  std::map<std::uint64_t, SeenDescriptors> descriptors;           // by SID (remote-search)
+  std::map<std::uint64_t, Sent> sent;                             // by SID, either topic: first addressee
   std::map<std::uint64_t, std::vector<net::ResultDatagram>> udp;  // by SID: more than one = published twice
   std::optional<net::Receiver> rx;
   std::optional<dds::SegmentReader> reader;
+  std::optional<dds::DescriptorReader> desc_reader;
 
   void pump(int ms) {
     const Nanos end = monotonic_ns() + static_cast<Nanos>(ms) * 1'000'000;
     std::vector<dds::SegmentSample> batch;
+    std::vector<dds::DescriptorSample> desc_batch;
     std::array<std::uint8_t, 2048> buf{};
     while (monotonic_ns() < end) {
       for (int i = 0; i < 64; ++i) {
@@ -53,15 +69,24 @@ struct Observer {
         auto dg = net::decode(std::span<const std::uint8_t>(buf.data(), *n));
         if (dg) udp[dg->sid].push_back(*dg);
       }
-      if (reader->take(batch, 1'000'000)) {
-        for (auto& s : batch) segments.try_emplace(s.sid, Seen{std::move(s), monotonic_ns()});
+      if (reader && reader->take(batch, 1'000'000)) {
+        for (auto& s : batch) {
+          sent.try_emplace(s.sid, Sent{s.worker, monotonic_ns()});
+          segments.try_emplace(s.sid, Seen{std::move(s), monotonic_ns()});
+        }
+      }
+      if (desc_reader && desc_reader->take(desc_batch, 1'000'000)) {
+        for (auto& s : desc_batch) {
+          sent.try_emplace(s.sid, Sent{s.worker, monotonic_ns()});
+          descriptors.try_emplace(s.sid, SeenDescriptors{std::move(s), monotonic_ns()});
+        }
       }
     }
   }
   // SIDs sent before `until` without exactly one UDP result.
   [[nodiscard]] std::vector<std::uint64_t> unanswered(Nanos until) const {
     std::vector<std::uint64_t> out;
-    for (const auto& [sid, s] : segments) {
+    for (const auto& [sid, s] : sent) {
       auto it = udp.find(sid);
       if (s.at < until && (it == udp.end() || it->second.size() != 1)) out.push_back(sid);
     }
@@ -75,6 +100,10 @@ struct Observer {
 
 class Offload : public ::testing::Test {
  protected:
+  // [offload] mode of the daemon and of the workers' files: "remote" (SIFT + search workers) or "remote-search".
+  std::string mode_ = "remote";
+  std::map<std::string, std::string> extra_env_;  // for the daemon and the workers alike
+
   void SetUp() override {
     if (!dds::available()) GTEST_SKIP() << "built without Cyclone DDS";
     if (!rangesift::testing::enter_private_netns()) GTEST_SKIP() << "no private network namespace";
@@ -100,7 +129,8 @@ class Offload : public ::testing::Test {
   void start_daemon(int domain) {
     run_.emplace("offload", 9);
     domain_ = domain;
-    run_->env["RANGESIFT__OFFLOAD__MODE"] = "\"remote\"";
+    run_->env["RANGESIFT__OFFLOAD__MODE"] = "\"" + mode_ + "\"";
+    for (auto& [k, v] : extra_env_) run_->env[k] = v;
     run_->env["RANGESIFT__OFFLOAD__DEADLINE_MS"] = std::to_string(kDeadlineMs);
     run_->env["RANGESIFT__DDS__DOMAIN_ID"] = std::to_string(domain);
     run_->env["RANGESIFT__DDS__INTERFACES"] = "[\"br0\"]";
@@ -111,23 +141,33 @@ class Offload : public ::testing::Test {
     envp.push_back(nullptr);
     auto cfg = config::load_file(kDemoConfig, envp.data());
     ASSERT_TRUE(cfg) << cfg.error().message();
-    ASSERT_EQ(cfg->offload.mode, config::OffloadMode::remote);
+    const bool search_only = mode_ == "remote-search";
+    ASSERT_EQ(cfg->offload.mode, search_only ? config::OffloadMode::remote_search : config::OffloadMode::remote);
     cfg_ = *cfg;
     auto rx = net::Receiver::open(daemon::make_endpoint(*cfg));
     ASSERT_TRUE(rx) << rx.error().message();
     obs_.rx.emplace(std::move(*rx));
     auto participant = dds::Participant::open(cfg->dds);
     ASSERT_TRUE(participant) << participant.error().message();
-    auto reader = dds::SegmentReader::open(*participant, std::string(dds::kSegmentsTopic));
-    ASSERT_TRUE(reader) << reader.error().message();
-    obs_.reader.emplace(std::move(*reader));
+    if (search_only) {
+      auto reader = dds::DescriptorReader::open(*participant, std::string(dds::kDescriptorsTopic));
+      ASSERT_TRUE(reader) << reader.error().message();
+      obs_.desc_reader.emplace(std::move(*reader));
+    } else {
+      auto reader = dds::SegmentReader::open(*participant, std::string(dds::kSegmentsTopic));
+      ASSERT_TRUE(reader) << reader.error().message();
+      obs_.reader.emplace(std::move(*reader));
+    }
     daemon_.emplace(std::vector<std::string>{kDaemon, "--config", kDemoConfig}, run_->env, run_->dir + "/d.out",
                     run_->dir + "/d.err");
   }
   // Worker `i` (1, 2) in its namespace; returns its index in workers_.
   std::size_t start_worker(int i) {
-    const std::map<std::string, std::string> env{{"RANGESIFT__DDS__DOMAIN_ID", std::to_string(domain_)},
-                                                 {"RANGESIFT__DDS__INTERFACES", "[\"eth0\"]"}};
+    // The worker's role is its own file's [offload] mode: the daemon's.
+    std::map<std::string, std::string> env{{"RANGESIFT__DDS__DOMAIN_ID", std::to_string(domain_)},
+                                           {"RANGESIFT__DDS__INTERFACES", "[\"eth0\"]"},
+                                           {"RANGESIFT__OFFLOAD__MODE", "\"" + mode_ + "\""}};
+    for (auto& [k, v] : extra_env_) env[k] = v;
     const std::string err = dir_ + "/w" + std::to_string(workers_.size()) + ".err";
     workers_.push_back(std::make_unique<Subprocess>(
         std::vector<std::string>{kIp, "netns", "exec", namespaces_[static_cast<std::size_t>(i - 1)], kCli, "worker",
@@ -148,6 +188,7 @@ class Offload : public ::testing::Test {
     for (auto& e : worker_err_) s += "\n" + e + ":\n" + read_file(e);
     return s;
   }
+  void killed_workers_case(int domain);
   void stop_daemon() {
     daemon_->signal(SIGTERM);
     EXPECT_EQ(daemon_->wait(5000), 0) << diagnostics();
@@ -217,8 +258,10 @@ TEST_F(Offload, TwoWorkersShareTheSegmentsAndAnswerAsOnBoardProcessing) {
               json.substr(json.find("\"offload_workers\"")).substr(0, 200).c_str());
 }
 
-TEST_F(Offload, KilledWorkersLoseNoSegmentAndTheBoardTakesOverWithoutRestart) {
-  ASSERT_NO_FATAL_FAILURE(start_daemon(32));
+// One worker killed mid-run: no segment without its one result beyond deadline + lease; all killed: on board, same
+// daemon; a new worker: segments go out again. For either mode (the fixture's mode_).
+void Offload::killed_workers_case(int domain) {
+  ASSERT_NO_FATAL_FAILURE(start_daemon(domain));
   const std::size_t w1 = start_worker(1);
   const std::size_t w2 = start_worker(2);
   ASSERT_TRUE(eventually([&] { return stat("offload_workers") == 2; }, 20000)) << diagnostics();
@@ -232,7 +275,7 @@ TEST_F(Offload, KilledWorkersLoseNoSegmentAndTheBoardTakesOverWithoutRestart) {
   obs_.pump(3000);
   EXPECT_EQ(stat("offload_workers"), 1) << "lease 1 s";
   std::size_t to_killed = 0;
-  for (auto& [sid, s] : obs_.segments) to_killed += s.seg.worker == id1 && s.at < kill1 ? 1 : 0;
+  for (auto& [sid, s] : obs_.sent) to_killed += s.worker == id1 && s.at < kill1 ? 1 : 0;
   EXPECT_GT(to_killed, 0u);
   // Every segment sent up to deadline + lease + slack before now has its one result.
   auto lost = obs_.unanswered(monotonic_ns() - 1'500'000'000);
@@ -264,9 +307,11 @@ TEST_F(Offload, KilledWorkersLoseNoSegmentAndTheBoardTakesOverWithoutRestart) {
   const std::string json = status(run_->socket);
   EXPECT_TRUE(daemon_->running());
   stop_daemon();
-  std::printf("%zu segments seen (%zu to the first killed worker); %s\n", obs_.segments.size(), to_killed,
-              json.substr(json.find("\"offload_workers\"")).substr(0, 200).c_str());
+  std::printf("%s: %zu segments seen (%zu to the first killed worker); %s\n", mode_.c_str(), obs_.sent.size(),
+              to_killed, json.substr(json.find("\"offload_workers\"")).substr(0, 200).c_str());
 }
+
+TEST_F(Offload, KilledWorkersLoseNoSegmentAndTheBoardTakesOverWithoutRestart) { killed_workers_case(32); }
 
 TEST_F(Offload, ShapedLinksDoNotStallTheOnboardPipeline) {
   ASSERT_NO_FATAL_FAILURE(start_daemon(33));
@@ -311,6 +356,83 @@ TEST_F(Offload, ShapedLinksDoNotStallTheOnboardPipeline) {
               fusion_shaped, results_before, results_shaped,
               json.substr(json.find("\"offload_workers\"")).substr(0, 200).c_str());
 }
+
+// [offload] remote-search: SIFT on board, descriptors to `rangesift worker`s whose files say "remote-search"
+// (searchers). The geometry check is on, so the keypoint positions that travel with the descriptors matter too.
+class RemoteSearch : public Offload {
+ protected:
+  RemoteSearch() {
+    mode_ = "remote-search";
+    extra_env_["RANGESIFT__SEARCH__VERIFY_GEOMETRY"] = "true";
+  }
+};
+
+TEST_F(RemoteSearch, TwoSearchersAnswerAsOnBoardSearchOfTheSameDescriptors) {
+  ASSERT_NO_FATAL_FAILURE(start_daemon(35));
+  ASSERT_TRUE(cfg_.search.verify_geometry);
+  start_worker(1);
+  start_worker(2);
+  ASSERT_TRUE(eventually([&] { return stat("offload_workers") == 2; }, 20000)) << diagnostics();
+  obs_.pump(6000);
+  const std::string json = status(run_->socket);
+  stop_daemon();
+
+  auto database = db::Database::open(cfg_.search.database);
+  ASSERT_TRUE(database) << database.error().message();
+  search::Searcher searcher(*database, daemon::make_search_options(cfg_, config::runtime_params(cfg_)));
+  std::set<std::uint64_t> addressed;
+  std::size_t compared = 0, differing = 0, recognised = 0, with_descriptors = 0;
+  sift::Features features;
+  for (auto& [sid, s] : obs_.descriptors) {
+    const dds::DescriptorSample& in = s.desc;
+    addressed.insert(in.worker);
+    ASSERT_EQ(in.descriptors.size(), std::size_t{in.count} * sift::kDescriptorBytes);
+    ASSERT_EQ(in.xy.size(), std::size_t{in.count} * 2);
+    auto it = obs_.udp.find(sid);
+    if (it == obs_.udp.end()) continue;
+    const net::ResultDatagram& d = it->second.front();
+    // The on-board search of the very descriptors (and positions) that went out.
+    features.clear();
+    features.descriptors = in.descriptors;
+    features.keypoints.resize(in.count);
+    for (std::size_t k = 0; k < in.count; ++k) {
+      features.keypoints[k].x = in.xy[2 * k];
+      features.keypoints[k].y = in.xy[2 * k + 1];
+    }
+    auto rec = searcher.process(features);
+    ASSERT_TRUE(rec) << rec.error().message();
+    ++compared;
+    recognised += rec->object_id >= 0 ? 1 : 0;
+    with_descriptors += in.count > 0 ? 1 : 0;
+    const bool same = d.object_id == rec->object_id && d.runner_up_id == rec->runner_up_id && d.votes == rec->votes &&
+                      d.runner_up_votes == rec->runner_up_votes && d.descriptors == in.count &&
+                      ((d.flags & net::kRecognised) != 0) == (rec->object_id >= 0) &&
+                      (d.flags & net::kGeometryChecked) != 0 && d.box_x == in.box_x && d.box_w == in.box_w &&
+                      d.frame_id == in.frame_id;
+    if (!same) {
+      ++differing;
+      ADD_FAILURE() << "sid " << sid << ": datagram object " << d.object_id << " votes " << d.votes << " runner-up "
+                    << d.runner_up_id << "/" << d.runner_up_votes << " descriptors " << d.descriptors << " flags "
+                    << d.flags << "; on board object " << rec->object_id << " votes " << rec->votes << " runner-up "
+                    << rec->runner_up_id << "/" << rec->runner_up_votes << " descriptors " << in.count;
+    }
+  }
+  EXPECT_GE(compared, 20u) << json << diagnostics();
+  EXPECT_GT(with_descriptors, 0u) << "segments with descriptors went out";
+  EXPECT_GT(recognised, 0u) << "some of them recognised (the comparison covers a hit, not only misses)";
+  EXPECT_EQ(differing, 0u);
+  EXPECT_EQ(addressed.size(), 2u) << "both searchers got descriptors (least-loaded)";
+  EXPECT_FALSE(addressed.contains(0));
+  EXPECT_TRUE(obs_.segments.empty()) << "remote-search sends no segment images";
+  EXPECT_EQ(obs_.duplicated(), 0u);
+  EXPECT_GT(json_number(json, "offload_results"), 0) << json;
+  EXPECT_EQ(json_number(json, "offload_send_failures"), 0) << json;
+  std::printf("%zu descriptor samples seen on DDS, %zu compared with on-board search (%zu recognised); %s\n",
+              obs_.descriptors.size(), compared, recognised,
+              json.substr(json.find("\"offload_workers\"")).substr(0, 200).c_str());
+}
+
+TEST_F(RemoteSearch, KilledSearchersFallBackToOnBoardSearchWithoutRestart) { killed_workers_case(36); }
 
 }  // namespace
 }  // namespace rangesift::test
