@@ -1,8 +1,9 @@
-// Segment round trip over DDS to `rangesift worker` processes vs the same SIFT + search in this process, on loopback
-// inside a private network namespace. Rows: on board; 1 and 2 workers; each with netem delays 0/5/20 ms on lo where
-// the kernel has netem (rows it cannot shape are reported as such). Per row: sequential round trips (one segment in
-// flight: latency p50/p99/max) and a pipelined run (2 in flight per worker: segments per second), as ratios to on
-// board. `--smoke`: a few segments, 1 worker, no shaping (CTest bench_dds_smoke).
+// Round trips over DDS to `rangesift worker` processes vs the same work in this process, on loopback inside a private
+// network namespace: segments to SIFT + search workers ([offload] remote) and a segment's descriptors to searchers
+// ([offload] remote-search). Rows: on board (SIFT + search, SIFT only, search only); 1, 2 and 4 workers of each role;
+// each with netem delays 0/5/20 ms on lo where the kernel has netem (rows it cannot shape are reported as such). Per
+// row: sequential round trips (one in flight: latency p50/p99/max) and a pipelined run (2 in flight per worker: per
+// second), as ratios to on board. `--smoke`: a few segments, 1 worker of each role, no shaping (CTest bench_dds_smoke).
 #include <fcntl.h>
 #include <sched.h>
 #include <signal.h>
@@ -39,6 +40,7 @@ using rangesift::Nanos;
 
 struct Stats {
   double p50_ms = 0, p99_ms = 0, max_ms = 0, per_s = 0;
+  double write_p50_ms = 0;  // of the dds_write alone (the sender's own cost)
   std::size_t n = 0, lost = 0;
 };
 
@@ -77,14 +79,14 @@ bool lo_up() { return unshare(CLONE_NEWNET) == 0 && std::system("ip link set lo 
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app("bench_dds: segment round trip over DDS to rangesift workers vs on board");
+  CLI::App app("bench_dds: segment and descriptor round trips over DDS to rangesift workers vs on board");
   std::string cli, config_path;
   int segments = 200;
   bool smoke = false;
   app.add_option("--cli", cli, "path of the rangesift CLI (runs `rangesift worker`)")->required();
   app.add_option("--config", config_path, "configuration (demo.toml): database, [sift], [search]")->required();
   app.add_option("--segments", segments, "segments per row");
-  app.add_flag("--smoke", smoke, "a few segments, 1 worker, no shaping");
+  app.add_flag("--smoke", smoke, "a few segments, 1 worker of each role, no shaping");
   CLI11_PARSE(app, argc, argv);
   if (smoke) segments = 5;
   if (!lo_up()) {
@@ -119,7 +121,7 @@ int main(int argc, char** argv) {
   rangesift::sift::Sifter sifter(rangesift::daemon::make_sift_options(*cfg, params));
   rangesift::search::Searcher searcher(*database, rangesift::daemon::make_search_options(*cfg, params));
   rangesift::sift::Features features;
-  std::vector<Nanos> local;
+  std::vector<Nanos> local, local_sift, local_search;
   for (int i = 0; i < 5; ++i) {  // warm-up, as the workers get theirs
     (void)sifter.process(small, features);
     (void)searcher.process(features);
@@ -128,19 +130,28 @@ int main(int argc, char** argv) {
   for (int i = 0; i < segments; ++i) {
     const Nanos t0 = monotonic_ns();
     (void)sifter.process(small, features);
+    const Nanos t1 = monotonic_ns();
     (void)searcher.process(features);
-    local.push_back(monotonic_ns() - t0);
+    const Nanos t2 = monotonic_ns();
+    local.push_back(t2 - t0);
+    local_sift.push_back(t1 - t0);
+    local_search.push_back(t2 - t1);
   }
-  const Stats on_board = summarise(local, 0, segments / (static_cast<double>(monotonic_ns() - l0) / 1e9));
+  const double l_s = static_cast<double>(monotonic_ns() - l0) / 1e9;
+  const Stats on_board = summarise(local, 0, segments / l_s);
+  const Stats on_board_sift = summarise(local_sift, 0, 0);
+  const Stats on_board_search = summarise(local_search, 0, 0);
 
   auto participant = rangesift::dds::Participant::open(cfg->dds);
   if (!participant) {
     std::fprintf(stderr, "bench_dds: %s\n", participant.error().message().c_str());
     return 1;
   }
-  auto link = rangesift::dds::WorkerLink::open(*participant);
-  if (!link) {
-    std::fprintf(stderr, "bench_dds: %s\n", link.error().message().c_str());
+  // One link per role, as the daemon's offload stage opens in "remote" and in "remote-search".
+  auto seg_link = rangesift::dds::WorkerLink::open(*participant, rangesift::dds::WorkerRole::sifter);
+  auto desc_link = rangesift::dds::WorkerLink::open(*participant, rangesift::dds::WorkerRole::searcher);
+  if (!seg_link || !desc_link) {
+    std::fprintf(stderr, "bench_dds: %s\n", (!seg_link ? seg_link.error() : desc_link.error()).message().c_str());
     return 1;
   }
   rangesift::dds::SegmentSample seg;
@@ -149,26 +160,49 @@ int main(int argc, char** argv) {
   seg.box_w = small.cols;
   seg.box_h = small.rows;
   seg.pixels.assign(small.datastart, small.dataend);
+  // The same segment's descriptors and keypoint positions, as the offload stage sends them in remote-search.
+  (void)sifter.process(small, features);
+  rangesift::dds::DescriptorSample desc;
+  desc.box_w = small.cols;
+  desc.box_h = small.rows;
+  desc.count = static_cast<std::uint32_t>(features.size());
+  desc.descriptors = features.descriptors;
+  for (const auto& k : features.keypoints) {
+    desc.xy.push_back(k.x);
+    desc.xy.push_back(k.y);
+  }
   std::uint64_t sid = 1;
   std::vector<rangesift::net::ResultDatagram> answers;
 
-  // Sends `n` segments round-robin over `ids`, at most `window` unanswered; a segment unanswered for 1 s counts lost.
-  auto run = [&](const std::vector<std::uint64_t>& ids, int n, int window) {
+  // Sends `n` samples round-robin over `ids`, at most `window` unanswered; a sample unanswered for 1 s counts lost.
+  auto run = [&](rangesift::dds::WorkerLink& link, const std::vector<std::uint64_t>& ids, int n, int window) {
+    const bool descriptors = link.role() == rangesift::dds::WorkerRole::searcher;
     std::vector<std::pair<std::uint64_t, Nanos>> flying;
-    std::vector<Nanos> rtt;
+    std::vector<Nanos> rtt, writes;
     std::size_t lost = 0;
     int sent = 0;
     const Nanos t_start = monotonic_ns();
     while (sent < n || !flying.empty()) {
       while (sent < n && static_cast<int>(flying.size()) < window) {
-        seg.sid = sid++;
-        seg.worker = ids[static_cast<std::size_t>(sent) % ids.size()];
-        (void)link->send(seg);
-        flying.emplace_back(seg.sid, monotonic_ns());
+        const std::uint64_t worker = ids[static_cast<std::size_t>(sent) % ids.size()];
+        const std::uint64_t this_sid = sid++;
+        // Timed from before the write: dds_write of a fragmented sample can last as long as the remote work.
+        const Nanos t_send = monotonic_ns();
+        if (descriptors) {
+          desc.sid = this_sid;
+          desc.worker = worker;
+          (void)link.send(desc);
+        } else {
+          seg.sid = this_sid;
+          seg.worker = worker;
+          (void)link.send(seg);
+        }
+        writes.push_back(monotonic_ns() - t_send);
+        flying.emplace_back(this_sid, t_send);
         ++sent;
       }
       answers.clear();
-      (void)link->take(answers, 2'000'000);
+      (void)link.take(answers, 2'000'000);
       const Nanos now = monotonic_ns();
       for (const auto& a : answers) {
         auto it = std::find_if(flying.begin(), flying.end(), [&](const auto& f) { return f.first == a.sid; });
@@ -181,59 +215,91 @@ int main(int argc, char** argv) {
       lost += static_cast<std::size_t>(flying.end() - gone);
       flying.erase(gone, flying.end());
     }
-    return summarise(rtt, lost,
-                     static_cast<double>(rtt.size()) / (static_cast<double>(monotonic_ns() - t_start) / 1e9));
+    Stats st =
+        summarise(rtt, lost, static_cast<double>(rtt.size()) / (static_cast<double>(monotonic_ns() - t_start) / 1e9));
+    st.write_p50_ms = summarise(writes, 0, 0).p50_ms;
+    return st;
   };
 
-  std::printf("segment %dx%d (%zu bytes), %d segments per row, on loopback in a private netns\n", small.cols,
-              small.rows, seg.pixels.size(), segments);
-  std::printf("%-28s %9s %9s %9s %11s %9s %6s\n", "row", "p50 ms", "p99 ms", "max ms", "p50/board", "seg/s", "lost");
-  std::printf("%-28s %9.2f %9.2f %9.2f %11.2f %9.1f %6zu\n", "on board (this process)", on_board.p50_ms,
-              on_board.p99_ms, on_board.max_ms, 1.0, on_board.per_s, std::size_t{0});
-  std::vector<pid_t> pids;
-  const int max_workers = smoke ? 1 : 2;
+  std::printf(
+      "segment %dx%d (%zu bytes); its %u descriptors: %zu bytes + %zu bytes of positions; %d per row; "
+      "loopback in a private netns\n",
+      small.cols, small.rows, seg.pixels.size(), desc.count, desc.descriptors.size(), desc.xy.size() * sizeof(float),
+      segments);
+  std::printf("%-34s %9s %9s %9s %11s %9s %6s %9s\n", "row", "p50 ms", "p99 ms", "max ms", "p50/board", "seg/s", "lost",
+              "write ms");
+  auto row = [&](const char* name, const Stats& st, double per_s, std::size_t lost) {
+    std::printf("%-34s %9.2f %9.2f %9.2f %11.2f %9.1f %6zu %9.3f\n", name, st.p50_ms, st.p99_ms, st.max_ms,
+                st.p50_ms / on_board.p50_ms, per_s, lost, st.write_p50_ms);
+  };
+  row("on board SIFT + search", on_board, on_board.per_s, 0);
+  row("on board SIFT only", on_board_sift, 1e3 / on_board_sift.p50_ms, 0);
+  row("on board search only", on_board_search, 1e3 / on_board_search.p50_ms, 0);
+  const std::vector<int> counts = smoke ? std::vector<int>{1} : std::vector<int>{1, 2, 4};
   const std::vector<int> delays = smoke ? std::vector<int>{0} : std::vector<int>{0, 5, 20};
-  std::vector<std::uint64_t> ids;
   int rc = 0;
-  for (int w = 1; w <= max_workers; ++w) {
-    pids.push_back(spawn({cli, "worker", "--config", config_path, "--seconds", "600"}));
-    const Nanos until = monotonic_ns() + 20'000'000'000;
-    do {
-      link->live_workers(ids);
-      usleep(20'000);
-    } while (static_cast<int>(ids.size()) < w && monotonic_ns() < until);
-    if (static_cast<int>(ids.size()) < w) {
-      std::fprintf(stderr, "bench_dds: worker %d not live after 20 s\n", w);
-      rc = 1;
-      break;
-    }
-    usleep(300'000);                           // the segments writer matched to the new worker's reader too
-    (void)run(ids, std::min(segments, 5), 1);  // warm-up
-    for (int d : delays) {
-      const bool shaped =
-          d == 0 ||
-          std::system(
-              ("tc qdisc replace dev lo root netem delay " + std::to_string(d) + "ms >/dev/null 2>&1").c_str()) == 0;
-      char name[64];
-      std::snprintf(name, sizeof name, "%d worker(s), netem %d ms", w, d);
-      if (!shaped) {
-        std::printf("%-28s (not run: this kernel has no netem qdisc)\n", name);
-        continue;
+  std::vector<Stats> seg_rows, desc_rows;  // netem 0 rows, per worker count
+  for (rangesift::dds::WorkerLink* link : {&*seg_link, &*desc_link}) {
+    const bool descriptors = link->role() == rangesift::dds::WorkerRole::searcher;
+    // A worker's role is its file's [offload] mode; the spawned workers inherit this environment.
+    if (descriptors) setenv("RANGESIFT__OFFLOAD__MODE", "\"remote-search\"", 1);
+    std::vector<pid_t> pids;
+    std::vector<std::uint64_t> ids;
+    for (int w : counts) {
+      while (static_cast<int>(pids.size()) < w)
+        pids.push_back(spawn({cli, "worker", "--config", config_path, "--seconds", "900"}));
+      const Nanos until = monotonic_ns() + 20'000'000'000;
+      do {
+        link->live_workers(ids);
+        usleep(20'000);
+      } while (static_cast<int>(ids.size()) < w && monotonic_ns() < until);
+      if (static_cast<int>(ids.size()) < w) {
+        std::fprintf(stderr, "bench_dds: %d %s not live after 20 s\n", w, descriptors ? "searchers" : "workers");
+        rc = 1;
+        break;
       }
-      const Stats seq = run(ids, segments, 1);
-      const Stats pipe = run(ids, segments, 2 * w);
-      std::printf("%-28s %9.2f %9.2f %9.2f %11.2f %9.1f %6zu\n", name, seq.p50_ms, seq.p99_ms, seq.max_ms,
-                  seq.p50_ms / on_board.p50_ms, pipe.per_s, seq.lost + pipe.lost);
-      if (seq.n == 0) rc = 1;
-      if (d != 0) (void)std::system("tc qdisc del dev lo root >/dev/null 2>&1");
+      usleep(300'000);                                      // the writer matched to the new workers' readers too
+      (void)run(*link, ids, std::min(segments, 5) * w, 1);  // warm-up, every worker
+      for (int d : delays) {
+        const bool shaped =
+            d == 0 ||
+            std::system(
+                ("tc qdisc replace dev lo root netem delay " + std::to_string(d) + "ms >/dev/null 2>&1").c_str()) == 0;
+        char name[64];
+        std::snprintf(name, sizeof name, "%d %s, netem %d ms", w, descriptors ? "searcher(s) desc" : "worker(s) seg",
+                      d);
+        if (!shaped) {
+          std::printf("%-34s (not run: this kernel has no netem qdisc)\n", name);
+          continue;
+        }
+        const Stats seq = run(*link, ids, segments, 1);
+        const Stats pipe = run(*link, ids, segments, 2 * w);
+        row(name, seq, pipe.per_s, seq.lost + pipe.lost);
+        if (d == 0) (descriptors ? desc_rows : seg_rows).push_back(seq);
+        if (seq.n == 0) rc = 1;
+        if (d != 0) (void)std::system("tc qdisc del dev lo root >/dev/null 2>&1");
+      }
     }
-  }
-  for (pid_t p : pids) {
-    if (p > 0) {
-      kill(p, SIGTERM);
-      waitpid(p, nullptr, 0);
+    for (pid_t p : pids) {
+      if (p > 0) {
+        kill(p, SIGTERM);
+        waitpid(p, nullptr, 0);
+      }
     }
+    unsetenv("RANGESIFT__OFFLOAD__MODE");
   }
-  std::printf("seg/s: pipelined, 2 segments in flight per worker (on board: one thread, back to back)\n");
+  std::printf(
+      "seg/s: pipelined, 2 in flight per worker (on board: one thread, back to back; SIFT/search only: "
+      "1 / p50); write ms: p50 of the dds_write call alone, inside the round trip\n");
+  // remote-search's segment latency is the on-board SIFT plus the descriptor round trip: side by side with the
+  // segment round trip and with all on board.
+  for (std::size_t i = 0; i < std::min(seg_rows.size(), desc_rows.size()); ++i) {
+    const double rs = on_board_sift.p50_ms + desc_rows[i].p50_ms;
+    std::printf(
+        "%d worker(s), p50: remote-search (board SIFT %.2f + desc round trip %.2f) %.2f ms = %.2f x on board,"
+        " %.2f x remote; desc/seg round trip %.2f\n",
+        counts[i], on_board_sift.p50_ms, desc_rows[i].p50_ms, rs, rs / on_board.p50_ms, rs / seg_rows[i].p50_ms,
+        desc_rows[i].p50_ms / seg_rows[i].p50_ms);
+  }
   return rc;
 }
