@@ -3,6 +3,11 @@
 rangesift_test(test_dds SOURCES dds_test.cpp ${PROJECT_SOURCE_DIR}/tests/drivers/netns.cpp
                LIBS rangesift_dds rangesift_config)
 target_include_directories(test_dds PRIVATE ${PROJECT_SOURCE_DIR}/tests/drivers)
+if(RANGESIFT_WITH_DDS)
+  # The idlc types and Cyclone's C API: a malformed sample written past our writer's checks, to test the reader's.
+  target_link_libraries(test_dds PRIVATE rangesift_dds_types CycloneDDS::ddsc)
+  target_compile_definitions(test_dds PRIVATE RANGESIFT_RAW_DDS=1)
+endif()
 
 if(TARGET rangesiftd)
   rangesift_test(test_dds_daemon SOURCES dds_daemon_test.cpp ${PROJECT_SOURCE_DIR}/tests/drivers/netns.cpp

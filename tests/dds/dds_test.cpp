@@ -9,6 +9,11 @@
 #include <thread>
 
 #include "config/config.hpp"
+#if defined(RANGESIFT_RAW_DDS)
+#include <dds/dds.h>
+
+#include "Descriptors.h"  // idlc output (build tree)
+#endif
 #include "dds/descriptors.hpp"
 #include "dds/detections.hpp"
 #include "dds/participant.hpp"
@@ -260,6 +265,63 @@ TEST(DescriptorTopic, SizesAreCheckedBothWaysAndASampleRoundTripsEveryField) {
   EXPECT_EQ(got[0], s);
   EXPECT_EQ(r->bad(), 0u);
 }
+
+#if defined(RANGESIFT_RAW_DDS)
+// A sample whose sequences do not fit its count, written with Cyclone's C API (our writer refuses to): the reader
+// drops it before copying anything, counts it and keeps the reason; a good sample after it still arrives.
+TEST(DescriptorTopic, ReaderDropsASampleWhoseSizesDoNotFitItsCount) {
+  if (!private_network()) GTEST_SKIP() << "no private network namespace";
+  auto p = dds::Participant::open(loopback(14));
+  ASSERT_TRUE(p) << p.error().message();
+  auto r = dds::DescriptorReader::open(*p, std::string(dds::kDescriptorsTopic));
+  ASSERT_TRUE(r) << r.error().message();
+  auto good_writer = dds::DescriptorWriter::open(*p, std::string(dds::kDescriptorsTopic));
+  ASSERT_TRUE(good_writer) << good_writer.error().message();
+  const dds_entity_t topic = dds_find_topic(DDS_FIND_SCOPE_PARTICIPANT, (*p)->handle(),
+                                            std::string(dds::kDescriptorsTopic).c_str(), nullptr, DDS_SECS(1));
+  ASSERT_GT(topic, 0) << dds_strretcode(topic);
+  dds_qos_t* qos = dds_create_qos();
+  dds_qset_reliability(qos, DDS_RELIABILITY_BEST_EFFORT, 0);
+  const dds_data_representation_id_t xcdr1 = DDS_DATA_REPRESENTATION_XCDR1;
+  dds_qset_data_representation(qos, 1, &xcdr1);
+  const dds_entity_t raw = dds_create_writer((*p)->handle(), topic, qos, nullptr);
+  dds_delete_qos(qos);
+  ASSERT_GT(raw, 0) << dds_strretcode(raw);
+  dds_publication_matched_status_t st{};
+  for (int i = 0; i < 200 && (st.current_count == 0 || r->matched_writers() < 2); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    (void)dds_get_publication_matched_status(raw, &st);
+  }
+  ASSERT_EQ(st.current_count, 1u);
+
+  std::vector<std::uint8_t> bytes(10, 1);
+  std::vector<float> xy(1000, 0.5F);
+  rangesift_msgs_msg_dds__Descriptors_ bad{};
+  bad.sid = 5;
+  bad.count = 500;
+  bad.descriptors._buffer = bytes.data();
+  bad.descriptors._length = bad.descriptors._maximum = static_cast<std::uint32_t>(bytes.size());
+  bad.descriptors._release = false;
+  bad.xy._buffer = xy.data();
+  bad.xy._length = bad.xy._maximum = static_cast<std::uint32_t>(xy.size());
+  bad.xy._release = false;
+  ASSERT_EQ(dds_write(raw, &bad), DDS_RETCODE_OK);
+  dds::DescriptorSample good;
+  good.sid = 6;
+  ASSERT_TRUE(good_writer->publish(good));  // count 0, empty sequences: consistent
+
+  std::vector<dds::DescriptorSample> got, batch;
+  for (int i = 0; i < 100 && (got.empty() || r->bad() == 0); ++i) {
+    ASSERT_TRUE(r->take(batch, 20'000'000));
+    got.insert(got.end(), batch.begin(), batch.end());
+  }
+  EXPECT_EQ(r->bad(), 1u);
+  EXPECT_EQ(r->last_problem(), "segment 5: 10 descriptor bytes for 500 descriptors");
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_EQ(got[0].sid, 6u);
+  dds_delete(raw);
+}
+#endif
 
 TEST(DetectionTopic, ParticipantRefusesABadConfigurationWithItsText) {
   if (!dds::available()) GTEST_SKIP() << "built without Cyclone DDS";
