@@ -313,6 +313,28 @@ void Offload::killed_workers_case(int domain) {
 
 TEST_F(Offload, KilledWorkersLoseNoSegmentAndTheBoardTakesOverWithoutRestart) { killed_workers_case(32); }
 
+// A worker that stalls (SIGSTOP) past its lease is dropped like a dead one; once it runs again (SIGCONT) it is
+// live again and gets segments, without a restart of either side.
+TEST_F(Offload, StalledWorkerIsDroppedAndUsedAgainOnceItResumes) {
+  ASSERT_NO_FATAL_FAILURE(start_daemon(37));
+  const std::size_t w = start_worker(1);
+  ASSERT_TRUE(eventually([&] { return stat("offload_workers") == 1 && stat("offload_results") > 0; }, 20000))
+      << diagnostics();
+  workers_[w]->signal(SIGSTOP);
+  EXPECT_TRUE(eventually([&] { return stat("offload_workers") == 0; }, 5000)) << "lease 1 s\n" << diagnostics();
+  const double on_board = stat("results");
+  obs_.pump(1000);
+  EXPECT_GT(stat("results"), on_board) << "on board while the worker is stopped";
+  workers_[w]->signal(SIGCONT);
+  EXPECT_TRUE(eventually([&] { return stat("offload_workers") == 1; }, 10000)) << diagnostics();
+  const double results0 = stat("offload_results");
+  EXPECT_TRUE(eventually([&] { return stat("offload_results") > results0 + 5; }, 10000)) << status(run_->socket) << "\n"
+                                                                                         << diagnostics();
+  obs_.pump(500);
+  EXPECT_EQ(obs_.duplicated(), 0u);
+  stop_daemon();
+}
+
 TEST_F(Offload, ShapedLinksDoNotStallTheOnboardPipeline) {
   ASSERT_NO_FATAL_FAILURE(start_daemon(33));
   start_worker(1);
