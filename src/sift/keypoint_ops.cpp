@@ -9,6 +9,7 @@ namespace rangesift::sift {
 namespace {
 
 constexpr int kMaxInterpSteps = 5;
+static_assert(kRefineRowReach > kMaxInterpSteps + 1, "refinement reads beyond the rows the search waits for");
 constexpr float kOriSigmaFactor = 1.5f;  // orientation window: Gaussian of 1.5 sigma
 constexpr float kOriRadiusFactor = 3.f * kOriSigmaFactor;
 constexpr float kOriPeakRatio = 0.8f;

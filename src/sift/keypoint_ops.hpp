@@ -34,6 +34,9 @@ struct RefineParams {
 // Quadratic fit in (x, y, scale) with at most 5 one-pixel moves in x and y (the layer stays, as in VLFeat);
 // rejects offsets >= 1.5, low contrast, edges and moves into the border. `dog` holds S+2 images; (layer, r, c)
 // is the detected extremum. Returns false when rejected.
+// Rows below the detected one that refine_extremum may read (kMaxInterpSteps one-row moves, then the 3x3x3
+// neighbourhood).
+inline constexpr int kRefineRowReach = 5 + 1 + 1;
 bool refine_extremum(std::span<const Plane> dog, const RefineParams& params, int layer, int r, int c, Candidate& out);
 
 // The raw orientation histogram of a window: for y in [y0, y1], x in [x0, x1] adds wtab[y - r + rad] *

@@ -145,8 +145,10 @@ class Sifter::Impl {
   // Images first..S+2 of an octave (from image first - 1) as one top-to-bottom sweep: a band of image i's rows is
   // made as soon as the rows of image i - 1 within its kernel radius exist, so each blur reads rows the previous one
   // has just written (still in cache) instead of streaming whole images through memory. Same arithmetic per pixel
-  // as whole-image blurs.
-  void blur_sweep(const Kernels& kn, int first, bool with_dog) {
+  // as whole-image blurs. After each step, on_band(rows) is told how many rows of every image (and DoG) exist, so
+  // the extremum search can follow the sweep while the DoG rows are still in cache.
+  template <class OnBand>
+  void blur_sweep(const Kernels& kn, int first, bool with_dog, OnBand&& on_band) {
     constexpr int kBand = 8;  // rows per step of the first blur
     const int last = opt_.intervals + 2;
     const int w = gauss_[static_cast<std::size_t>(first - 1)].width();
@@ -168,6 +170,29 @@ class Sifter::Impl {
         kn.gaussian_blur_rows(gauss_[ui - 1], gauss_[ui], kernel, scratch_, with_dog ? &dog_[ui - 1] : nullptr,
                               done[ui], limit);
         done[ui] = limit;
+      }
+      on_band(done[static_cast<std::size_t>(last)]);
+    }
+  }
+
+  // The extremum search of one row y of octave o over every layer: the extrema refinement keeps, and the mask
+  // keeps, appended to candidates_.
+  void detect_row(const Kernels& kn, const RefineParams& params, const cv::Mat& mask, int o, float to_input,
+                  float origin, float threshold, int w, int y) {
+    for (int layer = 1; layer <= opt_.intervals; ++layer) {
+      xs_.clear();
+      kn.find_extrema_row(dog_[static_cast<std::size_t>(layer - 1)], dog_[static_cast<std::size_t>(layer)],
+                          dog_[static_cast<std::size_t>(layer + 1)], y, kImageBorder, w - kImageBorder, threshold, xs_);
+      for (int x : xs_) {
+        Candidate cand;
+        if (!refine_extremum(dog_, params, layer, y, x, cand)) continue;
+        cand.octave = o;
+        if (!mask.empty()) {
+          const int mx = std::clamp(static_cast<int>(cand.x * to_input + origin + 0.5f), 0, mask.cols - 1);
+          const int my = std::clamp(static_cast<int>(cand.y * to_input + origin + 0.5f), 0, mask.rows - 1);
+          if (mask.at<std::uint8_t>(my, mx) == 0) continue;
+        }
+        candidates_.push_back(cand);
       }
     }
   }
@@ -284,40 +309,36 @@ class Sifter::Impl {
         }
         first_blur = 3;
       }
+      const std::size_t first_candidate = candidates_.size();
+      const int w = gauss_[0].width(), h = gauss_[0].height();
+      const float to_input = std::ldexp(1.f, base_octave + o);
+      // Row by row over all layers, following the blur sweep: the rows of the S + 2 DoG images a search reads are
+      // those the sweep has just written (still in cache); the layer order is restored below. A row is searched
+      // once the rows its refinement may read exist (kRefineRowReach below it).
+      int next_row = kImageBorder;
+      Nanos detect_ns = 0;
+      auto detect_rows = [&](int ready) {
+        const int end = ready >= h ? h - kImageBorder : std::min(h - kImageBorder, ready - kRefineRowReach);
+        if (next_row >= end) return;
+        const Nanos t0 = monotonic_ns();
+        for (; next_row < end; ++next_row) detect_row(kn, params, mask, o, to_input, origin, threshold, w, next_row);
+        detect_ns += monotonic_ns() - t0;
+      };
       // The DoG comes out of the same pass (one sweep over memory less); skipped octaves need no DoG.
-      blur_sweep(kn, first_blur, o >= skip);
+      if (o >= skip) {
+        blur_sweep(kn, first_blur, true, detect_rows);
+      } else {
+        blur_sweep(kn, first_blur, false, [](int) {});
+      }
       if (o < skip) {
         timing_.scale_space += monotonic_ns() - t;
         continue;
       }
       Nanos t2 = monotonic_ns();
-      timing_.scale_space += t2 - t;
+      timing_.scale_space += t2 - t - detect_ns;
+      timing_.detection += detect_ns;
       t = t2;
 
-      const std::size_t first_candidate = candidates_.size();
-      const int w = gauss_[0].width(), h = gauss_[0].height();
-      const float to_input = std::ldexp(1.f, base_octave + o);
-      // Row by row over all layers, so that the rows of the S + 2 DoG images a search reads stay in cache (layer by
-      // layer would stream the DoG images from memory S times each); the layer order is restored below.
-      for (int y = kImageBorder; y < h - kImageBorder; ++y) {
-        for (int layer = 1; layer <= s; ++layer) {
-          xs_.clear();
-          kn.find_extrema_row(dog_[static_cast<std::size_t>(layer - 1)], dog_[static_cast<std::size_t>(layer)],
-                              dog_[static_cast<std::size_t>(layer + 1)], y, kImageBorder, w - kImageBorder, threshold,
-                              xs_);
-          for (int x : xs_) {
-            Candidate cand;
-            if (!refine_extremum(dog_, params, layer, y, x, cand)) continue;
-            cand.octave = o;
-            if (!mask.empty()) {
-              const int mx = std::clamp(static_cast<int>(cand.x * to_input + origin + 0.5f), 0, mask.cols - 1);
-              const int my = std::clamp(static_cast<int>(cand.y * to_input + origin + 0.5f), 0, mask.rows - 1);
-              if (mask.at<std::uint8_t>(my, mx) == 0) continue;
-            }
-            candidates_.push_back(cand);
-          }
-        }
-      }
       sort_by_layer(first_candidate, s);
       t2 = monotonic_ns();
       timing_.detection += t2 - t;
