@@ -21,10 +21,13 @@ struct GaussKernel {
 // normalised.
 GaussKernel make_gauss_kernel(double sigma);
 
+// Output rows per step of the SIMD blur (KernelScratch::row holds this many padded rows).
+inline constexpr int kBlurRowGroup = 4;
+
 // Scratch a kernel call may use; owned by the caller so warm calls allocate
 // nothing.
 struct KernelScratch {
-  Plane row;  // one padded row (blur)
+  Plane row;  // kBlurRowGroup padded rows (blur), one row (up-sampling)
 };
 
 struct Kernels {

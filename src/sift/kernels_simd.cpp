@@ -98,84 +98,96 @@ void GaussianBlurRows(const Plane& src, Plane& dst, const GaussKernel& kernel, K
     return;
   }
   const float* k = kernel.taps.data();
-  scratch.row.resize(w + 2 * r + n, 1);
-  float* tmp = scratch.row.row(0) + r;  // tmp[-r .. w+r) holds the vertically blurred row with reflected ends
-  const int wv = (w + n - 1) / n * n;   // every pass covers whole vectors (rows are padded)
+  // kBlurRowGroup output rows per step, their vertical pass a column chunk at a time: the chunk of the 2 r +
+  // kBlurRowGroup source rows stays in L1 across the group's rows (a whole row per output row would stream the 2 r + 1
+  // source rows from L2 for every output row).
+  scratch.row.resize(w + 2 * r + n, kBlurRowGroup);
+  const int wv = (w + n - 1) / n * n;  // every pass covers whole vectors (rows are padded)
   const auto k0 = hn::Set(d, k[0]);
   // Four vectors per step: each output pixel is a chain of r dependent multiply-adds, and four independent chains
   // keep the FMA pipeline busy. The per-pixel order of operations is that of one vector at a time.
   const int step4 = 4 * n;
-  std::array<const float*, kMaxRadius + 1> up{}, dn{};
-  for (int y = y0; y < y1; ++y) {
-    const float* centre = src.row(y);
-    for (int t = 1; t <= r; ++t) {
-      up[static_cast<std::size_t>(t)] = src.row(y - t >= 0 ? y - t : Reflect101(y - t, h));
-      dn[static_cast<std::size_t>(t)] = src.row(y + t < h ? y + t : Reflect101(y + t, h));
+  std::array<const float*, 2 * kMaxRadius + kBlurRowGroup> rows{};  // source rows y - r .. y + group - 1 + r
+  for (int y = y0; y < y1; y += kBlurRowGroup) {
+    const int group = std::min(kBlurRowGroup, y1 - y);
+    for (int j = 0; j < group + 2 * r; ++j) {
+      const int yy = y - r + j;
+      rows[static_cast<std::size_t>(j)] = src.row(yy >= 0 && yy < h ? yy : Reflect101(yy, h));
     }
     int x = 0;
     for (; x + step4 <= wv; x += step4) {
-      auto a0 = hn::Mul(k0, hn::LoadU(d, centre + x)), a1 = hn::Mul(k0, hn::LoadU(d, centre + x + n));
-      auto a2 = hn::Mul(k0, hn::LoadU(d, centre + x + 2 * n)), a3 = hn::Mul(k0, hn::LoadU(d, centre + x + 3 * n));
-      for (int t = 1; t <= r; ++t) {
-        const float* u = up[static_cast<std::size_t>(t)] + x;
-        const float* v = dn[static_cast<std::size_t>(t)] + x;
-        const auto kt = hn::Set(d, k[t]);
-        a0 = hn::MulAdd(kt, hn::Add(hn::LoadU(d, u), hn::LoadU(d, v)), a0);
-        a1 = hn::MulAdd(kt, hn::Add(hn::LoadU(d, u + n), hn::LoadU(d, v + n)), a1);
-        a2 = hn::MulAdd(kt, hn::Add(hn::LoadU(d, u + 2 * n), hn::LoadU(d, v + 2 * n)), a2);
-        a3 = hn::MulAdd(kt, hn::Add(hn::LoadU(d, u + 3 * n), hn::LoadU(d, v + 3 * n)), a3);
-      }
-      hn::StoreU(a0, d, tmp + x);
-      hn::StoreU(a1, d, tmp + x + n);
-      hn::StoreU(a2, d, tmp + x + 2 * n);
-      hn::StoreU(a3, d, tmp + x + 3 * n);
-    }
-    for (; x < wv; x += n) {
-      auto acc = hn::Mul(k0, hn::LoadU(d, centre + x));
-      for (int t = 1; t <= r; ++t) {
-        acc = hn::MulAdd(hn::Set(d, k[t]),
-                         hn::Add(hn::LoadU(d, up[static_cast<std::size_t>(t)] + x),
-                                 hn::LoadU(d, dn[static_cast<std::size_t>(t)] + x)),
-                         acc);
-      }
-      hn::StoreU(acc, d, tmp + x);
-    }
-    for (int t = 1; t <= r; ++t) {
-      tmp[-t] = tmp[Reflect101(-t, w)];
-      tmp[w - 1 + t] = tmp[Reflect101(w - 1 + t, w)];
-    }
-    float* o = dst.row(y);
-    float* g = dog ? dog->row(y) : nullptr;
-    x = 0;
-    for (; x + step4 <= wv; x += step4) {
-      const float* c = tmp + x;
-      auto a0 = hn::Mul(k0, hn::LoadU(d, c)), a1 = hn::Mul(k0, hn::LoadU(d, c + n));
-      auto a2 = hn::Mul(k0, hn::LoadU(d, c + 2 * n)), a3 = hn::Mul(k0, hn::LoadU(d, c + 3 * n));
-      for (int t = 1; t <= r; ++t) {
-        const auto kt = hn::Set(d, k[t]);
-        a0 = hn::MulAdd(kt, hn::Add(hn::LoadU(d, c - t), hn::LoadU(d, c + t)), a0);
-        a1 = hn::MulAdd(kt, hn::Add(hn::LoadU(d, c + n - t), hn::LoadU(d, c + n + t)), a1);
-        a2 = hn::MulAdd(kt, hn::Add(hn::LoadU(d, c + 2 * n - t), hn::LoadU(d, c + 2 * n + t)), a2);
-        a3 = hn::MulAdd(kt, hn::Add(hn::LoadU(d, c + 3 * n - t), hn::LoadU(d, c + 3 * n + t)), a3);
-      }
-      hn::StoreU(a0, d, o + x);
-      hn::StoreU(a1, d, o + x + n);
-      hn::StoreU(a2, d, o + x + 2 * n);
-      hn::StoreU(a3, d, o + x + 3 * n);
-      if (g) {
-        hn::StoreU(hn::Sub(a0, hn::LoadU(d, centre + x)), d, g + x);
-        hn::StoreU(hn::Sub(a1, hn::LoadU(d, centre + x + n)), d, g + x + n);
-        hn::StoreU(hn::Sub(a2, hn::LoadU(d, centre + x + 2 * n)), d, g + x + 2 * n);
-        hn::StoreU(hn::Sub(a3, hn::LoadU(d, centre + x + 3 * n)), d, g + x + 3 * n);
+      for (int g = 0; g < group; ++g) {
+        const float* const* up = rows.data() + g + r;  // up[-t]: row y + g - t, up[t]: row y + g + t
+        const float* centre = up[0];
+        auto a0 = hn::Mul(k0, hn::LoadU(d, centre + x)), a1 = hn::Mul(k0, hn::LoadU(d, centre + x + n));
+        auto a2 = hn::Mul(k0, hn::LoadU(d, centre + x + 2 * n)), a3 = hn::Mul(k0, hn::LoadU(d, centre + x + 3 * n));
+        for (int t = 1; t <= r; ++t) {
+          const float* u = up[-t] + x;
+          const float* v = up[t] + x;
+          const auto kt = hn::Set(d, k[t]);
+          a0 = hn::MulAdd(kt, hn::Add(hn::LoadU(d, u), hn::LoadU(d, v)), a0);
+          a1 = hn::MulAdd(kt, hn::Add(hn::LoadU(d, u + n), hn::LoadU(d, v + n)), a1);
+          a2 = hn::MulAdd(kt, hn::Add(hn::LoadU(d, u + 2 * n), hn::LoadU(d, v + 2 * n)), a2);
+          a3 = hn::MulAdd(kt, hn::Add(hn::LoadU(d, u + 3 * n), hn::LoadU(d, v + 3 * n)), a3);
+        }
+        float* tmp = scratch.row.row(g) + r;
+        hn::StoreU(a0, d, tmp + x);
+        hn::StoreU(a1, d, tmp + x + n);
+        hn::StoreU(a2, d, tmp + x + 2 * n);
+        hn::StoreU(a3, d, tmp + x + 3 * n);
       }
     }
     for (; x < wv; x += n) {
-      auto acc = hn::Mul(k0, hn::LoadU(d, tmp + x));
-      for (int t = 1; t <= r; ++t) {
-        acc = hn::MulAdd(hn::Set(d, k[t]), hn::Add(hn::LoadU(d, tmp + x - t), hn::LoadU(d, tmp + x + t)), acc);
+      for (int g = 0; g < group; ++g) {
+        const float* const* up = rows.data() + g + r;
+        auto acc = hn::Mul(k0, hn::LoadU(d, up[0] + x));
+        for (int t = 1; t <= r; ++t) {
+          acc = hn::MulAdd(hn::Set(d, k[t]), hn::Add(hn::LoadU(d, up[-t] + x), hn::LoadU(d, up[t] + x)), acc);
+        }
+        hn::StoreU(acc, d, scratch.row.row(g) + r + x);
       }
-      hn::StoreU(acc, d, o + x);
-      if (g) hn::StoreU(hn::Sub(acc, hn::LoadU(d, centre + x)), d, g + x);
+    }
+    for (int g = 0; g < group; ++g) {
+      float* tmp = scratch.row.row(g) + r;  // tmp[-r .. w+r): the vertically blurred row with reflected ends
+      const float* centre = rows[static_cast<std::size_t>(g + r)];
+      const int yo = y + g;
+      for (int t = 1; t <= r; ++t) {
+        tmp[-t] = tmp[Reflect101(-t, w)];
+        tmp[w - 1 + t] = tmp[Reflect101(w - 1 + t, w)];
+      }
+      float* o = dst.row(yo);
+      float* gd = dog ? dog->row(yo) : nullptr;
+      x = 0;
+      for (; x + step4 <= wv; x += step4) {
+        const float* c = tmp + x;
+        auto a0 = hn::Mul(k0, hn::LoadU(d, c)), a1 = hn::Mul(k0, hn::LoadU(d, c + n));
+        auto a2 = hn::Mul(k0, hn::LoadU(d, c + 2 * n)), a3 = hn::Mul(k0, hn::LoadU(d, c + 3 * n));
+        for (int t = 1; t <= r; ++t) {
+          const auto kt = hn::Set(d, k[t]);
+          a0 = hn::MulAdd(kt, hn::Add(hn::LoadU(d, c - t), hn::LoadU(d, c + t)), a0);
+          a1 = hn::MulAdd(kt, hn::Add(hn::LoadU(d, c + n - t), hn::LoadU(d, c + n + t)), a1);
+          a2 = hn::MulAdd(kt, hn::Add(hn::LoadU(d, c + 2 * n - t), hn::LoadU(d, c + 2 * n + t)), a2);
+          a3 = hn::MulAdd(kt, hn::Add(hn::LoadU(d, c + 3 * n - t), hn::LoadU(d, c + 3 * n + t)), a3);
+        }
+        hn::StoreU(a0, d, o + x);
+        hn::StoreU(a1, d, o + x + n);
+        hn::StoreU(a2, d, o + x + 2 * n);
+        hn::StoreU(a3, d, o + x + 3 * n);
+        if (gd) {
+          hn::StoreU(hn::Sub(a0, hn::LoadU(d, centre + x)), d, gd + x);
+          hn::StoreU(hn::Sub(a1, hn::LoadU(d, centre + x + n)), d, gd + x + n);
+          hn::StoreU(hn::Sub(a2, hn::LoadU(d, centre + x + 2 * n)), d, gd + x + 2 * n);
+          hn::StoreU(hn::Sub(a3, hn::LoadU(d, centre + x + 3 * n)), d, gd + x + 3 * n);
+        }
+      }
+      for (; x < wv; x += n) {
+        auto acc = hn::Mul(k0, hn::LoadU(d, tmp + x));
+        for (int t = 1; t <= r; ++t) {
+          acc = hn::MulAdd(hn::Set(d, k[t]), hn::Add(hn::LoadU(d, tmp + x - t), hn::LoadU(d, tmp + x + t)), acc);
+        }
+        hn::StoreU(acc, d, o + x);
+        if (gd) hn::StoreU(hn::Sub(acc, hn::LoadU(d, centre + x)), d, gd + x);
+      }
     }
   }
 }
