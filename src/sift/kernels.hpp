@@ -51,6 +51,11 @@ struct Kernels {
   // <= all). Appends to `xs` in increasing order.
   void (*find_extrema_row)(const Plane& prev, const Plane& cur, const Plane& next, int y, int x0, int x1,
                            float threshold, std::vector<int>& xs);
+  // find_extrema_row for every layer 1..layers of one row at once: dog holds layers + 2 planes, xs[l - 1] receives
+  // layer l's columns. The SIMD version takes each plane's 3x3 maximum and minimum once for the (up to) three layers
+  // that read it.
+  void (*find_extrema_layers_row)(const Plane* dog, int layers, int y, int x0, int x1, float threshold,
+                                  std::vector<int>* xs);
   // Adds the window's samples into the (guarded) descriptor histogram.
   void (*descriptor_accumulate)(const Plane& mag, const Plane& ori, const DescriptorGeometry& g,
                                 DescriptorScratch& scratch, float* hist);

@@ -150,6 +150,11 @@ void find_extrema_row(const Plane& prev, const Plane& cur, const Plane& next, in
   }
 }
 
+void find_extrema_layers_row(const Plane* dog, int layers, int y, int x0, int x1, float threshold,
+                             std::vector<int>* xs) {
+  for (int l = 1; l <= layers; ++l) find_extrema_row(dog[l - 1], dog[l], dog[l + 1], y, x0, x1, threshold, xs[l - 1]);
+}
+
 void descriptor_accumulate(const Plane& mag, const Plane& ori, const DescriptorGeometry& g, DescriptorScratch& scratch,
                            float* hist) {
   descriptor_accumulate_scalar(mag, ori, g, scratch, hist);
@@ -194,6 +199,7 @@ const Kernels& scalar_kernels() {
                                    subtract,
                                    gradient_polar,
                                    find_extrema_row,
+                                   find_extrema_layers_row,
                                    descriptor_accumulate,
                                    orientation_histogram_scalar,
                                    gaussian_blur_rows};

@@ -298,6 +298,56 @@ void FindExtremaRow(const Plane& prev, const Plane& cur, const Plane& next, int 
   }
 }
 
+void FindExtremaLayersRow(const Plane* dog, int layers, int y, int x0, int x1, float threshold, std::vector<int>* xs) {
+  // Per vector of columns, planes in order: plane p's 3x3 maximum and minimum (its centre included, which leaves
+  // "v >= every neighbour" unchanged) are taken once and kept for layers p - 1, p and p + 1, instead of each layer
+  // loading its three planes' 27 values.
+  const hn::ScalableTag<float> d;
+  const int n = static_cast<int>(hn::Lanes(d));
+  const auto thr = hn::Set(d, threshold);
+  const auto zero = hn::Zero(d);
+  alignas(64) float flags[64];  // up to 2048-bit vectors
+  for (int x = x0; x < x1; x += n) {
+    const auto in_range = hn::FirstN(d, static_cast<std::size_t>(x1 - x));
+    auto plane_max = [&](int p, auto& hi, auto& lo) {
+      const float* rows[3] = {dog[p].row(y - 1) + x, dog[p].row(y) + x, dog[p].row(y + 1) + x};
+      hi = hn::Max(hn::LoadU(d, rows[1] - 1), hn::LoadU(d, rows[1] + 1));
+      lo = hn::Min(hn::LoadU(d, rows[1] - 1), hn::LoadU(d, rows[1] + 1));
+      const auto c = hn::LoadU(d, rows[1]);
+      hi = hn::Max(hi, c);
+      lo = hn::Min(lo, c);
+      for (int r : {0, 2}) {
+        for (int dx = -1; dx <= 1; ++dx) {
+          const auto a = hn::LoadU(d, rows[r] + dx);
+          hi = hn::Max(hi, a);
+          lo = hn::Min(lo, a);
+        }
+      }
+    };
+    auto hi0 = zero, lo0 = zero, hi1 = zero, lo1 = zero, hi2 = zero, lo2 = zero;
+    plane_max(0, hi0, lo0);
+    plane_max(1, hi1, lo1);
+    for (int l = 1; l <= layers; ++l) {
+      plane_max(l + 1, hi2, lo2);
+      const auto v = hn::LoadU(d, dog[l].row(y) + x);
+      const auto hi = hn::Max(hn::Max(hi0, hi1), hi2), lo = hn::Min(hn::Min(lo0, lo1), lo2);
+      const auto is_max = hn::And(hn::Gt(v, zero), hn::Ge(v, hi));
+      const auto is_min = hn::And(hn::Lt(v, zero), hn::Le(v, lo));
+      const auto live = hn::And(hn::And(hn::Gt(hn::Abs(v), thr), in_range), hn::Or(is_max, is_min));
+      if (!hn::AllFalse(d, live)) {
+        hn::StoreU(hn::IfThenElseZero(live, hn::Set(d, 1.f)), d, flags);
+        for (int i = 0; i < n; ++i) {
+          if (flags[i] != 0.f) xs[l - 1].push_back(x + i);
+        }
+      }
+      hi0 = hi1;
+      lo0 = lo1;
+      hi1 = hi2;
+      lo1 = lo2;
+    }
+  }
+}
+
 void DescriptorAccumulate(const Plane& mag, const Plane& ori, const DescriptorGeometry& g, DescriptorScratch& scratch,
                           float* hist) {
   // Two passes per window row. First, a vector of samples at a time: bin coordinates, the magnitude times the
@@ -466,6 +516,7 @@ HWY_EXPORT(GaussianBlurRows);
 HWY_EXPORT(Subtract);
 HWY_EXPORT(GradientPolar);
 HWY_EXPORT(FindExtremaRow);
+HWY_EXPORT(FindExtremaLayersRow);
 HWY_EXPORT(DescriptorAccumulate);
 HWY_EXPORT(OrientationHistogram);
 
@@ -493,6 +544,10 @@ void find_extrema_row(const Plane& prev, const Plane& cur, const Plane& next, in
   HWY_DYNAMIC_DISPATCH(FindExtremaRow)
   (prev, cur, next, y, x0, x1, threshold, xs);
 }
+void find_extrema_layers_row(const Plane* dog, int layers, int y, int x0, int x1, float threshold,
+                             std::vector<int>* xs) {
+  HWY_DYNAMIC_DISPATCH(FindExtremaLayersRow)(dog, layers, y, x0, x1, threshold, xs);
+}
 void descriptor_accumulate(const Plane& mag, const Plane& ori, const DescriptorGeometry& g, DescriptorScratch& scratch,
                            float* hist) {
   HWY_DYNAMIC_DISPATCH(DescriptorAccumulate)(mag, ori, g, scratch, hist);
@@ -503,9 +558,17 @@ void orientation_histogram(const Plane& mag, const Plane& ori, const Orientation
 }  // namespace
 
 const Kernels& simd_kernels() {
-  static constexpr Kernels kSimd{
-      u8_to_float,    upsample2x,       downsample2x,          gaussian_blur,         subtract,
-      gradient_polar, find_extrema_row, descriptor_accumulate, orientation_histogram, gaussian_blur_rows};
+  static constexpr Kernels kSimd{u8_to_float,
+                                 upsample2x,
+                                 downsample2x,
+                                 gaussian_blur,
+                                 subtract,
+                                 gradient_polar,
+                                 find_extrema_row,
+                                 find_extrema_layers_row,
+                                 descriptor_accumulate,
+                                 orientation_histogram,
+                                 gaussian_blur_rows};
   return kSimd;
 }
 

@@ -18,6 +18,7 @@ namespace {
 
 constexpr float kInputBlur = 0.5f;  // assumed blur of the camera image (Lowe)
 constexpr int kMinImageSide = 16;
+constexpr int kMaxIntervals = 10;
 // An octave smaller than this has no pixel left inside the detection border
 // worth a keypoint.
 constexpr int kMinOctaveSide = 2 * kImageBorder + 2;
@@ -37,8 +38,8 @@ Status validate(const SiftOptions& o) {
   if (o.octaves < 0 || o.octaves > 32) {
     return fail(Errc::invalid_argument, fmt("sift: octaves %d out of range [0 (all), 32]", o.octaves));
   }
-  if (o.intervals < 1 || o.intervals > 10) {
-    return fail(Errc::invalid_argument, fmt("sift: intervals %d out of range [1, 10]", o.intervals));
+  if (o.intervals < 1 || o.intervals > kMaxIntervals) {
+    return fail(Errc::invalid_argument, fmt("sift: intervals %d out of range [1, %d]", o.intervals, kMaxIntervals));
   }
   if (!(o.sigma >= 0.6f && o.sigma <= 8.f)) {
     return fail(Errc::invalid_argument, fmt("sift: sigma %g out of range [0.6, 8]", static_cast<double>(o.sigma)));
@@ -135,7 +136,7 @@ class Sifter::Impl {
         opt_.sigma * std::pow(2.f, (static_cast<float>(opt_.intervals) + 1.5f) / static_cast<float>(opt_.intervals));
     for (DescriptorScratch& d : desc_scratch_) sift::reserve(d, max_scale);
     const std::size_t candidates = c.max_candidates > 0 ? c.max_candidates : px / kPixelsPerCandidate;
-    reserve_resident(xs_, static_cast<std::size_t>(w0));
+    for (auto& xs : xs_) reserve_resident(xs, static_cast<std::size_t>(w0));
     reserve_resident(layers_, s);
     reserve_resident(candidates_, candidates);
     reserve_resident(sorted_, candidates);
@@ -180,11 +181,11 @@ class Sifter::Impl {
   // keeps, appended to candidates_.
   void detect_row(const Kernels& kn, const RefineParams& params, const cv::Mat& mask, int o, float to_input,
                   float origin, float threshold, int w, int y) {
-    for (int layer = 1; layer <= opt_.intervals; ++layer) {
-      xs_.clear();
-      kn.find_extrema_row(dog_[static_cast<std::size_t>(layer - 1)], dog_[static_cast<std::size_t>(layer)],
-                          dog_[static_cast<std::size_t>(layer + 1)], y, kImageBorder, w - kImageBorder, threshold, xs_);
-      for (int x : xs_) {
+    const int s = opt_.intervals;
+    for (int l = 0; l < s; ++l) xs_[static_cast<std::size_t>(l)].clear();
+    kn.find_extrema_layers_row(dog_.data(), s, y, kImageBorder, w - kImageBorder, threshold, xs_.data());
+    for (int layer = 1; layer <= s; ++layer) {
+      for (int x : xs_[static_cast<std::size_t>(layer - 1)]) {
         Candidate cand;
         if (!refine_extremum(dog_, params, layer, y, x, cand)) continue;
         cand.octave = o;
@@ -225,7 +226,7 @@ class Sifter::Impl {
     for (const DescriptorScratch& d : desc_scratch_) {
       floats += d.samples.capacity() + d.weights_row.capacity() + d.weights_col.capacity();
     }
-    return floats * sizeof(float) + grey_.total() + xs_.capacity() * sizeof(int) + layers_.capacity() * sizeof(int) +
+    return floats * sizeof(float) + grey_.total() + xs_capacity() * sizeof(int) + layers_.capacity() * sizeof(int) +
            (candidates_.capacity() + sorted_.capacity()) * sizeof(Candidate) + angles_.capacity() * sizeof(Angles) +
            oriented_.capacity() * sizeof(Oriented);
   }
@@ -461,7 +462,12 @@ class Sifter::Impl {
   };
   std::vector<Angles> angles_;
   std::vector<int> layers_;
-  std::vector<int> xs_;
+  std::array<std::vector<int>, kMaxIntervals> xs_;  // extremum columns of one row, per layer
+  [[nodiscard]] std::size_t xs_capacity() const {
+    std::size_t c = 0;
+    for (const auto& xs : xs_) c += xs.capacity();
+    return c;
+  }
   std::vector<Candidate> candidates_;
   std::vector<Candidate> sorted_;  // sort_by_layer's scratch
   std::vector<Oriented> oriented_;

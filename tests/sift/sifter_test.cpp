@@ -172,6 +172,33 @@ TEST(Kernels, ExtremaSimdMatchesScalar) {
   EXPECT_GT(total, 5u);
 }
 
+TEST(Kernels, ExtremaOfAllLayersSimdMatchesScalarPerLayer) {
+  // The all-layers search shares each plane's 3x3 extremes between layers: it must find exactly what the per-layer
+  // scalar search finds, for every layer count (S + 2 planes).
+  Plane p[6];
+  const Kernels& s = scalar_kernels();
+  const Kernels& v = simd_kernels();
+  for (int i = 0; i < 6; ++i) {
+    cv::Mat f = textured(83, 47, 40 + static_cast<unsigned>(i));
+    s.u8_to_float(f.ptr<std::uint8_t>(0), static_cast<std::ptrdiff_t>(f.step[0]), f.cols, f.rows, p[i]);
+    for (int y = 0; y < 47; ++y)
+      for (int x = 0; x < 83; ++x) p[i].row(y)[x] -= 127.f;
+  }
+  for (int layers = 1; layers <= 4; ++layers) {
+    std::size_t total = 0;
+    for (int y = 1; y < 46; ++y) {
+      std::vector<int> got[4], want[4];
+      v.find_extrema_layers_row(p, layers, y, 1, 82, 1.f, got);
+      for (int l = 1; l <= layers; ++l) {
+        s.find_extrema_row(p[l - 1], p[l], p[l + 1], y, 1, 82, 1.f, want[l - 1]);
+        EXPECT_EQ(got[l - 1], want[l - 1]) << "layers " << layers << " layer " << l << " row " << y;
+        total += want[l - 1].size();
+      }
+    }
+    EXPECT_GT(total, 5u) << layers;
+  }
+}
+
 TEST(Kernels, DescriptorHistogramSimdMatchesScalar) {
   // Windows at many positions, angles and scales, some clipped by the image edge: the SIMD histogram (a vector over
   // the orientation bins per sample) must equal the scalar reference's up to rounding.
