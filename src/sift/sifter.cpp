@@ -136,7 +136,8 @@ class Sifter::Impl {
         opt_.sigma * std::pow(2.f, (static_cast<float>(opt_.intervals) + 1.5f) / static_cast<float>(opt_.intervals));
     for (DescriptorScratch& d : desc_scratch_) sift::reserve(d, max_scale);
     const std::size_t candidates = c.max_candidates > 0 ? c.max_candidates : px / kPixelsPerCandidate;
-    for (auto& xs : xs_) reserve_resident(xs, static_cast<std::size_t>(w0));
+    for (int l = 0; l < opt_.intervals; ++l)
+      reserve_resident(xs_[static_cast<std::size_t>(l)], static_cast<std::size_t>(w0));
     reserve_resident(layers_, s);
     reserve_resident(candidates_, candidates);
     reserve_resident(sorted_, candidates);
