@@ -98,84 +98,96 @@ void GaussianBlurRows(const Plane& src, Plane& dst, const GaussKernel& kernel, K
     return;
   }
   const float* k = kernel.taps.data();
-  scratch.row.resize(w + 2 * r + n, 1);
-  float* tmp = scratch.row.row(0) + r;  // tmp[-r .. w+r) holds the vertically blurred row with reflected ends
-  const int wv = (w + n - 1) / n * n;   // every pass covers whole vectors (rows are padded)
+  // kBlurRowGroup output rows per step, their vertical pass a column chunk at a time: the chunk of the 2 r +
+  // kBlurRowGroup source rows stays in L1 across the group's rows (a whole row per output row would stream the 2 r + 1
+  // source rows from L2 for every output row).
+  scratch.row.resize(w + 2 * r + n, kBlurRowGroup);
+  const int wv = (w + n - 1) / n * n;  // every pass covers whole vectors (rows are padded)
   const auto k0 = hn::Set(d, k[0]);
   // Four vectors per step: each output pixel is a chain of r dependent multiply-adds, and four independent chains
   // keep the FMA pipeline busy. The per-pixel order of operations is that of one vector at a time.
   const int step4 = 4 * n;
-  std::array<const float*, kMaxRadius + 1> up{}, dn{};
-  for (int y = y0; y < y1; ++y) {
-    const float* centre = src.row(y);
-    for (int t = 1; t <= r; ++t) {
-      up[static_cast<std::size_t>(t)] = src.row(y - t >= 0 ? y - t : Reflect101(y - t, h));
-      dn[static_cast<std::size_t>(t)] = src.row(y + t < h ? y + t : Reflect101(y + t, h));
+  std::array<const float*, 2 * kMaxRadius + kBlurRowGroup> rows{};  // source rows y - r .. y + group - 1 + r
+  for (int y = y0; y < y1; y += kBlurRowGroup) {
+    const int group = std::min(kBlurRowGroup, y1 - y);
+    for (int j = 0; j < group + 2 * r; ++j) {
+      const int yy = y - r + j;
+      rows[static_cast<std::size_t>(j)] = src.row(yy >= 0 && yy < h ? yy : Reflect101(yy, h));
     }
     int x = 0;
     for (; x + step4 <= wv; x += step4) {
-      auto a0 = hn::Mul(k0, hn::LoadU(d, centre + x)), a1 = hn::Mul(k0, hn::LoadU(d, centre + x + n));
-      auto a2 = hn::Mul(k0, hn::LoadU(d, centre + x + 2 * n)), a3 = hn::Mul(k0, hn::LoadU(d, centre + x + 3 * n));
-      for (int t = 1; t <= r; ++t) {
-        const float* u = up[static_cast<std::size_t>(t)] + x;
-        const float* v = dn[static_cast<std::size_t>(t)] + x;
-        const auto kt = hn::Set(d, k[t]);
-        a0 = hn::MulAdd(kt, hn::Add(hn::LoadU(d, u), hn::LoadU(d, v)), a0);
-        a1 = hn::MulAdd(kt, hn::Add(hn::LoadU(d, u + n), hn::LoadU(d, v + n)), a1);
-        a2 = hn::MulAdd(kt, hn::Add(hn::LoadU(d, u + 2 * n), hn::LoadU(d, v + 2 * n)), a2);
-        a3 = hn::MulAdd(kt, hn::Add(hn::LoadU(d, u + 3 * n), hn::LoadU(d, v + 3 * n)), a3);
-      }
-      hn::StoreU(a0, d, tmp + x);
-      hn::StoreU(a1, d, tmp + x + n);
-      hn::StoreU(a2, d, tmp + x + 2 * n);
-      hn::StoreU(a3, d, tmp + x + 3 * n);
-    }
-    for (; x < wv; x += n) {
-      auto acc = hn::Mul(k0, hn::LoadU(d, centre + x));
-      for (int t = 1; t <= r; ++t) {
-        acc = hn::MulAdd(hn::Set(d, k[t]),
-                         hn::Add(hn::LoadU(d, up[static_cast<std::size_t>(t)] + x),
-                                 hn::LoadU(d, dn[static_cast<std::size_t>(t)] + x)),
-                         acc);
-      }
-      hn::StoreU(acc, d, tmp + x);
-    }
-    for (int t = 1; t <= r; ++t) {
-      tmp[-t] = tmp[Reflect101(-t, w)];
-      tmp[w - 1 + t] = tmp[Reflect101(w - 1 + t, w)];
-    }
-    float* o = dst.row(y);
-    float* g = dog ? dog->row(y) : nullptr;
-    x = 0;
-    for (; x + step4 <= wv; x += step4) {
-      const float* c = tmp + x;
-      auto a0 = hn::Mul(k0, hn::LoadU(d, c)), a1 = hn::Mul(k0, hn::LoadU(d, c + n));
-      auto a2 = hn::Mul(k0, hn::LoadU(d, c + 2 * n)), a3 = hn::Mul(k0, hn::LoadU(d, c + 3 * n));
-      for (int t = 1; t <= r; ++t) {
-        const auto kt = hn::Set(d, k[t]);
-        a0 = hn::MulAdd(kt, hn::Add(hn::LoadU(d, c - t), hn::LoadU(d, c + t)), a0);
-        a1 = hn::MulAdd(kt, hn::Add(hn::LoadU(d, c + n - t), hn::LoadU(d, c + n + t)), a1);
-        a2 = hn::MulAdd(kt, hn::Add(hn::LoadU(d, c + 2 * n - t), hn::LoadU(d, c + 2 * n + t)), a2);
-        a3 = hn::MulAdd(kt, hn::Add(hn::LoadU(d, c + 3 * n - t), hn::LoadU(d, c + 3 * n + t)), a3);
-      }
-      hn::StoreU(a0, d, o + x);
-      hn::StoreU(a1, d, o + x + n);
-      hn::StoreU(a2, d, o + x + 2 * n);
-      hn::StoreU(a3, d, o + x + 3 * n);
-      if (g) {
-        hn::StoreU(hn::Sub(a0, hn::LoadU(d, centre + x)), d, g + x);
-        hn::StoreU(hn::Sub(a1, hn::LoadU(d, centre + x + n)), d, g + x + n);
-        hn::StoreU(hn::Sub(a2, hn::LoadU(d, centre + x + 2 * n)), d, g + x + 2 * n);
-        hn::StoreU(hn::Sub(a3, hn::LoadU(d, centre + x + 3 * n)), d, g + x + 3 * n);
+      for (int g = 0; g < group; ++g) {
+        const float* const* up = rows.data() + g + r;  // up[-t]: row y + g - t, up[t]: row y + g + t
+        const float* centre = up[0];
+        auto a0 = hn::Mul(k0, hn::LoadU(d, centre + x)), a1 = hn::Mul(k0, hn::LoadU(d, centre + x + n));
+        auto a2 = hn::Mul(k0, hn::LoadU(d, centre + x + 2 * n)), a3 = hn::Mul(k0, hn::LoadU(d, centre + x + 3 * n));
+        for (int t = 1; t <= r; ++t) {
+          const float* u = up[-t] + x;
+          const float* v = up[t] + x;
+          const auto kt = hn::Set(d, k[t]);
+          a0 = hn::MulAdd(kt, hn::Add(hn::LoadU(d, u), hn::LoadU(d, v)), a0);
+          a1 = hn::MulAdd(kt, hn::Add(hn::LoadU(d, u + n), hn::LoadU(d, v + n)), a1);
+          a2 = hn::MulAdd(kt, hn::Add(hn::LoadU(d, u + 2 * n), hn::LoadU(d, v + 2 * n)), a2);
+          a3 = hn::MulAdd(kt, hn::Add(hn::LoadU(d, u + 3 * n), hn::LoadU(d, v + 3 * n)), a3);
+        }
+        float* tmp = scratch.row.row(g) + r;
+        hn::StoreU(a0, d, tmp + x);
+        hn::StoreU(a1, d, tmp + x + n);
+        hn::StoreU(a2, d, tmp + x + 2 * n);
+        hn::StoreU(a3, d, tmp + x + 3 * n);
       }
     }
     for (; x < wv; x += n) {
-      auto acc = hn::Mul(k0, hn::LoadU(d, tmp + x));
-      for (int t = 1; t <= r; ++t) {
-        acc = hn::MulAdd(hn::Set(d, k[t]), hn::Add(hn::LoadU(d, tmp + x - t), hn::LoadU(d, tmp + x + t)), acc);
+      for (int g = 0; g < group; ++g) {
+        const float* const* up = rows.data() + g + r;
+        auto acc = hn::Mul(k0, hn::LoadU(d, up[0] + x));
+        for (int t = 1; t <= r; ++t) {
+          acc = hn::MulAdd(hn::Set(d, k[t]), hn::Add(hn::LoadU(d, up[-t] + x), hn::LoadU(d, up[t] + x)), acc);
+        }
+        hn::StoreU(acc, d, scratch.row.row(g) + r + x);
       }
-      hn::StoreU(acc, d, o + x);
-      if (g) hn::StoreU(hn::Sub(acc, hn::LoadU(d, centre + x)), d, g + x);
+    }
+    for (int g = 0; g < group; ++g) {
+      float* tmp = scratch.row.row(g) + r;  // tmp[-r .. w+r): the vertically blurred row with reflected ends
+      const float* centre = rows[static_cast<std::size_t>(g + r)];
+      const int yo = y + g;
+      for (int t = 1; t <= r; ++t) {
+        tmp[-t] = tmp[Reflect101(-t, w)];
+        tmp[w - 1 + t] = tmp[Reflect101(w - 1 + t, w)];
+      }
+      float* o = dst.row(yo);
+      float* gd = dog ? dog->row(yo) : nullptr;
+      x = 0;
+      for (; x + step4 <= wv; x += step4) {
+        const float* c = tmp + x;
+        auto a0 = hn::Mul(k0, hn::LoadU(d, c)), a1 = hn::Mul(k0, hn::LoadU(d, c + n));
+        auto a2 = hn::Mul(k0, hn::LoadU(d, c + 2 * n)), a3 = hn::Mul(k0, hn::LoadU(d, c + 3 * n));
+        for (int t = 1; t <= r; ++t) {
+          const auto kt = hn::Set(d, k[t]);
+          a0 = hn::MulAdd(kt, hn::Add(hn::LoadU(d, c - t), hn::LoadU(d, c + t)), a0);
+          a1 = hn::MulAdd(kt, hn::Add(hn::LoadU(d, c + n - t), hn::LoadU(d, c + n + t)), a1);
+          a2 = hn::MulAdd(kt, hn::Add(hn::LoadU(d, c + 2 * n - t), hn::LoadU(d, c + 2 * n + t)), a2);
+          a3 = hn::MulAdd(kt, hn::Add(hn::LoadU(d, c + 3 * n - t), hn::LoadU(d, c + 3 * n + t)), a3);
+        }
+        hn::StoreU(a0, d, o + x);
+        hn::StoreU(a1, d, o + x + n);
+        hn::StoreU(a2, d, o + x + 2 * n);
+        hn::StoreU(a3, d, o + x + 3 * n);
+        if (gd) {
+          hn::StoreU(hn::Sub(a0, hn::LoadU(d, centre + x)), d, gd + x);
+          hn::StoreU(hn::Sub(a1, hn::LoadU(d, centre + x + n)), d, gd + x + n);
+          hn::StoreU(hn::Sub(a2, hn::LoadU(d, centre + x + 2 * n)), d, gd + x + 2 * n);
+          hn::StoreU(hn::Sub(a3, hn::LoadU(d, centre + x + 3 * n)), d, gd + x + 3 * n);
+        }
+      }
+      for (; x < wv; x += n) {
+        auto acc = hn::Mul(k0, hn::LoadU(d, tmp + x));
+        for (int t = 1; t <= r; ++t) {
+          acc = hn::MulAdd(hn::Set(d, k[t]), hn::Add(hn::LoadU(d, tmp + x - t), hn::LoadU(d, tmp + x + t)), acc);
+        }
+        hn::StoreU(acc, d, o + x);
+        if (gd) hn::StoreU(hn::Sub(acc, hn::LoadU(d, centre + x)), d, gd + x);
+      }
     }
   }
 }
@@ -282,6 +294,56 @@ void FindExtremaRow(const Plane& prev, const Plane& cur, const Plane& next, int 
     hn::StoreU(hn::IfThenElseZero(live, hn::Set(d, 1.f)), d, flags);
     for (int i = 0; i < n; ++i) {
       if (flags[i] != 0.f) xs.push_back(x + i);
+    }
+  }
+}
+
+void FindExtremaLayersRow(const Plane* dog, int layers, int y, int x0, int x1, float threshold, std::vector<int>* xs) {
+  // Per vector of columns, planes in order: plane p's 3x3 maximum and minimum (its centre included, which leaves
+  // "v >= every neighbour" unchanged) are taken once and kept for layers p - 1, p and p + 1, instead of each layer
+  // loading its three planes' 27 values.
+  const hn::ScalableTag<float> d;
+  const int n = static_cast<int>(hn::Lanes(d));
+  const auto thr = hn::Set(d, threshold);
+  const auto zero = hn::Zero(d);
+  alignas(64) float flags[64];  // up to 2048-bit vectors
+  for (int x = x0; x < x1; x += n) {
+    const auto in_range = hn::FirstN(d, static_cast<std::size_t>(x1 - x));
+    auto plane_max = [&](int p, auto& hi, auto& lo) {
+      const float* rows[3] = {dog[p].row(y - 1) + x, dog[p].row(y) + x, dog[p].row(y + 1) + x};
+      hi = hn::Max(hn::LoadU(d, rows[1] - 1), hn::LoadU(d, rows[1] + 1));
+      lo = hn::Min(hn::LoadU(d, rows[1] - 1), hn::LoadU(d, rows[1] + 1));
+      const auto c = hn::LoadU(d, rows[1]);
+      hi = hn::Max(hi, c);
+      lo = hn::Min(lo, c);
+      for (int r : {0, 2}) {
+        for (int dx = -1; dx <= 1; ++dx) {
+          const auto a = hn::LoadU(d, rows[r] + dx);
+          hi = hn::Max(hi, a);
+          lo = hn::Min(lo, a);
+        }
+      }
+    };
+    auto hi0 = zero, lo0 = zero, hi1 = zero, lo1 = zero, hi2 = zero, lo2 = zero;
+    plane_max(0, hi0, lo0);
+    plane_max(1, hi1, lo1);
+    for (int l = 1; l <= layers; ++l) {
+      plane_max(l + 1, hi2, lo2);
+      const auto v = hn::LoadU(d, dog[l].row(y) + x);
+      const auto hi = hn::Max(hn::Max(hi0, hi1), hi2), lo = hn::Min(hn::Min(lo0, lo1), lo2);
+      const auto is_max = hn::And(hn::Gt(v, zero), hn::Ge(v, hi));
+      const auto is_min = hn::And(hn::Lt(v, zero), hn::Le(v, lo));
+      const auto live = hn::And(hn::And(hn::Gt(hn::Abs(v), thr), in_range), hn::Or(is_max, is_min));
+      if (!hn::AllFalse(d, live)) {
+        hn::StoreU(hn::IfThenElseZero(live, hn::Set(d, 1.f)), d, flags);
+        for (int i = 0; i < n; ++i) {
+          if (flags[i] != 0.f) xs[l - 1].push_back(x + i);
+        }
+      }
+      hi0 = hi1;
+      lo0 = lo1;
+      hi1 = hi2;
+      lo1 = lo2;
     }
   }
 }
@@ -454,6 +516,7 @@ HWY_EXPORT(GaussianBlurRows);
 HWY_EXPORT(Subtract);
 HWY_EXPORT(GradientPolar);
 HWY_EXPORT(FindExtremaRow);
+HWY_EXPORT(FindExtremaLayersRow);
 HWY_EXPORT(DescriptorAccumulate);
 HWY_EXPORT(OrientationHistogram);
 
@@ -481,6 +544,10 @@ void find_extrema_row(const Plane& prev, const Plane& cur, const Plane& next, in
   HWY_DYNAMIC_DISPATCH(FindExtremaRow)
   (prev, cur, next, y, x0, x1, threshold, xs);
 }
+void find_extrema_layers_row(const Plane* dog, int layers, int y, int x0, int x1, float threshold,
+                             std::vector<int>* xs) {
+  HWY_DYNAMIC_DISPATCH(FindExtremaLayersRow)(dog, layers, y, x0, x1, threshold, xs);
+}
 void descriptor_accumulate(const Plane& mag, const Plane& ori, const DescriptorGeometry& g, DescriptorScratch& scratch,
                            float* hist) {
   HWY_DYNAMIC_DISPATCH(DescriptorAccumulate)(mag, ori, g, scratch, hist);
@@ -491,9 +558,17 @@ void orientation_histogram(const Plane& mag, const Plane& ori, const Orientation
 }  // namespace
 
 const Kernels& simd_kernels() {
-  static constexpr Kernels kSimd{
-      u8_to_float,    upsample2x,       downsample2x,          gaussian_blur,         subtract,
-      gradient_polar, find_extrema_row, descriptor_accumulate, orientation_histogram, gaussian_blur_rows};
+  static constexpr Kernels kSimd{u8_to_float,
+                                 upsample2x,
+                                 downsample2x,
+                                 gaussian_blur,
+                                 subtract,
+                                 gradient_polar,
+                                 find_extrema_row,
+                                 find_extrema_layers_row,
+                                 descriptor_accumulate,
+                                 orientation_histogram,
+                                 gaussian_blur_rows};
   return kSimd;
 }
 

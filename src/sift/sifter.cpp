@@ -18,6 +18,7 @@ namespace {
 
 constexpr float kInputBlur = 0.5f;  // assumed blur of the camera image (Lowe)
 constexpr int kMinImageSide = 16;
+constexpr int kMaxIntervals = 10;
 // An octave smaller than this has no pixel left inside the detection border
 // worth a keypoint.
 constexpr int kMinOctaveSide = 2 * kImageBorder + 2;
@@ -37,8 +38,8 @@ Status validate(const SiftOptions& o) {
   if (o.octaves < 0 || o.octaves > 32) {
     return fail(Errc::invalid_argument, fmt("sift: octaves %d out of range [0 (all), 32]", o.octaves));
   }
-  if (o.intervals < 1 || o.intervals > 10) {
-    return fail(Errc::invalid_argument, fmt("sift: intervals %d out of range [1, 10]", o.intervals));
+  if (o.intervals < 1 || o.intervals > kMaxIntervals) {
+    return fail(Errc::invalid_argument, fmt("sift: intervals %d out of range [1, %d]", o.intervals, kMaxIntervals));
   }
   if (!(o.sigma >= 0.6f && o.sigma <= 8.f)) {
     return fail(Errc::invalid_argument, fmt("sift: sigma %g out of range [0.6, 8]", static_cast<double>(o.sigma)));
@@ -127,14 +128,16 @@ class Sifter::Impl {
     }
     int radius = initial_kernel_.radius();
     for (const GaussKernel& k : layer_kernels_) radius = std::max(radius, k.radius());
-    // Blur: w + 2 r + lanes; up-sampling: w + 2 + lanes (lanes <= kAlign).
-    scratch_.row.reserve(Plane::capacity_for(static_cast<std::size_t>(w0 + 2 * radius + 2 + Plane::kAlign), 1));
+    // Blur: kBlurRowGroup rows of w + 2 r + lanes; up-sampling: one of w + 2 + lanes (lanes <= kAlign).
+    scratch_.row.reserve(Plane::capacity_for(
+        static_cast<std::size_t>(w0 + 2 * radius + 2 + Plane::kAlign) * kBlurRowGroup, kBlurRowGroup));
     // Refined keypoints have sigma < sigma0 * 2^((S + 1.5) / S) octave pixels (layer <= S, |offset| < 1.5).
     const float max_scale =
         opt_.sigma * std::pow(2.f, (static_cast<float>(opt_.intervals) + 1.5f) / static_cast<float>(opt_.intervals));
     for (DescriptorScratch& d : desc_scratch_) sift::reserve(d, max_scale);
     const std::size_t candidates = c.max_candidates > 0 ? c.max_candidates : px / kPixelsPerCandidate;
-    reserve_resident(xs_, static_cast<std::size_t>(w0));
+    for (int l = 0; l < opt_.intervals; ++l)
+      reserve_resident(xs_[static_cast<std::size_t>(l)], static_cast<std::size_t>(w0));
     reserve_resident(layers_, s);
     reserve_resident(candidates_, candidates);
     reserve_resident(sorted_, candidates);
@@ -145,8 +148,10 @@ class Sifter::Impl {
   // Images first..S+2 of an octave (from image first - 1) as one top-to-bottom sweep: a band of image i's rows is
   // made as soon as the rows of image i - 1 within its kernel radius exist, so each blur reads rows the previous one
   // has just written (still in cache) instead of streaming whole images through memory. Same arithmetic per pixel
-  // as whole-image blurs.
-  void blur_sweep(const Kernels& kn, int first, bool with_dog) {
+  // as whole-image blurs. After each step, on_band(rows) is told how many rows of every image (and DoG) exist, so
+  // the extremum search can follow the sweep while the DoG rows are still in cache.
+  template <class OnBand>
+  void blur_sweep(const Kernels& kn, int first, bool with_dog, OnBand&& on_band) {
     constexpr int kBand = 8;  // rows per step of the first blur
     const int last = opt_.intervals + 2;
     const int w = gauss_[static_cast<std::size_t>(first - 1)].width();
@@ -168,6 +173,29 @@ class Sifter::Impl {
         kn.gaussian_blur_rows(gauss_[ui - 1], gauss_[ui], kernel, scratch_, with_dog ? &dog_[ui - 1] : nullptr,
                               done[ui], limit);
         done[ui] = limit;
+      }
+      on_band(done[static_cast<std::size_t>(last)]);
+    }
+  }
+
+  // The extremum search of one row y of octave o over every layer: the extrema refinement keeps, and the mask
+  // keeps, appended to candidates_.
+  void detect_row(const Kernels& kn, const RefineParams& params, const cv::Mat& mask, int o, float to_input,
+                  float origin, float threshold, int w, int y) {
+    const int s = opt_.intervals;
+    for (int l = 0; l < s; ++l) xs_[static_cast<std::size_t>(l)].clear();
+    kn.find_extrema_layers_row(dog_.data(), s, y, kImageBorder, w - kImageBorder, threshold, xs_.data());
+    for (int layer = 1; layer <= s; ++layer) {
+      for (int x : xs_[static_cast<std::size_t>(layer - 1)]) {
+        Candidate cand;
+        if (!refine_extremum(dog_, params, layer, y, x, cand)) continue;
+        cand.octave = o;
+        if (!mask.empty()) {
+          const int mx = std::clamp(static_cast<int>(cand.x * to_input + origin + 0.5f), 0, mask.cols - 1);
+          const int my = std::clamp(static_cast<int>(cand.y * to_input + origin + 0.5f), 0, mask.rows - 1);
+          if (mask.at<std::uint8_t>(my, mx) == 0) continue;
+        }
+        candidates_.push_back(cand);
       }
     }
   }
@@ -199,7 +227,7 @@ class Sifter::Impl {
     for (const DescriptorScratch& d : desc_scratch_) {
       floats += d.samples.capacity() + d.weights_row.capacity() + d.weights_col.capacity();
     }
-    return floats * sizeof(float) + grey_.total() + xs_.capacity() * sizeof(int) + layers_.capacity() * sizeof(int) +
+    return floats * sizeof(float) + grey_.total() + xs_capacity() * sizeof(int) + layers_.capacity() * sizeof(int) +
            (candidates_.capacity() + sorted_.capacity()) * sizeof(Candidate) + angles_.capacity() * sizeof(Angles) +
            oriented_.capacity() * sizeof(Oriented);
   }
@@ -284,40 +312,36 @@ class Sifter::Impl {
         }
         first_blur = 3;
       }
+      const std::size_t first_candidate = candidates_.size();
+      const int w = gauss_[0].width(), h = gauss_[0].height();
+      const float to_input = std::ldexp(1.f, base_octave + o);
+      // Row by row over all layers, following the blur sweep: the rows of the S + 2 DoG images a search reads are
+      // those the sweep has just written (still in cache); the layer order is restored below. A row is searched
+      // once the rows its refinement may read exist (kRefineRowReach below it).
+      int next_row = kImageBorder;
+      Nanos detect_ns = 0;
+      auto detect_rows = [&](int ready) {
+        const int end = ready >= h ? h - kImageBorder : std::min(h - kImageBorder, ready - kRefineRowReach);
+        if (next_row >= end) return;
+        const Nanos t0 = monotonic_ns();
+        for (; next_row < end; ++next_row) detect_row(kn, params, mask, o, to_input, origin, threshold, w, next_row);
+        detect_ns += monotonic_ns() - t0;
+      };
       // The DoG comes out of the same pass (one sweep over memory less); skipped octaves need no DoG.
-      blur_sweep(kn, first_blur, o >= skip);
+      if (o >= skip) {
+        blur_sweep(kn, first_blur, true, detect_rows);
+      } else {
+        blur_sweep(kn, first_blur, false, [](int) {});
+      }
       if (o < skip) {
         timing_.scale_space += monotonic_ns() - t;
         continue;
       }
       Nanos t2 = monotonic_ns();
-      timing_.scale_space += t2 - t;
+      timing_.scale_space += t2 - t - detect_ns;
+      timing_.detection += detect_ns;
       t = t2;
 
-      const std::size_t first_candidate = candidates_.size();
-      const int w = gauss_[0].width(), h = gauss_[0].height();
-      const float to_input = std::ldexp(1.f, base_octave + o);
-      // Row by row over all layers, so that the rows of the S + 2 DoG images a search reads stay in cache (layer by
-      // layer would stream the DoG images from memory S times each); the layer order is restored below.
-      for (int y = kImageBorder; y < h - kImageBorder; ++y) {
-        for (int layer = 1; layer <= s; ++layer) {
-          xs_.clear();
-          kn.find_extrema_row(dog_[static_cast<std::size_t>(layer - 1)], dog_[static_cast<std::size_t>(layer)],
-                              dog_[static_cast<std::size_t>(layer + 1)], y, kImageBorder, w - kImageBorder, threshold,
-                              xs_);
-          for (int x : xs_) {
-            Candidate cand;
-            if (!refine_extremum(dog_, params, layer, y, x, cand)) continue;
-            cand.octave = o;
-            if (!mask.empty()) {
-              const int mx = std::clamp(static_cast<int>(cand.x * to_input + origin + 0.5f), 0, mask.cols - 1);
-              const int my = std::clamp(static_cast<int>(cand.y * to_input + origin + 0.5f), 0, mask.rows - 1);
-              if (mask.at<std::uint8_t>(my, mx) == 0) continue;
-            }
-            candidates_.push_back(cand);
-          }
-        }
-      }
       sort_by_layer(first_candidate, s);
       t2 = monotonic_ns();
       timing_.detection += t2 - t;
@@ -439,7 +463,12 @@ class Sifter::Impl {
   };
   std::vector<Angles> angles_;
   std::vector<int> layers_;
-  std::vector<int> xs_;
+  std::array<std::vector<int>, kMaxIntervals> xs_;  // extremum columns of one row, per layer
+  [[nodiscard]] std::size_t xs_capacity() const {
+    std::size_t c = 0;
+    for (const auto& xs : xs_) c += xs.capacity();
+    return c;
+  }
   std::vector<Candidate> candidates_;
   std::vector<Candidate> sorted_;  // sort_by_layer's scratch
   std::vector<Oriented> oriented_;
