@@ -1,11 +1,10 @@
 #!/usr/bin/env bash
 # Sets up a fresh Debian 12 machine (as root), builds every configuration and runs every test:
 #   host Release (-Werror) + all tests + benchmark smoke runs, clang-format/clang-tidy checks,
-#   TSan on the concurrency tests, the aarch64 cross build with its unit tests under qemu, the libFuzzer targets,
+#   ASan+UBSan on the unit, functional and concurrency tests, TSan on the concurrency tests, the aarch64 cross build with its unit tests under qemu, the libFuzzer targets,
 #   the packages (amd64 + arm64 .deb, lintian, clean-root install, unit checks) and the arm64 image's qemu boot test.
 # This is the README's test command and exactly what .ci/run calls. Exits non-zero if anything fails.
-#   RANGESIFT_SKIP="tsan aarch64 lint fuzz package"   skip phases (developer convenience; CI skips nothing)
-#   RANGESIFT_EXTRA="asan"                    also run ASan+UBSan on every test
+#   RANGESIFT_SKIP="asan tsan aarch64 lint fuzz package"   skip phases (developer convenience; CI skips nothing)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$PWD
@@ -49,11 +48,12 @@ lint() {
 }
 
 asan() {
+  # Every unit, functional and concurrency test again, built with ASan+UBSan (-O1, asserts on; any report fails).
   cmake --preset asan
   cmake --build --preset asan -j"$jobs"
   # Sanitizer builds are slower: the ring fuzzers use fewer items (still hundreds of thousands).
   RANGESIFT_FUZZ_ITEMS=300000 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
-    ctest --preset asan -j"$jobs" -LE "bench-smoke|slow" --timeout 900
+    ctest --preset asan -j"$jobs" -LE "bench-smoke|package" --timeout 900
 }
 
 tsan() {
@@ -98,18 +98,11 @@ package() {
 phase deps deps
 phase host host
 phase lint lint
+phase asan asan
 phase tsan tsan
 phase aarch64 aarch64
 phase fuzz fuzz
 phase package package
-# Not yet part of the default run (a whole-tree ASan build + run does not fit CI's budget beside the others yet).
-for extra in ${RANGESIFT_EXTRA:-}; do
-  case $extra in
-    asan) phase "$extra" "$extra" ;;
-    *) echo "unknown RANGESIFT_EXTRA phase '$extra' (asan)" >&2; exit 2 ;;
-  esac
-done
-
 echo "=== phase times"
 printf '%s\n' "${summary[@]}"
 echo "all phases passed"
