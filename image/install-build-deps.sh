@@ -32,8 +32,9 @@ test_pkgs=(
   libopencv-features2d-dev libvlfeat-dev
   clang libclang-rt-14-dev
   python3 iproute2 util-linux
-  # packaging checks (image/ci-package.sh): lintian on the .deb, mmdebstrap for the clean-root install test
-  lintian mmdebstrap
+  # packaging checks (image/ci-package.sh): lintian on the .deb, mmdebstrap for the clean-root install test and
+  # the arm64 image (arch-test: mmdebstrap's check that a foreign architecture runs, a Recommends we do not pull)
+  lintian mmdebstrap arch-test
   gnuplot-nox  # bench/: renders the PNG plots of the thesis-reproduction benchmarks (no X, no network)
   # container boot of the clean root (image/clean-root-test.sh): systemd runs the sandboxed service
   systemd-container
