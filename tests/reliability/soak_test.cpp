@@ -5,8 +5,8 @@
 //
 // CI: RANGESIFT_SOAK_SECONDS (default 32) of wall-clock time, the first RANGESIFT_SOAK_WARMUP_SECONDS (22) not judged.
 // The long run, >= 10^6 frames through the whole pipeline: RANGESIFT_SOAK_FRAMES=1000000, with RANGESIFT_SOAK_SMALL=1
-// (the colour camera at 176x144 like the range camera, every stage still on: see README.md) so it takes well under
-// an hour instead of hours at the demo's 640x480.
+// (the colour camera at 176x144 like the range camera, every stage still on) and RANGESIFT_SOAK_NO_JITTER=1 so it
+// takes well under an hour instead of hours at the demo's 640x480 (see README.md).
 #include <algorithm>
 #include <set>
 
@@ -84,8 +84,10 @@ TEST(Soak, MemoryFdsAndThreadsStayFlat) {
                     frames_goal);
         break;
       }
-      if (samples.size() % 60 == 0)
+      if (samples.size() % 60 == 0) {
         std::printf("[ soak ] %.0f s: %.0f frames, RSS %.1f MiB\n", s.t_s, s.frames, s.proc.rss_kib / 1024);
+        std::fflush(stdout);  // progress also when stdout is a file
+      }
     } else if (s.t_s >= static_cast<double>(seconds)) {
       break;
     }
@@ -134,6 +136,9 @@ TEST(Soak, MemoryFdsAndThreadsStayFlat) {
   std::printf("\n%s\n", final_status.c_str());
 
   EXPECT_GT(fps, 5.0) << "the pipeline hardly ran";
+  if (frames_goal > 0) {
+    EXPECT_GE(last.frames, static_cast<double>(frames_goal)) << "the wall-clock bound came first";
+  }
   EXPECT_LT(growth_kib, 1024.0) << "RSS grew after the warm-up";
   EXPECT_EQ(fds.size(), 1u) << "open fds changed";
   EXPECT_EQ(threads.size(), 1u) << "thread count changed";
