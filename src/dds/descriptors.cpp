@@ -3,6 +3,7 @@
 #include <dds/dds.h>
 
 #include "Descriptors.h"  // idlc output (build tree)
+#include "dds/internal.hpp"
 #include "dds/qos.hpp"
 #include "dds/segments.hpp"
 #include "dds/waiting_reader.hpp"
@@ -63,16 +64,7 @@ Status DescriptorWriter::publish(const DescriptorSample& in) {
   if (auto why = descriptor_sample_problem(in.count, in.descriptors.size(), in.xy.size()); !why.empty())
     return fail(Errc::invalid_argument, "dds: descriptors of segment " + std::to_string(in.sid) + ": " + why);
   Sample s{};
-  s.sid = in.sid;
-  s.frame_id = in.frame_id;
-  s.box_x = in.box_x;
-  s.box_y = in.box_y;
-  s.box_w = in.box_w;
-  s.box_h = in.box_h;
-  s.range_mm = in.range_mm;
-  s.scale = in.scale;
-  s.t_capture_ns = in.t_capture_ns;
-  s.flags = in.flags;
+  copy_segment_fields(in, s);
   s.count = in.count;
   // Borrowed for the write only (_release false: Cyclone does not free them).
   s.descriptors._buffer = const_cast<std::uint8_t*>(in.descriptors.data());
@@ -81,7 +73,6 @@ Status DescriptorWriter::publish(const DescriptorSample& in) {
   s.xy._buffer = const_cast<float*>(in.xy.data());
   s.xy._length = s.xy._maximum = static_cast<std::uint32_t>(in.xy.size());
   s.xy._release = false;
-  s.worker = in.worker;
   if (const dds_return_t rc = dds_write(impl_->writer, &s); rc < 0)
     return fail(Errc::io, std::string("dds: descriptors write: ") + dds_strretcode(rc));
   return {};
@@ -127,20 +118,10 @@ Status DescriptorReader::take(std::vector<DescriptorSample>& out, Nanos timeout_
       return;
     }
     DescriptorSample o;
-    o.sid = s.sid;
-    o.frame_id = s.frame_id;
-    o.box_x = s.box_x;
-    o.box_y = s.box_y;
-    o.box_w = s.box_w;
-    o.box_h = s.box_h;
-    o.range_mm = s.range_mm;
-    o.scale = s.scale;
-    o.t_capture_ns = s.t_capture_ns;
-    o.flags = s.flags;
+    copy_segment_fields(s, o);
     o.count = s.count;
     o.descriptors.assign(s.descriptors._buffer, s.descriptors._buffer + s.descriptors._length);
     o.xy.assign(s.xy._buffer, s.xy._buffer + s.xy._length);
-    o.worker = s.worker;
     out.push_back(std::move(o));
   });
 }

@@ -5,6 +5,7 @@
 #include <array>
 
 #include "Segment.h"  // idlc output (build tree)
+#include "dds/internal.hpp"
 #include "dds/qos.hpp"
 #include "dds/waiting_reader.hpp"
 
@@ -57,23 +58,13 @@ Status SegmentWriter::publish(const SegmentSample& in) {
                                             std::to_string(in.width) + "x" + std::to_string(in.height));
   }
   Sample s{};
-  s.sid = in.sid;
-  s.frame_id = in.frame_id;
-  s.box_x = in.box_x;
-  s.box_y = in.box_y;
-  s.box_w = in.box_w;
-  s.box_h = in.box_h;
-  s.range_mm = in.range_mm;
-  s.scale = in.scale;
-  s.t_capture_ns = in.t_capture_ns;
-  s.flags = in.flags;
+  copy_segment_fields(in, s);
   s.width = in.width;
   s.height = in.height;
   // Borrowed for the write only (_release false: Cyclone does not free it).
   s.pixels._buffer = const_cast<std::uint8_t*>(in.pixels.data());
   s.pixels._length = s.pixels._maximum = static_cast<std::uint32_t>(in.pixels.size());
   s.pixels._release = false;
-  s.worker = in.worker;
   if (const dds_return_t rc = dds_write(impl_->writer, &s); rc < 0) {
     return fail(Errc::io, std::string("dds: segment write: ") + dds_strretcode(rc));
   }
@@ -117,20 +108,10 @@ Status SegmentReader::take(std::vector<SegmentSample>& out, Nanos timeout_ns) {
       return;
     }
     SegmentSample o;
-    o.sid = s.sid;
-    o.frame_id = s.frame_id;
-    o.box_x = s.box_x;
-    o.box_y = s.box_y;
-    o.box_w = s.box_w;
-    o.box_h = s.box_h;
-    o.range_mm = s.range_mm;
-    o.scale = s.scale;
-    o.t_capture_ns = s.t_capture_ns;
-    o.flags = s.flags;
+    copy_segment_fields(s, o);
     o.width = s.width;
     o.height = s.height;
     o.pixels.assign(s.pixels._buffer, s.pixels._buffer + s.pixels._length);
-    o.worker = s.worker;
     out.push_back(std::move(o));
   });
 }
