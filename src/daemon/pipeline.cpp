@@ -1205,6 +1205,8 @@ void Pipeline::stop() noexcept {
     if (e == nullptr) continue;
     while (auto t = e->try_pop()) m.job_pool->release(*t);
   }
+  // The taps' threads may still hold camera buffers (a pending pair or raw frame): back before the pools go.
+  m.tap->release_buffers();
 }
 
 bool Pipeline::all_running() const noexcept {

@@ -43,6 +43,9 @@ class Tap {
   virtual void on_pair_buffers(PooledBuffer& colour, PooledBuffer& range) noexcept {
     on_pair(colour.meta(), colour.data(), range.meta(), range.data());
   }
+  // The pipeline has stopped and is about to free its pools: give back every pool buffer still held (share()d
+  // above) and wait for a copy in progress to finish.
+  virtual void release_buffers() noexcept {}
   // Segment thread, once per frame pair.
   virtual void on_segments(std::span<const TapSegment> /*segments*/) noexcept {}
   // Broadcast thread, for each datagram sent.

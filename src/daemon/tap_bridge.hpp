@@ -38,6 +38,7 @@ class TapBridge final : public Tap {
   void on_pair(const FrameMeta& colour, std::span<const std::byte> colour_pixels, const FrameMeta& range,
                std::span<const std::byte> range_pixels) noexcept override;
   void on_pair_buffers(PooledBuffer& colour, PooledBuffer& range) noexcept override;
+  void release_buffers() noexcept override { sink_->release_buffers(); }
   void on_segments(std::span<const TapSegment> segments) noexcept override;
   void on_result(const net::ResultDatagram& result) noexcept override;
 

@@ -262,6 +262,7 @@ void IceoryxTapSink::run() noexcept {
     supervise(monotonic_ns());
     // Pairs handed over by the fusion thread: copy them into the region here, off the pipeline threads.
     const auto epoch = wake_.epoch();
+    std::unique_lock copying(copying_mutex_);
     for (;;) {
       Job job;
       {
@@ -286,9 +287,23 @@ void IceoryxTapSink::run() noexcept {
         write_raw(static_cast<std::uint16_t>(stream), frame.meta(), frame.data());
       }
     }
+    copying.unlock();
     wake_.wait(epoch, std::min<Nanos>(options_.retry_ns, 100'000'000));
   }
 }
+
+void IceoryxTapSink::release_buffers() noexcept {
+  std::array<Job, kPending> pending;
+  std::array<PooledBuffer, kRawStreams> raw;
+  {
+    std::lock_guard lock(jobs_mutex_);
+    for (std::size_t i = 0; i < job_count_; ++i) pending[i] = std::move(jobs_[i]);
+    job_count_ = 0;
+    raw.swap(raw_jobs_);
+  }
+  // A job the thread has already taken is back in its pool once the thread lets go of this.
+  std::lock_guard copying(copying_mutex_);
+}  // `pending` and `raw` go back to their pools here, while the pools still exist
 
 void IceoryxTapSink::on_roudi_shutdown() noexcept {
   // The daemon is not registered with RouDi (its helper is): nothing to leave. RouDi SIGTERMs the helper.

@@ -62,6 +62,7 @@ class IceoryxTapSink final : public TapSink {
   void on_segment(const SegmentInfo& segment) noexcept override;
   void on_result(const ResultInfo& result) noexcept override;
   void on_roudi_shutdown() noexcept override;
+  void release_buffers() noexcept override;
   [[nodiscard]] bool attached() const noexcept override { return live_.load(std::memory_order_acquire); }
 
   [[nodiscard]] TapStats stats() const noexcept;
@@ -101,6 +102,7 @@ class IceoryxTapSink final : public TapSink {
   // One producer per ring at a time: pipeline threads try_lock (and drop), the sink's thread locks.
   std::mutex fused_mutex_, raw_mutex_, segment_mutex_, result_mutex_;
   std::mutex jobs_mutex_;
+  std::mutex copying_mutex_;  // the sink's thread holds it from taking a job until the job's buffers are back
   std::array<Job, kPending> jobs_;
   std::size_t job_count_ = 0;
   std::array<PooledBuffer, kRawStreams> raw_jobs_;  // under jobs_mutex_; index = stream id

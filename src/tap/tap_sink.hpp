@@ -75,6 +75,9 @@ class TapSink {
   // May be called from several capture threads: one of them publishes, a concurrent one drops its frame.
   virtual void on_raw_copy(std::uint16_t /*stream_id*/, const FrameMeta& /*meta*/,
                            std::span<const std::byte> /*pixels*/) noexcept {}
+  // The buffers' pools are about to go: give back every buffer kept from on_fused()/on_raw(), after any copy in
+  // progress. Later hand-overs are still taken (a restarted pipeline has new pools).
+  virtual void release_buffers() noexcept {}
   // Copied at once (segments are small).
   virtual void on_segment(const SegmentInfo& /*segment*/) noexcept {}
   virtual void on_result(const ResultInfo& /*result*/) noexcept {}

@@ -194,6 +194,49 @@ TEST(Tap, RawFramesAreHandedOffIntactAndTheirBuffersReturn) {
       << pool.available() << " of " << pool.capacity() << " buffers back in the pool";
 }
 
+// A stopping pipeline frees its camera pools: release_buffers() must give back every frame the sink still holds
+// (pending or being copied) before it returns, so no buffer outlives its pool. Each round hands over a frame and
+// frees the pool right after.
+TEST(Tap, ReleaseBuffersGivesEveryHeldFrameBackBeforeItsPoolGoes) {
+  skip_if_roudi_running();
+  if (::testing::Test::IsSkipped()) return;
+  auto roudi = start_roudi();
+  auto sink = IceoryxTapSink::create(test_options());
+  ASSERT_TRUE(sink);
+  ASSERT_TRUE(eventually([&] { return (*sink)->attached(); }));
+  Child consumer({kConsumer, "--instance", "tap-test", "--raw", "1", "--count", "1000000", "--timeout", "20"}, true);
+  ASSERT_EQ(consumer.line(), "subscribed");
+  {
+    // Frames until the first one reaches the consumer: from then on the sink copies raw frames.
+    FramePool warm("release-warm", 4, kW * kH * 3);
+    std::atomic<bool> seen{false};
+    std::thread feeder([&] {
+      for (std::uint64_t id = 0; !seen.load(); ++id) {
+        if (auto f = PooledBuffer::acquire(warm)) {
+          Feeder::fill(*f, PixelFormat::bgr8, 3, id);
+          (*sink)->on_raw(0, *f);
+        }
+        sleep_until_ns(monotonic_ns() + 5'000'000);
+      }
+    });
+    const bool got = !consumer.line_starting("raw").empty();
+    seen = true;
+    feeder.join();
+    (*sink)->release_buffers();
+    ASSERT_TRUE(got) << "no raw frame reached the consumer";
+  }
+  for (int round = 0; round < 200; ++round) {
+    FramePool pool("release-test", 2, kW * kH * 3);
+    auto f = PooledBuffer::acquire(pool);
+    ASSERT_TRUE(f);
+    Feeder::fill(*f, PixelFormat::bgr8, 3, static_cast<std::uint64_t>(round));
+    (*sink)->on_raw(0, *f);
+    f.reset();
+    (*sink)->release_buffers();
+    ASSERT_EQ(pool.available(), pool.capacity()) << "round " << round << ": the sink still holds a frame";
+  }
+}
+
 TEST(Tap, ConsumerKilledWhileHoldingSamplesDoesNotDisturbThePublisher) {
   skip_if_roudi_running();
   if (::testing::Test::IsSkipped()) return;
