@@ -101,6 +101,8 @@ rangesift::config::Config demo_config() {
 
 // The counter counts (a check that cannot fail is a defect): both kinds, on this thread.
 TEST(HotPath, CounterCountsBothKinds) {
+  if (!RANGESIFT_COUNTING_ALLOCATOR) GTEST_SKIP() << "sanitizer build: the sanitizer owns the allocator";
+
   void* (*volatile do_malloc)(std::size_t) = &std::malloc;  // through a pointer: the call cannot be elided
   (void)my_slot();
   const int slot = t_slot;
@@ -116,10 +118,15 @@ TEST(HotPath, CounterCountsBothKinds) {
   EXPECT_EQ(g_slots[static_cast<std::size_t>(slot)].mallocs.load() - m0, 1u);
 }
 
-TEST(HotPath, NoAllocationsPerFrameAfterWarmUp) { run_and_check(demo_config()); }
+TEST(HotPath, NoAllocationsPerFrameAfterWarmUp) {
+  if (!RANGESIFT_COUNTING_ALLOCATOR) GTEST_SKIP() << "sanitizer build: the sanitizer owns the allocator";
+  run_and_check(demo_config());
+}
 
 // The product default: segments rescaled (grey conversion + area shrink) before SIFT.
 TEST(HotPath, NoAllocationsPerFrameWithRescale) {
+  if (!RANGESIFT_COUNTING_ALLOCATOR) GTEST_SKIP() << "sanitizer build: the sanitizer owns the allocator";
+
   auto cfg = demo_config();
   cfg.rescale.enabled = true;
   run_and_check(cfg);

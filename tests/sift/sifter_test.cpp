@@ -388,6 +388,8 @@ TEST(Sifter, DeterministicAndReusesBuffers) {
 }
 
 TEST(Sifter, WarmCallsDoNotAllocate) {
+  if (!RANGESIFT_COUNTING_ALLOCATOR) GTEST_SKIP() << "sanitizer build: the sanitizer owns the allocator";
+
   // The counter itself works (a test that cannot fail is a defect).
   g_allocations = 0;
   g_count_allocations = true;
@@ -414,6 +416,8 @@ TEST(Sifter, WarmCallsDoNotAllocate) {
 }
 
 TEST(Sifter, ReservedSifterAllocatesNothingForAnyImageWithinItsCapacity) {
+  if (!RANGESIFT_COUNTING_ALLOCATOR) GTEST_SKIP() << "sanitizer build: the sanitizer owns the allocator";
+
   // The daemon's case: segments of every size and aspect ratio up to the colour frame, each size seen first on the
   // frame path. A reserved Sifter must not allocate even on the first call at a new size, and must give the same
   // output as one that grew on demand.

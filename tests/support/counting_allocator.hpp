@@ -15,6 +15,14 @@ enum class AllocKind { new_op, malloc_family };
 void on_allocation(AllocKind kind) noexcept;
 }  // namespace rangesift::testing
 
+// ASan and TSan own malloc/free and operator new/delete (a block from __libc_malloc freed through the sanitizer's
+// free crashes, and their start-up allocates before this binary's globals exist): under a sanitizer nothing is
+// replaced, and the allocation tests skip (RANGESIFT_COUNTING_ALLOCATOR 0).
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define RANGESIFT_COUNTING_ALLOCATOR 0
+#else
+#define RANGESIFT_COUNTING_ALLOCATOR 1
+
 extern "C" void* __libc_malloc(std::size_t);                 // NOLINT
 extern "C" void* __libc_calloc(std::size_t, std::size_t);    // NOLINT
 extern "C" void* __libc_realloc(void*, std::size_t);         // NOLINT
@@ -60,3 +68,4 @@ void operator delete(void* p, std::align_val_t) noexcept { __libc_free(p); }
 void operator delete[](void* p, std::align_val_t) noexcept { __libc_free(p); }
 void operator delete(void* p, std::size_t, std::align_val_t) noexcept { __libc_free(p); }
 void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { __libc_free(p); }
+#endif  // RANGESIFT_COUNTING_ALLOCATOR
