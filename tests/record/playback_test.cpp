@@ -177,7 +177,8 @@ TEST(Playback, DamagedRecordingPlaysUpToTheLastGoodRecordThenIdles) {
   const auto path = temp_path("play_damaged.rsrec");
   write_recording(path, 5);
   auto bytes = read_bytes(path);
-  bytes.resize(bytes.size() - 1000);  // cuts into record 9 (the last range record)
+  ASSERT_GT(bytes.size(), 1000u);
+  bytes.erase(bytes.end() - 1000, bytes.end());  // cuts into record 9 (the last range record)
   write_bytes(path, bytes);
   auto session = PlaybackSession::open(path, {.real_time = false});
   ASSERT_TRUE(session);
