@@ -9,6 +9,9 @@
 #   e2e_record_play.sh RANGESIFTD RANGESIFT DEMO_CONFIG_DIR SOURCE_DIR
 set -euo pipefail
 daemon=$1 cli=$2 confdir=$3 src=$4
+# stdbuf line-buffers the listeners' output through LD_PRELOAD, which an ASan build refuses (its runtime must come
+# first) unless told not to check; without ASan the option is ignored.
+export ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}verify_asan_link_order=0"
 work=$(mktemp -d /tmp/rangesift-e2e.XXXXXX)
 pids=()
 cleanup() { for p in "${pids[@]}"; do kill -9 "$p" 2>/dev/null || true; done; rm -rf "$work" "$confdir"/e2e-d?-$$.toml; }
