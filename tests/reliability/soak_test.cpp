@@ -139,7 +139,13 @@ TEST(Soak, MemoryFdsAndThreadsStayFlat) {
   if (frames_goal > 0) {
     EXPECT_GE(last.frames, static_cast<double>(frames_goal)) << "the wall-clock bound came first";
   }
+#if defined(__SANITIZE_ADDRESS__)
+  // ASan keeps freed blocks in its quarantine (up to 256 MiB) and maps shadow memory as it goes: RSS says nothing
+  // about the daemon there. fds, threads and drops still do.
+  std::printf("[ soak ] ASan build: RSS growth not judged\n");
+#else
   EXPECT_LT(growth_kib, 1024.0) << "RSS grew after the warm-up";
+#endif
   EXPECT_EQ(fds.size(), 1u) << "open fds changed";
   EXPECT_EQ(threads.size(), 1u) << "thread count changed";
   EXPECT_EQ(last.search_drops, 0) << "the lossless SIFT->search edge dropped";
