@@ -19,12 +19,12 @@ if(RANGESIFT_WITH_DDS)
   target_link_libraries(rangesift_dds_types PUBLIC CycloneDDS::ddsc)
 
   add_library(rangesift_dds participant.cpp cyclone_xml.cpp qos.cpp waiting_reader.cpp detections.cpp
-                            segments.cpp descriptors.cpp worker_link.cpp)
+                            segments.cpp descriptors.cpp descriptor_check.cpp worker_link.cpp)
   target_link_libraries(rangesift_dds PUBLIC rangesift_base rangesift_config rangesift_net
                         PRIVATE rangesift_dds_types CycloneDDS::ddsc rangesift_flags)
   target_compile_definitions(rangesift_dds PUBLIC RANGESIFT_WITH_DDS=1)
 else()
-  add_library(rangesift_dds null_dds.cpp cyclone_xml.cpp)
+  add_library(rangesift_dds null_dds.cpp cyclone_xml.cpp descriptor_check.cpp)
   target_link_libraries(rangesift_dds PUBLIC rangesift_base rangesift_config rangesift_net PRIVATE rangesift_flags)
   target_compile_definitions(rangesift_dds PUBLIC RANGESIFT_WITH_DDS=0)
 endif()

@@ -64,8 +64,6 @@ Status SegmentReader::take(std::vector<SegmentSample>& out, Nanos) {
 std::uint64_t SegmentReader::bad() const noexcept { return 0; }
 std::size_t SegmentReader::matched_writers() const { return 0; }
 
-std::string descriptor_sample_problem(std::uint32_t, std::size_t, std::size_t) { return {}; }
-
 struct DescriptorWriter::Impl {};
 Result<DescriptorWriter> DescriptorWriter::open(std::shared_ptr<Participant>, const std::string&) {
   return unsupported();
