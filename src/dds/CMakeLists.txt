@@ -19,7 +19,7 @@ if(RANGESIFT_WITH_DDS)
   target_link_libraries(rangesift_dds_types PUBLIC CycloneDDS::ddsc)
 
   add_library(rangesift_dds participant.cpp cyclone_xml.cpp qos.cpp waiting_reader.cpp detections.cpp
-                            segments.cpp descriptors.cpp descriptor_check.cpp worker_link.cpp)
+                            segments.cpp descriptors.cpp descriptor_check.cpp worker_link.cpp endpoints.cpp)
   target_link_libraries(rangesift_dds PUBLIC rangesift_base rangesift_config rangesift_net
                         PRIVATE rangesift_dds_types CycloneDDS::ddsc rangesift_flags)
   target_compile_definitions(rangesift_dds PUBLIC RANGESIFT_WITH_DDS=1)

@@ -3,45 +3,29 @@
 #include <dds/dds.h>
 
 #include "Descriptors.h"  // idlc output (build tree)
+#include "dds/endpoints.hpp"
 #include "dds/internal.hpp"
 #include "dds/qos.hpp"
 #include "dds/segments.hpp"
-#include "dds/waiting_reader.hpp"
 
 namespace rangesift::dds {
 namespace {
 
 using Sample = rangesift_msgs_msg_dds__Descriptors_;
 
-Result<dds_entity_t> make_topic(const Participant& p, const std::string& topic) {
-  const dds_entity_t t =
-      dds_create_topic(p.handle(), &rangesift_msgs_msg_dds__Descriptors__desc, topic.c_str(), nullptr, nullptr);
-  if (t < 0) return fail(Errc::invalid_argument, "dds: topic \"" + topic + "\": " + dds_strretcode(t));
-  return t;
-}
-
 }  // namespace
 
 struct DescriptorWriter::Impl {
-  std::shared_ptr<Participant> participant;
-  dds_entity_t writer = 0;
-  ~Impl() {
-    if (writer > 0) dds_delete(writer);
-  }
+  WriterEndpoint endpoint;
 };
 
 Result<DescriptorWriter> DescriptorWriter::open(std::shared_ptr<Participant> participant, const std::string& topic) {
-  auto t = make_topic(*participant, topic);
-  if (!t) return std::unexpected(t.error());
   auto impl = std::make_unique<Impl>();
-  impl->participant = std::move(participant);
   const Qos qos = segments_qos(kSegmentHistory);  // as segments: best-effort, freshest wins
-  impl->writer = dds_create_writer(impl->participant->handle(), *t, qos.get(), nullptr);
-  if (impl->writer < 0) {
-    const dds_return_t rc = impl->writer;
-    impl->writer = 0;
-    return fail(Errc::io, "dds: writer on \"" + topic + "\": " + dds_strretcode(rc));
-  }
+  if (auto st =
+          impl->endpoint.open(std::move(participant), rangesift_msgs_msg_dds__Descriptors__desc, topic, qos.get());
+      !st)
+    return std::unexpected(st.error());
   return DescriptorWriter(std::move(impl));
 }
 
@@ -63,31 +47,25 @@ Status DescriptorWriter::publish(const DescriptorSample& in) {
   s.xy._buffer = const_cast<float*>(in.xy.data());
   s.xy._length = s.xy._maximum = static_cast<std::uint32_t>(in.xy.size());
   s.xy._release = false;
-  if (const dds_return_t rc = dds_write(impl_->writer, &s); rc < 0)
+  if (const dds_return_t rc = dds_write(impl_->endpoint.writer(), &s); rc < 0)
     return fail(Errc::io, std::string("dds: descriptors write: ") + dds_strretcode(rc));
   return {};
 }
 
-std::size_t DescriptorWriter::matched_readers() const {
-  dds_publication_matched_status_t st{};
-  if (dds_get_publication_matched_status(impl_->writer, &st) < 0) return 0;
-  return st.current_count;
-}
+std::size_t DescriptorWriter::matched_readers() const { return impl_->endpoint.matched_readers(); }
 
 struct DescriptorReader::Impl {
-  std::shared_ptr<Participant> participant;  // outlives the reader
-  WaitingReader reader;
+  ReaderEndpoint endpoint;
   std::uint64_t bad = 0;
   std::string last_problem;
 };
 
 Result<DescriptorReader> DescriptorReader::open(std::shared_ptr<Participant> participant, const std::string& topic) {
-  auto t = make_topic(*participant, topic);
-  if (!t) return std::unexpected(t.error());
   auto impl = std::make_unique<Impl>();
-  impl->participant = std::move(participant);
   const Qos qos = segments_qos(kSegmentHistory);
-  if (auto st = impl->reader.open(impl->participant->handle(), *t, qos.get(), topic); !st)
+  if (auto st =
+          impl->endpoint.open(std::move(participant), rangesift_msgs_msg_dds__Descriptors__desc, topic, qos.get());
+      !st)
     return std::unexpected(st.error());
   return DescriptorReader(std::move(impl));
 }
@@ -99,7 +77,7 @@ DescriptorReader::~DescriptorReader() = default;
 
 Status DescriptorReader::take(std::vector<DescriptorSample>& out, Nanos timeout_ns) {
   out.clear();
-  return impl_->reader.take<8>(timeout_ns, [&](const void* sample) {
+  return impl_->endpoint.reader().take<8>(timeout_ns, [&](const void* sample) {
     const Sample& s = *static_cast<const Sample*>(sample);
     // Length-checked before anything is copied: the sequences' lengths must be what `count` says.
     if (auto why = descriptor_sample_problem(s.count, s.descriptors._length, s.xy._length); !why.empty()) {
@@ -119,10 +97,6 @@ Status DescriptorReader::take(std::vector<DescriptorSample>& out, Nanos timeout_
 std::uint64_t DescriptorReader::bad() const noexcept { return impl_->bad; }
 std::string DescriptorReader::last_problem() const { return impl_->last_problem; }
 
-std::size_t DescriptorReader::matched_writers() const {
-  dds_subscription_matched_status_t st{};
-  if (dds_get_subscription_matched_status(impl_->reader.reader(), &st) < 0) return 0;
-  return st.current_count;
-}
+std::size_t DescriptorReader::matched_writers() const { return impl_->endpoint.matched_writers(); }
 
 }  // namespace rangesift::dds

@@ -5,9 +5,9 @@
 #include <array>
 
 #include "Detection.h"  // idlc output (build tree)
+#include "dds/endpoints.hpp"
 #include "dds/internal.hpp"
 #include "dds/qos.hpp"
-#include "dds/waiting_reader.hpp"
 
 namespace rangesift::dds {
 namespace {
@@ -42,13 +42,6 @@ Detection from_sample(const Sample& s) {
   return out;
 }
 
-Result<dds_entity_t> make_topic(const Participant& p, const std::string& topic) {
-  const dds_entity_t t =
-      dds_create_topic(p.handle(), &rangesift_msgs_msg_dds__Detection__desc, topic.c_str(), nullptr, nullptr);
-  if (t < 0) return fail(Errc::invalid_argument, "dds: topic \"" + topic + "\": " + dds_strretcode(t));
-  return t;
-}
-
 }  // namespace
 
 std::uint64_t fold_guid(const dds_guid_t& g) noexcept {
@@ -81,30 +74,19 @@ void datagram_from_detection(const void* sample, net::ResultDatagram& d) noexcep
 // ---- writer ----
 
 struct DetectionWriter::Impl {
-  std::shared_ptr<Participant> participant;
-  dds_entity_t topic = 0, writer = 0;
+  WriterEndpoint endpoint;
   std::string name;  // NUL-terminated copy of the object name; capacity reserved once
-  ~Impl() {
-    if (writer > 0) dds_delete(writer);
-  }
 };
 
 Result<DetectionWriter> DetectionWriter::open(std::shared_ptr<Participant> participant, const std::string& topic,
                                               Nanos liveliness_lease_ns) {
-  auto t = make_topic(*participant, topic);
-  if (!t) return std::unexpected(t.error());
   auto impl = std::make_unique<Impl>();
-  impl->participant = std::move(participant);
-  impl->topic = *t;
   impl->name.reserve(256);
   const Qos qos = results_qos(kDetectionHistory);
   if (liveliness_lease_ns > 0) dds_qset_liveliness(qos.get(), DDS_LIVELINESS_AUTOMATIC, liveliness_lease_ns);
-  impl->writer = dds_create_writer(impl->participant->handle(), *t, qos.get(), nullptr);
-  if (impl->writer < 0) {
-    const dds_return_t rc = impl->writer;
-    impl->writer = 0;
-    return fail(Errc::io, "dds: writer on \"" + topic + "\": " + dds_strretcode(rc));
-  }
+  if (auto st = impl->endpoint.open(std::move(participant), rangesift_msgs_msg_dds__Detection__desc, topic, qos.get());
+      !st)
+    return std::unexpected(st.error());
   return DetectionWriter(std::move(impl));
 }
 
@@ -117,50 +99,43 @@ Status DetectionWriter::publish(const net::ResultDatagram& d, std::string_view o
   impl_->name.assign(object_name);
   Sample s{};
   to_sample(d, impl_->name, s);
-  if (const dds_return_t rc = dds_write(impl_->writer, &s); rc < 0) {
+  if (const dds_return_t rc = dds_write(impl_->endpoint.writer(), &s); rc < 0) {
     return fail(rc == DDS_RETCODE_TIMEOUT ? Errc::timeout : Errc::io, std::string("dds: write: ") + dds_strretcode(rc));
   }
   return {};
 }
 
-std::size_t DetectionWriter::matched_readers() const {
-  dds_publication_matched_status_t st{};
-  if (dds_get_publication_matched_status(impl_->writer, &st) < 0) return 0;
-  return st.current_count;
-}
+std::size_t DetectionWriter::matched_readers() const { return impl_->endpoint.matched_readers(); }
 
 std::string DetectionWriter::type_name() const {
   std::array<char, 256> buf{};
-  if (dds_get_type_name(impl_->topic, buf.data(), buf.size()) < 0) return {};
+  if (dds_get_type_name(impl_->endpoint.topic(), buf.data(), buf.size()) < 0) return {};
   return buf.data();
 }
 
 std::uint64_t DetectionWriter::endpoint_id() const {
   dds_guid_t g{};
-  if (dds_get_guid(impl_->writer, &g) < 0) return 0;
+  if (dds_get_guid(impl_->endpoint.writer(), &g) < 0) return 0;
   return fold_guid(g);
 }
 
 std::string DetectionWriter::topic_name() const {
   std::array<char, 256> buf{};
-  if (dds_get_name(impl_->topic, buf.data(), buf.size()) < 0) return {};
+  if (dds_get_name(impl_->endpoint.topic(), buf.data(), buf.size()) < 0) return {};
   return buf.data();
 }
 
 // ---- reader ----
 
 struct DetectionReader::Impl {
-  std::shared_ptr<Participant> participant;  // outlives the reader
-  WaitingReader reader;
+  ReaderEndpoint endpoint;
 };
 
 Result<DetectionReader> DetectionReader::open(std::shared_ptr<Participant> participant, const std::string& topic) {
-  auto t = make_topic(*participant, topic);
-  if (!t) return std::unexpected(t.error());
   auto impl = std::make_unique<Impl>();
-  impl->participant = std::move(participant);
   const Qos qos = results_qos(kDetectionHistory);
-  if (auto st = impl->reader.open(impl->participant->handle(), *t, qos.get(), topic); !st)
+  if (auto st = impl->endpoint.open(std::move(participant), rangesift_msgs_msg_dds__Detection__desc, topic, qos.get());
+      !st)
     return std::unexpected(st.error());
   return DetectionReader(std::move(impl));
 }
@@ -172,19 +147,15 @@ DetectionReader::~DetectionReader() = default;
 
 Status DetectionReader::take(std::vector<Detection>& out, Nanos timeout_ns) {
   out.clear();
-  return impl_->reader.take<64>(
+  return impl_->endpoint.reader().take<64>(
       timeout_ns, [&](const void* sample) { out.push_back(from_sample(*static_cast<const Sample*>(sample))); });
 }
 
-std::size_t DetectionReader::matched_writers() const {
-  dds_subscription_matched_status_t st{};
-  if (dds_get_subscription_matched_status(impl_->reader.reader(), &st) < 0) return 0;
-  return st.current_count;
-}
+std::size_t DetectionReader::matched_writers() const { return impl_->endpoint.matched_writers(); }
 
 std::size_t DetectionReader::live_writers() const {
   dds_liveliness_changed_status_t st{};
-  if (dds_get_liveliness_changed_status(impl_->reader.reader(), &st) < 0) return 0;
+  if (dds_get_liveliness_changed_status(impl_->endpoint.reader().reader(), &st) < 0) return 0;
   return st.alive_count;
 }
 

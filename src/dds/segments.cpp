@@ -2,47 +2,28 @@
 
 #include <dds/dds.h>
 
-#include <array>
-
 #include "Segment.h"  // idlc output (build tree)
+#include "dds/endpoints.hpp"
 #include "dds/internal.hpp"
 #include "dds/qos.hpp"
-#include "dds/waiting_reader.hpp"
 
 namespace rangesift::dds {
 namespace {
 
 using Sample = rangesift_msgs_msg_dds__Segment_;
 
-Result<dds_entity_t> make_topic(const Participant& p, const std::string& topic) {
-  const dds_entity_t t =
-      dds_create_topic(p.handle(), &rangesift_msgs_msg_dds__Segment__desc, topic.c_str(), nullptr, nullptr);
-  if (t < 0) return fail(Errc::invalid_argument, "dds: topic \"" + topic + "\": " + dds_strretcode(t));
-  return t;
-}
-
 }  // namespace
 
 struct SegmentWriter::Impl {
-  std::shared_ptr<Participant> participant;
-  dds_entity_t writer = 0;
-  ~Impl() {
-    if (writer > 0) dds_delete(writer);
-  }
+  WriterEndpoint endpoint;
 };
 
 Result<SegmentWriter> SegmentWriter::open(std::shared_ptr<Participant> participant, const std::string& topic) {
-  auto t = make_topic(*participant, topic);
-  if (!t) return std::unexpected(t.error());
   auto impl = std::make_unique<Impl>();
-  impl->participant = std::move(participant);
   const Qos qos = segments_qos(kSegmentHistory);
-  impl->writer = dds_create_writer(impl->participant->handle(), *t, qos.get(), nullptr);
-  if (impl->writer < 0) {
-    const dds_return_t rc = impl->writer;
-    impl->writer = 0;
-    return fail(Errc::io, "dds: writer on \"" + topic + "\": " + dds_strretcode(rc));
-  }
+  if (auto st = impl->endpoint.open(std::move(participant), rangesift_msgs_msg_dds__Segment__desc, topic, qos.get());
+      !st)
+    return std::unexpected(st.error());
   return SegmentWriter(std::move(impl));
 }
 
@@ -65,31 +46,24 @@ Status SegmentWriter::publish(const SegmentSample& in) {
   s.pixels._buffer = const_cast<std::uint8_t*>(in.pixels.data());
   s.pixels._length = s.pixels._maximum = static_cast<std::uint32_t>(in.pixels.size());
   s.pixels._release = false;
-  if (const dds_return_t rc = dds_write(impl_->writer, &s); rc < 0) {
+  if (const dds_return_t rc = dds_write(impl_->endpoint.writer(), &s); rc < 0) {
     return fail(Errc::io, std::string("dds: segment write: ") + dds_strretcode(rc));
   }
   return {};
 }
 
-std::size_t SegmentWriter::matched_readers() const {
-  dds_publication_matched_status_t st{};
-  if (dds_get_publication_matched_status(impl_->writer, &st) < 0) return 0;
-  return st.current_count;
-}
+std::size_t SegmentWriter::matched_readers() const { return impl_->endpoint.matched_readers(); }
 
 struct SegmentReader::Impl {
-  std::shared_ptr<Participant> participant;  // outlives the reader
-  WaitingReader reader;
+  ReaderEndpoint endpoint;
   std::uint64_t bad = 0;
 };
 
 Result<SegmentReader> SegmentReader::open(std::shared_ptr<Participant> participant, const std::string& topic) {
-  auto t = make_topic(*participant, topic);
-  if (!t) return std::unexpected(t.error());
   auto impl = std::make_unique<Impl>();
-  impl->participant = std::move(participant);
   const Qos qos = segments_qos(kSegmentHistory);
-  if (auto st = impl->reader.open(impl->participant->handle(), *t, qos.get(), topic); !st)
+  if (auto st = impl->endpoint.open(std::move(participant), rangesift_msgs_msg_dds__Segment__desc, topic, qos.get());
+      !st)
     return std::unexpected(st.error());
   return SegmentReader(std::move(impl));
 }
@@ -101,7 +75,7 @@ SegmentReader::~SegmentReader() = default;
 
 Status SegmentReader::take(std::vector<SegmentSample>& out, Nanos timeout_ns) {
   out.clear();
-  return impl_->reader.take<8>(timeout_ns, [&](const void* sample) {
+  return impl_->endpoint.reader().take<8>(timeout_ns, [&](const void* sample) {
     const Sample& s = *static_cast<const Sample*>(sample);
     if (s.pixels._length != static_cast<std::uint64_t>(s.width) * s.height || s.width == 0 || s.height == 0) {
       ++impl_->bad;
@@ -118,10 +92,6 @@ Status SegmentReader::take(std::vector<SegmentSample>& out, Nanos timeout_ns) {
 
 std::uint64_t SegmentReader::bad() const noexcept { return impl_->bad; }
 
-std::size_t SegmentReader::matched_writers() const {
-  dds_subscription_matched_status_t st{};
-  if (dds_get_subscription_matched_status(impl_->reader.reader(), &st) < 0) return 0;
-  return st.current_count;
-}
+std::size_t SegmentReader::matched_writers() const { return impl_->endpoint.matched_writers(); }
 
 }  // namespace rangesift::dds
