@@ -51,6 +51,8 @@ arm64_libs=(
   libaravis-dev:arm64 libhwy-dev:arm64
   # the taps in the arm64 package (rangesift-tap-publisher, /usr/libexec/rangesift/)
   libiceoryx-posh-dev:arm64 libiceoryx-hoofs-dev:arm64
+  # off-robot workers and the ROS 2 detections topic on the board (src/dds); idlc is the host's (cyclonedds-tools)
+  cyclonedds-dev:arm64
 )
 
 export DEBIAN_FRONTEND=noninteractive
