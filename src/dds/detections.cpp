@@ -79,11 +79,15 @@ struct DetectionWriter::Impl {
 };
 
 Result<DetectionWriter> DetectionWriter::open(std::shared_ptr<Participant> participant, const std::string& topic,
-                                              Nanos liveliness_lease_ns) {
+                                              Nanos liveliness_lease_ns, Liveliness kind) {
   auto impl = std::make_unique<Impl>();
   impl->name.reserve(256);
   const Qos qos = results_qos(kDetectionHistory);
-  if (liveliness_lease_ns > 0) dds_qset_liveliness(qos.get(), DDS_LIVELINESS_AUTOMATIC, liveliness_lease_ns);
+  if (liveliness_lease_ns > 0) {
+    dds_qset_liveliness(qos.get(),
+                        kind == Liveliness::manual ? DDS_LIVELINESS_MANUAL_BY_TOPIC : DDS_LIVELINESS_AUTOMATIC,
+                        liveliness_lease_ns);
+  }
   if (auto st = impl->endpoint.open(std::move(participant), rangesift_msgs_msg_dds__Detection__desc, topic, qos.get());
       !st)
     return std::unexpected(st.error());
@@ -102,6 +106,12 @@ Status DetectionWriter::publish(const net::ResultDatagram& d, std::string_view o
   if (const dds_return_t rc = dds_write(impl_->endpoint.writer(), &s); rc < 0) {
     return fail(rc == DDS_RETCODE_TIMEOUT ? Errc::timeout : Errc::io, std::string("dds: write: ") + dds_strretcode(rc));
   }
+  return {};
+}
+
+Status DetectionWriter::assert_alive() {
+  if (const dds_return_t rc = dds_assert_liveliness(impl_->endpoint.writer()); rc < 0)
+    return fail(Errc::io, std::string("dds: assert liveliness: ") + dds_strretcode(rc));
   return {};
 }
 

@@ -26,17 +26,24 @@ struct Detection {
   friend bool operator==(const Detection&, const Detection&) = default;
 };
 
+// Who keeps a writer's liveliness: Cyclone's own threads (automatic: the process and its link are up), or the
+// writer's owner through assert_alive() and its writes (manual: the owner's loop is running, so a loop that hangs
+// with its process still up is seen too).
+enum class Liveliness : std::uint8_t { automatic, manual };
+
 class DetectionWriter {
  public:
-  // liveliness_lease_ns > 0: the writer asserts automatic liveliness with that lease (a worker's results writer),
-  // so readers see it die within the lease; 0 = DDS default (infinite).
+  // liveliness_lease_ns > 0: the writer's liveliness, of `kind`, has that lease (a worker's results writer), so
+  // readers see it die within the lease; 0 = DDS default (automatic, infinite).
   static Result<DetectionWriter> open(std::shared_ptr<Participant> participant, const std::string& topic,
-                                      Nanos liveliness_lease_ns = 0);
+                                      Nanos liveliness_lease_ns = 0, Liveliness kind = Liveliness::automatic);
   DetectionWriter(DetectionWriter&&) noexcept;
   DetectionWriter& operator=(DetectionWriter&&) noexcept;
   ~DetectionWriter();
 
   Status publish(const net::ResultDatagram& d, std::string_view object_name);
+  // Manual liveliness: "alive" for another lease (a publish() does the same). Cheap, allocation-free.
+  Status assert_alive();
   // Readers currently matched (discovered and QoS-compatible).
   [[nodiscard]] std::size_t matched_readers() const;
   // The DDS type name on the wire (kDetectionTypeName) and the topic name, as Cyclone reports them.

@@ -14,7 +14,7 @@ Result<std::shared_ptr<Participant>> Participant::open(const config::DdsSection&
 Participant::~Participant() = default;
 
 struct DetectionWriter::Impl {};
-Result<DetectionWriter> DetectionWriter::open(std::shared_ptr<Participant>, const std::string&, Nanos) {
+Result<DetectionWriter> DetectionWriter::open(std::shared_ptr<Participant>, const std::string&, Nanos, Liveliness) {
   return unsupported();
 }
 DetectionWriter::DetectionWriter(std::unique_ptr<Impl> impl) noexcept : impl_(std::move(impl)) {}
@@ -22,6 +22,7 @@ DetectionWriter::DetectionWriter(DetectionWriter&&) noexcept = default;
 DetectionWriter& DetectionWriter::operator=(DetectionWriter&&) noexcept = default;
 DetectionWriter::~DetectionWriter() = default;
 Status DetectionWriter::publish(const net::ResultDatagram&, std::string_view) { return unsupported(); }
+Status DetectionWriter::assert_alive() { return unsupported(); }
 std::size_t DetectionWriter::matched_readers() const { return 0; }
 std::string DetectionWriter::type_name() const { return {}; }
 std::string DetectionWriter::topic_name() const { return {}; }

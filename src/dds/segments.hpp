@@ -1,7 +1,7 @@
 #pragma once
 // Segments to remote workers (`rangesift worker`): rangesift_msgs::msg::dds_::Segment_ (idl/Segment.idl) on
 // "rt/rangesift/segments", best-effort keep-last kSegmentHistory (freshest wins, as on board). Workers answer with
-// Detection_ samples on "rt/rangesift/worker_results", whose writers assert liveliness with kWorkerLeaseNs.
+// Detection_ samples on "rt/rangesift/worker_results", whose writers assert manual liveliness with kWorkerLeaseNs.
 #include <cstdint>
 #include <memory>
 #include <string>

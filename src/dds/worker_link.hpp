@@ -3,8 +3,9 @@
 // kSegmentsTopic (SIFT + search workers) or descriptors out on kDescriptorsTopic (searchers), addressed to one
 // worker each, results in from that role's results topic (kWorkerResultsTopic, kSearchResultsTopic), and which
 // workers are live.
-// A worker is known by its results writer: discovered by DDS, live while that writer's liveliness holds (automatic,
-// lease kWorkerLeaseNs), gone when it is deleted or its lease runs out (killed, frozen, link down).
+// A worker is known by its results writer: discovered by DDS, live while that writer's liveliness holds (manual,
+// asserted by the worker's loop, lease kWorkerLeaseNs), gone when it is deleted or its lease runs out (killed,
+// frozen, hung, link down).
 #include <cstdint>
 #include <memory>
 #include <vector>

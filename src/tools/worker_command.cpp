@@ -2,8 +2,9 @@
 // SIFT + search (any mode but "remote-search"): takes segments from "rt/rangesift/segments" (best-effort, freshest
 // wins), runs our SIFT and the database search with the configuration's [sift]/[search] settings, and answers with a
 // Detection on "rt/rangesift/worker_results". Searcher ("remote-search"): takes descriptors from
-// "rt/rangesift/descriptors", searches the database, answers on "rt/rangesift/search_results". The results writer
-// asserts liveliness (lease dds::kWorkerLeaseNs), so the daemon side sees a dead worker (docs/dds.md). Samples
+// "rt/rangesift/descriptors", searches the database, answers on "rt/rangesift/search_results". The results writer's
+// liveliness (lease dds::kWorkerLeaseNs) is manual: the processing loop asserts it on every turn, so the daemon side
+// sees a dead, frozen or hung worker, even one whose process and DDS threads still run (docs/dds.md). Samples
 // addressed to another worker (the topic's key) are skipped; 0 = any worker.
 #include <signal.h>
 
@@ -16,6 +17,7 @@
 
 #include "base/clock.hpp"
 #include "config/config.hpp"
+#include "daemon/reload.hpp"
 #include "daemon/stage_options.hpp"
 #include "db/database.hpp"
 #include "dds/descriptors.hpp"
@@ -32,7 +34,7 @@ namespace {
 
 // SIGTERM/SIGINT are blocked before any DDS thread exists and polled between segments: the worker deletes its
 // writers on the way out, so readers see it leave at once instead of after the lease.
-bool stop_requested(const sigset_t& set) {
+bool signalled(const sigset_t& set) {
   timespec zero{0, 0};
   return sigtimedwait(&set, nullptr, &zero) > 0;
 }
@@ -122,11 +124,62 @@ void register_worker(CLI::App& app, int& exit_code) {
     sift::Sifter sifter(sift_options);
     search::Searcher searcher(*database, search_options);
 
-    sigset_t stop_set;
+    sigset_t stop_set, hup_set;
     sigemptyset(&stop_set);
     sigaddset(&stop_set, SIGTERM);
     sigaddset(&stop_set, SIGINT);
+    sigemptyset(&hup_set);
+    sigaddset(&hup_set, SIGHUP);
     pthread_sigmask(SIG_BLOCK, &stop_set, nullptr);
+    pthread_sigmask(SIG_BLOCK, &hup_set, nullptr);
+    // SIGHUP, as the daemon takes it: the file again; its runtime parameters (of which a worker uses [sift] octaves
+    // and [search] cutoff and min_votes) apply from the next sample; a rejected file changes nothing; any other
+    // changed key needs a restart and is named. So one SIGHUP to the daemon and its workers keeps them in step.
+    daemon::FlatToml running;
+    if (auto flat = daemon::flatten_toml_file(a->config); flat) running = std::move(*flat);
+    std::uint64_t reloads = 0;
+    auto reload = [&] {
+      daemon::ReloadReport report;
+      report.number = ++reloads;
+      auto fresh = config::load_file(a->config, environ);
+      auto after =
+          fresh ? daemon::flatten_toml_file(a->config) : Result<daemon::FlatToml>(std::unexpected(fresh.error()));
+      if (!fresh || !after) {
+        report.rejected = (!fresh ? fresh.error() : after.error()).message();
+        std::fprintf(stderr, "rangesift worker: SIGHUP: %s\n", report.line().c_str());
+        return;
+      }
+      const daemon::ReloadPlan plan = daemon::plan_reload(running, *after, *fresh);
+      report.restart = plan.restart;
+      for (const auto& c : plan.cameras) report.restart.push_back(c.key);  // a worker has no cameras
+      const config::RuntimeParams p = config::runtime_params(*fresh);
+      if (!plan.runtime.empty()) {
+        // Both checked before either changes, so SIFT and search never run on a mix of old and new.
+        const sift::SiftOptions so = daemon::make_sift_options(*cfg, p);
+        const search::SearchOptions qo = daemon::make_search_options(*cfg, p);
+        Status st = sift::validate(so);
+        if (st) st = search::validate(qo);
+        if (st) st = sifter.set_options(so);
+        if (st) st = searcher.set_options(qo);
+        if (st) {
+          report.applied = plan.runtime;
+        } else {
+          for (const auto& k : plan.runtime) report.failed.push_back(k + ": " + st.error().message());
+        }
+      }
+      // In force now: the new file but for what was not applied (reported again next time).
+      daemon::FlatToml in_force = *after;
+      auto keep_old = [&](const std::string& key) {
+        if (auto it = running.find(key); it != running.end())
+          in_force[key] = it->second;
+        else
+          in_force.erase(key);
+      };
+      for (const auto& k : report.restart) keep_old(k);
+      for (const auto& f : report.failed) keep_old(f.substr(0, f.find(':')));
+      running = std::move(in_force);
+      std::fprintf(stderr, "rangesift worker: SIGHUP: %s\n", report.line().c_str());
+    };
 
     auto participant = dds::Participant::open(cfg->dds);
     if (!participant) {
@@ -154,7 +207,7 @@ void register_worker(CLI::App& app, int& exit_code) {
       else
         opened = std::unexpected(r.error());
     }
-    auto results = dds::DetectionWriter::open(*participant, out_topic, dds::kWorkerLeaseNs);
+    auto results = dds::DetectionWriter::open(*participant, out_topic, dds::kWorkerLeaseNs, dds::Liveliness::manual);
     if (!opened || !results) {
       std::fprintf(stderr, "rangesift worker: %s\n", (!opened ? opened.error() : results.error()).message().c_str());
       exit_code = 1;
@@ -170,6 +223,11 @@ void register_worker(CLI::App& app, int& exit_code) {
     std::vector<dds::DescriptorSample> desc_batch;
     sift::Features features;
     std::uint64_t sequence = 0, bad_seen = 0;
+    // Asserted on every turn of the loop (at most the take's 100 ms) and after every answer, well inside the lease.
+    auto alive = [&] {
+      if (auto st = results->assert_alive(); !st)
+        std::fprintf(stderr, "rangesift worker: %s\n", st.error().message().c_str());
+    };
     auto publish = [&](net::ResultDatagram& d) {
       d.t_publish_ns = monotonic_ns();
       const std::string_view name = d.object_id >= 0 ? database->object_name(d.object_id) : std::string_view();
@@ -177,9 +235,12 @@ void register_worker(CLI::App& app, int& exit_code) {
         std::fprintf(stderr, "rangesift worker: segment %llu: %s\n", static_cast<unsigned long long>(d.sid),
                      st.error().message().c_str());
       }
+      alive();
     };
     exit_code = 0;
-    while (!stop_requested(stop_set) && (end == 0 || monotonic_ns() < end)) {
+    while (!signalled(stop_set) && (end == 0 || monotonic_ns() < end)) {
+      if (signalled(hup_set)) reload();
+      alive();
       const Status st = searcher_role ? descriptors->take(desc_batch, 100'000'000) : segments->take(batch, 100'000'000);
       if (!st) {
         std::fprintf(stderr, "rangesift worker: %s\n", st.error().message().c_str());

@@ -323,6 +323,55 @@ TEST(DescriptorTopic, ReaderDropsASampleWhoseSizesDoNotFitItsCount) {
 }
 #endif
 
+// A worker's results writer has manual liveliness: it is live while its owner's loop asserts it, and lapses when the
+// loop stops (hung) although the process and Cyclone's threads run on; an automatic writer in the same process
+// stays live meanwhile. The reader side sees both through live_writers(), as the daemon's WorkerLink does.
+TEST(DetectionTopic, ManualLivelinessLapsesWhenItsOwnerStopsAssertingAndReturnsWhenItResumes) {
+  if (!dds::available()) GTEST_SKIP() << "built without Cyclone DDS";
+  if (!private_network()) GTEST_SKIP() << "no private network namespace";
+  auto p = dds::Participant::open(loopback(15));
+  ASSERT_TRUE(p) << p.error().message();
+  constexpr Nanos kLease = 300'000'000;
+  auto manual = dds::DetectionWriter::open(*p, "rt/test/manual", kLease, dds::Liveliness::manual);
+  auto automatic = dds::DetectionWriter::open(*p, "rt/test/automatic", kLease, dds::Liveliness::automatic);
+  ASSERT_TRUE(manual && automatic);
+  auto manual_r = dds::DetectionReader::open(*p, "rt/test/manual");
+  auto automatic_r = dds::DetectionReader::open(*p, "rt/test/automatic");
+  ASSERT_TRUE(manual_r && automatic_r);
+  // Asserting every 50 ms for a second: live throughout (after the first assertion).
+  bool manual_seen = false, manual_lapsed_while_asserted = false;
+  for (int i = 0; i < 20; ++i) {
+    ASSERT_TRUE(manual->assert_alive());
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    if (manual_r->live_writers() == 1)
+      manual_seen = true;
+    else if (manual_seen)
+      manual_lapsed_while_asserted = true;
+  }
+  EXPECT_TRUE(manual_seen);
+  EXPECT_FALSE(manual_lapsed_while_asserted);
+  EXPECT_EQ(automatic_r->live_writers(), 1u);
+  // The owner stops asserting: the manual writer lapses within a few leases; the automatic one does not.
+  bool lapsed = false;
+  for (int i = 0; i < 60 && !lapsed; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    lapsed = manual_r->live_writers() == 0;
+  }
+  EXPECT_TRUE(lapsed) << "a manual writer whose owner stopped asserting stayed live";
+  EXPECT_EQ(manual_r->matched_writers(), 1u);  // still matched: lapsed, not gone
+  EXPECT_EQ(automatic_r->live_writers(), 1u);
+  // It resumes: live again. (Within one process Cyclone 0.10 revives a lapsed writer on its next write, not on an
+  // assertion; across processes, the worker's case, an assertion does: Offload.StalledWorkerIsDroppedAndUsedAgain...)
+  bool back = false;
+  for (int i = 0; i < 40 && !back; ++i) {
+    ASSERT_TRUE(manual->publish(net::ResultDatagram{}, ""));
+    ASSERT_TRUE(manual->assert_alive());
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    back = manual_r->live_writers() == 1;
+  }
+  EXPECT_TRUE(back);
+}
+
 TEST(DetectionTopic, ParticipantRefusesABadConfigurationWithItsText) {
   if (!dds::available()) GTEST_SKIP() << "built without Cyclone DDS";
   if (!private_network()) GTEST_SKIP() << "no private network namespace";
