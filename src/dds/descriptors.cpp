@@ -38,7 +38,7 @@ Status DescriptorWriter::publish(const DescriptorSample& in) {
   if (auto why = descriptor_sample_problem(in.count, in.descriptors.size(), in.xy.size()); !why.empty())
     return fail(Errc::invalid_argument, "dds: descriptors of segment " + std::to_string(in.sid) + ": " + why);
   Sample s{};
-  copy_segment_fields(in, s);
+  copy_sample_fields(in, s);
   s.count = in.count;
   // Borrowed for the write only (_release false: Cyclone does not free them).
   s.descriptors._buffer = const_cast<std::uint8_t*>(in.descriptors.data());
@@ -86,7 +86,7 @@ Status DescriptorReader::take(std::vector<DescriptorSample>& out, Nanos timeout_
       return;
     }
     DescriptorSample o;
-    copy_segment_fields(s, o);
+    copy_sample_fields(s, o);
     o.count = s.count;
     o.descriptors.assign(s.descriptors._buffer, s.descriptors._buffer + s.descriptors._length);
     o.xy.assign(s.xy._buffer, s.xy._buffer + s.xy._length);

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 
+#include "dds/segment_fields.hpp"
 #include "net/protocol.hpp"
 
 namespace rangesift::dds {
@@ -15,20 +16,11 @@ namespace rangesift::dds {
 // The result fields of a Detection_ sample (the datagram's values; the object name is left out).
 void datagram_from_detection(const void* detection_sample, net::ResultDatagram& out) noexcept;
 
-// The segment's fields that the Segment_ and Descriptors_ samples and their C++ mirrors (SegmentSample,
-// DescriptorSample) share, copied by name in either direction.
+// A Segment_/Descriptors_ sample's fields and their C++ mirror's, in either direction: the segment's own and the
+// addressed worker.
 template <class From, class To>
-void copy_segment_fields(const From& in, To& out) noexcept {
-  out.sid = in.sid;
-  out.frame_id = in.frame_id;
-  out.box_x = in.box_x;
-  out.box_y = in.box_y;
-  out.box_w = in.box_w;
-  out.box_h = in.box_h;
-  out.range_mm = in.range_mm;
-  out.scale = in.scale;
-  out.t_capture_ns = in.t_capture_ns;
-  out.flags = in.flags;
+void copy_sample_fields(const From& in, To& out) noexcept {
+  copy_segment_fields(in, out);
   out.worker = in.worker;
 }
 

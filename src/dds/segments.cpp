@@ -39,7 +39,7 @@ Status SegmentWriter::publish(const SegmentSample& in) {
                                             std::to_string(in.width) + "x" + std::to_string(in.height));
   }
   Sample s{};
-  copy_segment_fields(in, s);
+  copy_sample_fields(in, s);
   s.width = in.width;
   s.height = in.height;
   // Borrowed for the write only (_release false: Cyclone does not free it).
@@ -82,7 +82,7 @@ Status SegmentReader::take(std::vector<SegmentSample>& out, Nanos timeout_ns) {
       return;
     }
     SegmentSample o;
-    copy_segment_fields(s, o);
+    copy_sample_fields(s, o);
     o.width = s.width;
     o.height = s.height;
     o.pixels.assign(s.pixels._buffer, s.pixels._buffer + s.pixels._length);

@@ -22,6 +22,7 @@
 #include "db/database.hpp"
 #include "dds/descriptors.hpp"
 #include "dds/detections.hpp"
+#include "dds/segment_fields.hpp"
 #include "dds/segments.hpp"
 #include "search/searcher.hpp"
 #include "sift/sifter.hpp"
@@ -39,21 +40,12 @@ bool signalled(const sigset_t& set) {
   return sigtimedwait(&set, nullptr, &zero) > 0;
 }
 
-// The fields a result copies from the segment it answers (a segment or its descriptors).
+// A result for the segment it answers (a segment or its descriptors): the segment's own fields.
 template <class In>
 net::ResultDatagram answer_for(const In& in, std::uint64_t sequence) {
   net::ResultDatagram d;
   d.sequence = sequence;
-  d.sid = in.sid;
-  d.frame_id = in.frame_id;
-  d.box_x = in.box_x;
-  d.box_y = in.box_y;
-  d.box_w = in.box_w;
-  d.box_h = in.box_h;
-  d.range_mm = in.range_mm;
-  d.scale = in.scale;
-  d.t_capture_ns = in.t_capture_ns;
-  d.flags = in.flags;
+  dds::copy_segment_fields(in, d);
   return d;
 }
 
