@@ -83,6 +83,23 @@ void skip_if_roudi_running() {
   if (roudi_present()) GTEST_SKIP() << "a RouDi is already running on this host; these tests start their own";
 }
 
+// Tests that begin with RouDi up: a RouDi of their own and a sink attached to it (destroyed before RouDi).
+class TapWithRoudi : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    skip_if_roudi_running();
+    if (IsSkipped()) return;
+    roudi_ = start_roudi();
+    auto sink = IceoryxTapSink::create(test_options());
+    ASSERT_TRUE(sink) << sink.error().message();
+    sink_ = std::move(*sink);
+    ASSERT_TRUE(eventually([&] { return sink_->attached(); })) << "did not attach to RouDi";
+  }
+
+  Child roudi_;
+  std::unique_ptr<IceoryxTapSink> sink_;
+};
+
 TEST(Tap, PoolCheckRefusesSamplesLargerThanEveryMempool) {
   auto o = test_options();
   o.max_fused_image_bytes = 1'000'000;  // > 64 KiB, the largest test pool
@@ -115,16 +132,10 @@ TEST(Tap, StartsWithoutRoudiAndAttachesWhenItStarts) {
   EXPECT_LT(feeder.slowest.load(), 50'000'000) << "on_fused blocked";
 }
 
-TEST(Tap, SamplesArriveIntact) {
-  skip_if_roudi_running();
-  if (::testing::Test::IsSkipped()) return;
-  auto roudi = start_roudi();
-  auto sink = IceoryxTapSink::create(test_options());
-  ASSERT_TRUE(sink);
-  ASSERT_TRUE(eventually([&] { return (*sink)->attached(); }));
+TEST_F(TapWithRoudi, SamplesArriveIntact) {
   Child consumer({kConsumer, "--instance", "tap-test", "--count", "5", "--timeout", "20"}, true);
   ASSERT_EQ(consumer.line(), "subscribed");
-  Feeder feeder(**sink);
+  Feeder feeder(*sink_);
   for (int i = 0; i < 5; ++i) {
     const auto l = consumer.line_starting("fused");
     ASSERT_FALSE(l.empty());
@@ -144,13 +155,7 @@ TEST(Tap, SamplesArriveIntact) {
 
 // Raw frames go the way of the fused pairs: on_raw() only keeps a reference to the pooled frame, the sink's thread
 // copies it; the frames arrive intact (stream id, frame id, pixels) and every buffer goes back to the pool.
-TEST(Tap, RawFramesAreHandedOffIntactAndTheirBuffersReturn) {
-  skip_if_roudi_running();
-  if (::testing::Test::IsSkipped()) return;
-  auto roudi = start_roudi();
-  auto sink = IceoryxTapSink::create(test_options());
-  ASSERT_TRUE(sink);
-  ASSERT_TRUE(eventually([&] { return (*sink)->attached(); }));
+TEST_F(TapWithRoudi, RawFramesAreHandedOffIntactAndTheirBuffersReturn) {
   Child consumer({kConsumer, "--instance", "tap-test", "--raw", "1", "--count", "6", "--timeout", "20"}, true);
   ASSERT_EQ(consumer.line(), "subscribed");
   FramePool pool("raw-test", 8, kW * kH * 3);
@@ -174,7 +179,7 @@ TEST(Tap, RawFramesAreHandedOffIntactAndTheirBuffersReturn) {
       break;
     }
     Feeder::fill(*f, PixelFormat::bgr8, 3, id++);
-    (*sink)->on_raw(1, *f);
+    sink_->on_raw(1, *f);
     f.reset();
     sleep_until_ns(monotonic_ns() + 5'000'000);
   }
@@ -197,13 +202,7 @@ TEST(Tap, RawFramesAreHandedOffIntactAndTheirBuffersReturn) {
 // A stopping pipeline frees its camera pools: release_buffers() must give back every frame the sink still holds
 // (pending or being copied) before it returns, so no buffer outlives its pool. Each round hands over a frame and
 // frees the pool right after.
-TEST(Tap, ReleaseBuffersGivesEveryHeldFrameBackBeforeItsPoolGoes) {
-  skip_if_roudi_running();
-  if (::testing::Test::IsSkipped()) return;
-  auto roudi = start_roudi();
-  auto sink = IceoryxTapSink::create(test_options());
-  ASSERT_TRUE(sink);
-  ASSERT_TRUE(eventually([&] { return (*sink)->attached(); }));
+TEST_F(TapWithRoudi, ReleaseBuffersGivesEveryHeldFrameBackBeforeItsPoolGoes) {
   Child consumer({kConsumer, "--instance", "tap-test", "--raw", "1", "--count", "1000000", "--timeout", "20"}, true);
   ASSERT_EQ(consumer.line(), "subscribed");
   {
@@ -214,7 +213,7 @@ TEST(Tap, ReleaseBuffersGivesEveryHeldFrameBackBeforeItsPoolGoes) {
       for (std::uint64_t id = 0; !seen.load(); ++id) {
         if (auto f = PooledBuffer::acquire(warm)) {
           Feeder::fill(*f, PixelFormat::bgr8, 3, id);
-          (*sink)->on_raw(0, *f);
+          sink_->on_raw(0, *f);
         }
         sleep_until_ns(monotonic_ns() + 5'000'000);
       }
@@ -222,7 +221,7 @@ TEST(Tap, ReleaseBuffersGivesEveryHeldFrameBackBeforeItsPoolGoes) {
     const bool got = !consumer.line_starting("raw").empty();
     seen = true;
     feeder.join();
-    (*sink)->release_buffers();
+    sink_->release_buffers();
     ASSERT_TRUE(got) << "no raw frame reached the consumer";
   }
   for (int round = 0; round < 200; ++round) {
@@ -230,82 +229,64 @@ TEST(Tap, ReleaseBuffersGivesEveryHeldFrameBackBeforeItsPoolGoes) {
     auto f = PooledBuffer::acquire(pool);
     ASSERT_TRUE(f);
     Feeder::fill(*f, PixelFormat::bgr8, 3, static_cast<std::uint64_t>(round));
-    (*sink)->on_raw(0, *f);
+    sink_->on_raw(0, *f);
     f.reset();
-    (*sink)->release_buffers();
+    sink_->release_buffers();
     ASSERT_EQ(pool.available(), pool.capacity()) << "round " << round << ": the sink still holds a frame";
   }
 }
 
-TEST(Tap, ConsumerKilledWhileHoldingSamplesDoesNotDisturbThePublisher) {
-  skip_if_roudi_running();
-  if (::testing::Test::IsSkipped()) return;
-  auto roudi = start_roudi();
-  auto sink = IceoryxTapSink::create(test_options());
-  ASSERT_TRUE(sink);
-  ASSERT_TRUE(eventually([&] { return (*sink)->attached(); }));
-  Feeder feeder(**sink);
+TEST_F(TapWithRoudi, ConsumerKilledWhileHoldingSamplesDoesNotDisturbThePublisher) {
+  Feeder feeder(*sink_);
   Child consumer({kConsumer, "--instance", "tap-test", "--hold", "2"}, true);
   ASSERT_EQ(consumer.line_starting("holding"), "holding 2");
   // 2 held + 2 queued = the whole 4-chunk pool: loans now fail, the producer does not notice.
-  ASSERT_TRUE(eventually([&] { return (*sink)->stats().loan_failed > 5; })) << "pool never ran dry";
+  ASSERT_TRUE(eventually([&] { return sink_->stats().loan_failed > 5; })) << "pool never ran dry";
   const auto calls_before = feeder.calls.load();
   consumer.kill_now(SIGKILL);
   // RouDi notices the dead process (keep-alive timeout) and returns its chunks: only then can a new consumer get
   // samples from the 4-chunk pool (nothing is published while nobody subscribes, so that is the check).
-  const auto published = (*sink)->stats().published;
+  const auto published = sink_->stats().published;
   Child again({kConsumer, "--instance", "tap-test", "--count", "3", "--timeout", "25"}, true);
   ASSERT_EQ(again.line(), "subscribed");
   EXPECT_FALSE(again.line_starting("fused").empty())
       << "the pool did not return to its baseline after the consumer died";
   // The first sample the new consumer sees may be one queued before the kill: wait for a fresh publication.
-  EXPECT_TRUE(eventually([&] { return (*sink)->stats().published > published; }))
+  EXPECT_TRUE(eventually([&] { return sink_->stats().published > published; }))
       << "published stays at " << published << " after the consumer died";
   EXPECT_GT(feeder.calls.load(), calls_before);
   EXPECT_LT(feeder.slowest.load(), 50'000'000);
 }
 
-TEST(Tap, RoudiKilledMidRunLeavesTheProducerRunning) {
-  skip_if_roudi_running();
-  if (::testing::Test::IsSkipped()) return;
-  auto roudi = start_roudi();
-  auto sink = IceoryxTapSink::create(test_options());
-  ASSERT_TRUE(sink);
-  ASSERT_TRUE(eventually([&] { return (*sink)->attached(); }));
-  Feeder feeder(**sink);
+TEST_F(TapWithRoudi, RoudiKilledMidRunLeavesTheProducerRunning) {
+  Feeder feeder(*sink_);
   sleep_until_ns(monotonic_ns() + 200'000'000);
-  roudi.kill_now(SIGKILL);
-  ASSERT_TRUE(eventually([&] { return !(*sink)->attached(); })) << "did not notice RouDi's death";
+  roudi_.kill_now(SIGKILL);
+  ASSERT_TRUE(eventually([&] { return !sink_->attached(); })) << "did not notice RouDi's death";
   const auto calls = feeder.calls.load();
   sleep_until_ns(monotonic_ns() + 500'000'000);
   EXPECT_GT(feeder.calls.load(), calls + 20);
   EXPECT_LT(feeder.slowest.load(), 50'000'000);
 }
 
-TEST(Tap, RoudiRestartedTapsReattachWithoutRestartingTheProducer) {
-  skip_if_roudi_running();
-  if (::testing::Test::IsSkipped()) return;
-  auto roudi = start_roudi();
-  auto sink = IceoryxTapSink::create(test_options());
-  ASSERT_TRUE(sink);
-  ASSERT_TRUE(eventually([&] { return (*sink)->attached(); }));
-  const int first_helper = (*sink)->helper_pid();
+TEST_F(TapWithRoudi, RoudiRestartedTapsReattachWithoutRestartingTheProducer) {
+  const int first_helper = sink_->helper_pid();
   EXPECT_GT(first_helper, 0);
-  Feeder feeder(**sink);
+  Feeder feeder(*sink_);
   {
     Child consumer({kConsumer, "--instance", "tap-test", "--count", "2", "--timeout", "20"}, true);
     ASSERT_FALSE(consumer.line_starting("fused").empty()) << "no sample before the restart";
   }
-  roudi.kill_now(SIGKILL);
-  ASSERT_TRUE(eventually([&] { return !(*sink)->attached(); })) << "did not notice RouDi's death";
+  roudi_.kill_now(SIGKILL);
+  ASSERT_TRUE(eventually([&] { return !sink_->attached(); })) << "did not notice RouDi's death";
   const auto calls = feeder.calls.load();
   sleep_until_ns(monotonic_ns() + 300'000'000);
   EXPECT_GT(feeder.calls.load(), calls + 10) << "the producer stalled while RouDi was gone";
-  roudi = start_roudi();
+  roudi_ = start_roudi();
   ASSERT_TRUE(roudi_present());
-  ASSERT_TRUE(eventually([&] { return (*sink)->attached(); }, 20'000'000'000)) << "did not re-attach";
-  EXPECT_NE((*sink)->helper_pid(), first_helper);
-  EXPECT_EQ((*sink)->stats().helper_starts, 2u);
+  ASSERT_TRUE(eventually([&] { return sink_->attached(); }, 20'000'000'000)) << "did not re-attach";
+  EXPECT_NE(sink_->helper_pid(), first_helper);
+  EXPECT_EQ(sink_->stats().helper_starts, 2u);
   Child consumer({kConsumer, "--instance", "tap-test", "--count", "2", "--timeout", "20"}, true);
   EXPECT_EQ(consumer.line(), "subscribed");
   EXPECT_FALSE(consumer.line_starting("fused").empty()) << "no sample after the restart";
@@ -324,28 +305,23 @@ void on_sigterm(int, siginfo_t* info, void*) {
   }
 }
 
-TEST(Tap, GracefulRoudiStopDoesNotKillThePublisher) {
-  skip_if_roudi_running();
-  if (::testing::Test::IsSkipped()) return;
-  auto roudi = start_roudi();
-  auto sink = IceoryxTapSink::create(test_options());
-  ASSERT_TRUE(sink);
-  ASSERT_TRUE(eventually([&] { return (*sink)->attached(); }));
-  g_sink = sink->get();
+TEST_F(TapWithRoudi, GracefulRoudiStopDoesNotKillThePublisher) {
+  g_sink = sink_.get();
   struct sigaction sa {};
   sa.sa_sigaction = on_sigterm;
   sa.sa_flags = SA_SIGINFO;
   struct sigaction old {};
   sigaction(SIGTERM, &sa, &old);
-  Feeder feeder(**sink);
+  Feeder feeder(*sink_);
   EXPECT_FALSE(is_roudi_process(::getpid()));
-  EXPECT_TRUE(is_roudi_process(roudi.pid()));
-  ::kill(roudi.pid(), SIGTERM);
+  EXPECT_TRUE(is_roudi_process(roudi_.pid()));
+  ::kill(roudi_.pid(), SIGTERM);
   // RouDi waits for registered processes up to its kill delay (45 s) before SIGKILL: leaving makes it exit now.
   int status = 0;
-  const bool exited = eventually([&] { return waitpid(roudi.pid(), &status, WNOHANG) == roudi.pid(); }, 20'000'000'000);
+  const bool exited =
+      eventually([&] { return waitpid(roudi_.pid(), &status, WNOHANG) == roudi_.pid(); }, 20'000'000'000);
   EXPECT_TRUE(exited) << "RouDi did not finish its shutdown";
-  EXPECT_FALSE((*sink)->attached());
+  EXPECT_FALSE(sink_->attached());
   EXPECT_EQ(g_foreign_sigterm.load(), 0);
   const auto calls = feeder.calls.load();
   sleep_until_ns(monotonic_ns() + 300'000'000);
