@@ -266,17 +266,7 @@ int run(const std::string& config_path) {
       const ReloadPlan plan = plan_reload(running, *after, *fresh);
       report = apply_reload(p, plan, *fresh, kCameraRequestNs);
       report.number = ++reloads;
-      // What is in force now: the new file, except the keys that were not applied (reported again next time).
-      FlatToml in_force = *after;
-      auto keep_old = [&](const std::string& key) {
-        if (auto it = running.find(key); it != running.end())
-          in_force[key] = it->second;
-        else
-          in_force.erase(key);
-      };
-      for (const auto& k : report.restart) keep_old(k);
-      for (const auto& f : report.failed) keep_old(f.substr(0, f.find(':')));
-      running = std::move(in_force);
+      running = in_force_after(running, *after, report);
       const std::string line = report.line();
       if (report.failed.empty() && report.restart.empty())
         RS_LOG(notice, "daemon", "SIGHUP: %s", line.c_str());

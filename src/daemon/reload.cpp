@@ -132,6 +132,19 @@ std::string ReloadReport::line() const {
   return s + out;
 }
 
+FlatToml in_force_after(const FlatToml& running, const FlatToml& after, const ReloadReport& report) {
+  FlatToml in_force = after;
+  auto keep_old = [&](const std::string& key) {
+    if (auto it = running.find(key); it != running.end())
+      in_force[key] = it->second;
+    else
+      in_force.erase(key);
+  };
+  for (const auto& k : report.restart) keep_old(k);
+  for (const auto& f : report.failed) keep_old(f.substr(0, f.find(':')));
+  return in_force;
+}
+
 ReloadReport apply_reload(Pipeline& pipeline, const ReloadPlan& plan, const config::Config& fresh,
                           std::int64_t camera_timeout_ns) {
   ReloadReport r;

@@ -47,6 +47,10 @@ struct ReloadReport {
   [[nodiscard]] std::string line() const;
 };
 
+// What is in force after a reload: the new file's keys (`after`) except those `report` did not apply (restart,
+// failed), which keep their `running` value, so that they are reported again by the next reload.
+FlatToml in_force_after(const FlatToml& running, const FlatToml& after, const ReloadReport& report);
+
 // Applies `plan` (runtime parameters of `fresh`, then the camera changes, each waiting up to `camera_timeout_ns`).
 ReloadReport apply_reload(Pipeline& pipeline, const ReloadPlan& plan, const config::Config& fresh,
                           std::int64_t camera_timeout_ns);

@@ -159,17 +159,7 @@ void register_worker(CLI::App& app, int& exit_code) {
           for (const auto& k : plan.runtime) report.failed.push_back(k + ": " + st.error().message());
         }
       }
-      // In force now: the new file but for what was not applied (reported again next time).
-      daemon::FlatToml in_force = *after;
-      auto keep_old = [&](const std::string& key) {
-        if (auto it = running.find(key); it != running.end())
-          in_force[key] = it->second;
-        else
-          in_force.erase(key);
-      };
-      for (const auto& k : report.restart) keep_old(k);
-      for (const auto& f : report.failed) keep_old(f.substr(0, f.find(':')));
-      running = std::move(in_force);
+      running = daemon::in_force_after(running, *after, report);
       std::fprintf(stderr, "rangesift worker: SIGHUP: %s\n", report.line().c_str());
     };
 

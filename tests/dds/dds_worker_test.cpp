@@ -48,6 +48,15 @@ cv::Mat graf_segment_image() {
   return small;
 }
 
+// A segment sample of `image` (grey); the other fields are the test's.
+dds::SegmentSample segment_of(const cv::Mat& image) {
+  dds::SegmentSample seg;
+  seg.width = static_cast<std::uint32_t>(image.cols);
+  seg.height = static_cast<std::uint32_t>(image.rows);
+  seg.pixels.assign(image.datastart, image.dataend);
+  return seg;
+}
+
 // Publishes `seg` (best-effort: again until answered) and returns the worker's answer for its sid.
 std::optional<dds::Detection> ask(dds::SegmentWriter& to_worker, dds::DetectionReader& from_worker,
                                   const dds::SegmentSample& seg) {
@@ -74,7 +83,7 @@ TEST(DdsWorker, AnswersASegmentAsLocalProcessingWouldAndIsSeenToDie) {
 
   const cv::Mat small = graf_segment_image();
   ASSERT_FALSE(small.empty());
-  dds::SegmentSample seg;
+  dds::SegmentSample seg = segment_of(small);
   seg.sid = 42;
   seg.frame_id = 7;
   seg.box_x = 10;
@@ -83,9 +92,6 @@ TEST(DdsWorker, AnswersASegmentAsLocalProcessingWouldAndIsSeenToDie) {
   seg.box_h = small.rows;
   seg.range_mm = 2400;
   seg.t_capture_ns = 123456789;
-  seg.width = static_cast<std::uint32_t>(small.cols);
-  seg.height = static_cast<std::uint32_t>(small.rows);
-  seg.pixels.assign(small.datastart, small.dataend);
 
   // The same work locally, with the same configuration.
   const config::RuntimeParams params = config::runtime_params(*cfg);
@@ -150,10 +156,7 @@ TEST(DdsWorker, SighupAppliesTheFilesRuntimeParametersAndARejectedFileChangesNot
   ASSERT_TRUE(database) << database.error().message();
   const cv::Mat small = graf_segment_image();
   ASSERT_FALSE(small.empty());
-  dds::SegmentSample seg;
-  seg.width = static_cast<std::uint32_t>(small.cols);
-  seg.height = static_cast<std::uint32_t>(small.rows);
-  seg.pixels.assign(small.datastart, small.dataend);
+  dds::SegmentSample seg = segment_of(small);
 
   // Local references at the file's cutoff and at the new one.
   config::RuntimeParams params = config::runtime_params(*cfg);
