@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <map>
 #include <opencv2/core.hpp>
 #include <set>
@@ -102,7 +103,8 @@ class Offload : public ::testing::Test {
  protected:
   // [offload] mode of the daemon and of the workers' files: "remote" (SIFT + search workers) or "remote-search".
   std::string mode_ = "remote";
-  std::map<std::string, std::string> extra_env_;  // for the daemon and the workers alike
+  std::map<std::string, std::string> extra_env_;   // for the daemon and the workers alike
+  std::map<std::string, std::string> daemon_env_;  // for the daemon only (after extra_env_)
 
   void SetUp() override {
     if (!dds::available()) GTEST_SKIP() << "built without Cyclone DDS";
@@ -131,6 +133,7 @@ class Offload : public ::testing::Test {
     domain_ = domain;
     run_->env["RANGESIFT__OFFLOAD__MODE"] = "\"" + mode_ + "\"";
     for (auto& [k, v] : extra_env_) run_->env[k] = v;
+    for (auto& [k, v] : daemon_env_) run_->env[k] = v;
     run_->env["RANGESIFT__OFFLOAD__DEADLINE_MS"] = std::to_string(kDeadlineMs);
     run_->env["RANGESIFT__DDS__DOMAIN_ID"] = std::to_string(domain);
     run_->env["RANGESIFT__DDS__INTERFACES"] = "[\"br0\"]";
@@ -455,6 +458,58 @@ TEST_F(RemoteSearch, TwoSearchersAnswerAsOnBoardSearchOfTheSameDescriptors) {
 }
 
 TEST_F(RemoteSearch, KilledSearchersFallBackToOnBoardSearchWithoutRestart) { killed_workers_case(36); }
+
+// A board with room for only part of the database: it holds the searchers' file minus an object (`rangesift db
+// remove`, which keeps every other object's id), so the searchers' answers and its own fall-back search speak the
+// same ids. While searchers answer, the object the board lacks is recognised (by them); once they are gone, the
+// board's own search goes on recognising what it holds, and never that object.
+TEST_F(RemoteSearch, BoardWithASmallerDatabaseSharesTheSearchersIdsAndFallsBackToWhatItHolds) {
+  const std::string full = std::filesystem::path(kDemoConfig).parent_path().string() + "/demo/objects.rsdb";
+  const std::string board = dir_ + "/board.rsdb";
+  std::filesystem::copy_file(full, board, std::filesystem::copy_options::overwrite_existing);
+  ASSERT_EQ(sh(kCli + " db remove --db " + board + " --name graf"), 0);
+  auto full_db = db::Database::open(full);
+  auto board_db = db::Database::open(board);
+  ASSERT_TRUE(full_db && board_db);
+  std::int32_t graf = -1;
+  for (std::int32_t id = 0; id < 64; ++id) graf = full_db->object_name(id) == "graf" ? id : graf;
+  ASSERT_GE(graf, 0);
+  ASSERT_EQ(board_db->object_name(graf), "") << "graf removed from the board's copy";
+  daemon_env_["RANGESIFT__SEARCH__DATABASE"] = "\"" + board + "\"";
+
+  ASSERT_NO_FATAL_FAILURE(start_daemon(38));
+  ASSERT_EQ(cfg_.search.database, board);
+  start_worker(1);
+  start_worker(2);
+  ASSERT_TRUE(eventually([&] { return stat("offload_workers") == 2; }, 20000)) << diagnostics();
+  auto recognised_as = [&](std::int32_t id, const std::set<std::uint64_t>& skip) {
+    std::size_t n = 0;
+    for (const auto& [sid, ds] : obs_.udp) {
+      if (skip.contains(sid)) continue;
+      const auto& d = ds.front();
+      n += (d.flags & net::kRecognised) != 0 && (id < 0 ? d.object_id != graf : d.object_id == id) ? 1 : 0;
+    }
+    return n;
+  };
+  // Until graf has been seen (the demo's posters move; it comes round within seconds).
+  const Nanos give_up = monotonic_ns() + 20'000'000'000;
+  while (recognised_as(graf, {}) == 0 && monotonic_ns() < give_up) obs_.pump(500);
+  EXPECT_GT(recognised_as(graf, {}), 0u) << "the searchers recognise the object the board lacks\n" << diagnostics();
+  EXPECT_GT(stat("offload_results"), 0);
+
+  for (auto& w : workers_) w->signal(SIGKILL);
+  ASSERT_TRUE(eventually([&] { return stat("offload_workers") == 0; }, 5000)) << diagnostics();
+  obs_.pump(1000);  // what the searchers answered before they died is in
+  std::set<std::uint64_t> before;
+  for (const auto& [sid, ds] : obs_.udp) before.insert(sid);
+  const double results0 = stat("results");
+  obs_.pump(5000);
+  EXPECT_GT(stat("results"), results0 + 10) << "on board after the searchers went";
+  EXPECT_EQ(recognised_as(graf, before), 0u) << "the board's own search cannot name what it does not hold";
+  EXPECT_GT(recognised_as(-1, before), 0u) << "the board's own search recognises what it holds";
+  EXPECT_EQ(obs_.duplicated(), 0u);
+  stop_daemon();
+}
 
 }  // namespace
 }  // namespace rangesift::test
