@@ -7,6 +7,9 @@
 // segment thread's path, smaller and differently sized segments for SIFT and search).
 #include <gtest/gtest.h>
 #include <pthread.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
 
 #include <array>
 #include <atomic>
@@ -15,11 +18,17 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <functional>
+#include <map>
 #include <new>
+#include <string>
 #include <thread>
+#include <vector>
 
 #include "config/config.hpp"
 #include "daemon/pipeline.hpp"
+#include "dds/participant.hpp"
+#include "drivers/netns.hpp"  // tests/drivers
 #include "support/counting_allocator.hpp"
 
 namespace {
@@ -57,24 +66,37 @@ bool pipeline_thread(const std::string& name) {
 }
 
 // Runs the demo pipeline with `cfg`, counts after a warm-up, and checks that no pipeline thread allocated.
-void run_and_check(rangesift::config::Config cfg) {
+// `ready` (if set) is waited for before the warm-up starts; `check` (if set) looks at the totals of the counted span.
+void run_and_check(rangesift::config::Config cfg,
+                   const std::function<bool(rangesift::daemon::Pipeline&)>& ready = nullptr,
+                   const std::function<void(const rangesift::daemon::PipelineTotals&,
+                                            const rangesift::daemon::PipelineTotals&)>& check = nullptr) {
   cfg.daemon.status_socket.clear();
   cfg.output.port = 20000 + (::getpid() + g_next_slot.load()) % 20000;
   const int first_slot = g_next_slot.load();  // slots of this run's threads start here (new threads, new slots)
   auto p = rangesift::daemon::Pipeline::create(cfg);
   ASSERT_TRUE(p) << p.error().message();
   ASSERT_TRUE((*p)->start());
+  if (ready) {
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+    while (!ready(**p) && std::chrono::steady_clock::now() < give_up)
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    ASSERT_TRUE(ready(**p)) << "not ready within 20 s";
+  }
   std::this_thread::sleep_for(std::chrono::seconds(3));  // warm-up: every buffer grows to its working size
-  const auto before = (*p)->totals().results;
+  const auto totals_before = (*p)->totals();
+  const auto before = totals_before.results;
   const auto frames_before = (*p)->stages()[0].perf.cycles;
   g_counting = true;
   std::this_thread::sleep_for(std::chrono::seconds(2));
   g_counting = false;
-  const auto results = (*p)->totals().results - before;
+  const auto totals_after = (*p)->totals();
+  const auto results = totals_after.results - before;
   const auto frames = (*p)->stages()[0].perf.cycles - frames_before;
   const auto sift_growths = (*p)->totals().sift_growths;
   (*p)->stop();
   ASSERT_GT(results, 10u) << "the pipeline must have produced results while counting";
+  if (check) check(totals_before, totals_after);
   // The start-up reservation covers every demo segment from the first frame on, not only after the warm-up.
   EXPECT_EQ(sift_growths, 0u) << "a SIFT job outgrew the workers' start-up reservation";
   for (int i = first_slot; i < std::min<int>(g_next_slot.load(), static_cast<int>(g_slots.size())); ++i) {
@@ -130,4 +152,39 @@ TEST(HotPath, NoAllocationsPerFrameWithRescale) {
   auto cfg = demo_config();
   cfg.rescale.enabled = true;
   run_and_check(cfg);
+}
+
+// [offload] remote-search with a live searcher (`rangesift worker`, a subprocess in this test's private network
+// namespace, lo only): the pipeline threads still allocate nothing per frame while descriptors go out and answers
+// come back. The offload thread is reported, not judged: it calls into Cyclone DDS, whose dds_write and dds_take
+// allocate inside Cyclone (the serialised sample, the received one).
+TEST(HotPath, NoAllocationsPerFrameWithARemoteSearcher) {
+  if (!RANGESIFT_COUNTING_ALLOCATOR) GTEST_SKIP() << "sanitizer build: the sanitizer owns the allocator";
+  if (!rangesift::dds::available()) GTEST_SKIP() << "built without Cyclone DDS";
+  if (!rangesift::testing::enter_private_netns()) GTEST_SKIP() << "no private network namespace";
+  auto cfg = demo_config();
+  cfg.offload.mode = rangesift::config::OffloadMode::remote_search;
+  cfg.dds.domain_id = 41;
+  cfg.dds.interfaces = {"lo"};
+  std::vector<std::string> env_text{"RANGESIFT__DDS__DOMAIN_ID=41", "RANGESIFT__DDS__INTERFACES=[\"lo\"]",
+                                    "RANGESIFT__OFFLOAD__MODE=\"remote-search\""};
+  std::vector<char*> envp;
+  for (auto& e : env_text) envp.push_back(e.data());
+  envp.push_back(nullptr);
+  std::vector<std::string> argv_text{RANGESIFT_CLI_PATH,         "worker",    "--config",
+                                     RANGESIFT_DEMO_CONFIG_PATH, "--seconds", "60"};
+  std::vector<char*> argv;
+  for (auto& a : argv_text) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t worker = -1;
+  ASSERT_EQ(posix_spawn(&worker, argv[0], nullptr, nullptr, argv.data(), envp.data()), 0);
+  run_and_check(
+      cfg, [](rangesift::daemon::Pipeline& p) { return p.totals().offload.workers == 1; },
+      [](const rangesift::daemon::PipelineTotals& a, const rangesift::daemon::PipelineTotals& b) {
+        EXPECT_GT(b.offload.results, a.offload.results + 10) << "the searcher answered while counting";
+        EXPECT_EQ(b.offload.workers, 1u);
+      });
+  ::kill(worker, SIGTERM);
+  int status = 0;
+  ::waitpid(worker, &status, 0);
 }
