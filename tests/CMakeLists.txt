@@ -41,6 +41,9 @@ function(rangesift_fuzzer name)
   endif()
 endfunction()
 
+# Test-support programs used by the tests below (the delay line by test_dds_offload and bench_dds).
+add_subdirectory(support/delay_line)
+
 foreach(concern base ipc config sift fusion segment search db net dds daemon tap record tools drivers hil functional reliability fuzz)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${concern}/CMakeLists.txt)
     add_subdirectory(${concern})

@@ -37,8 +37,8 @@ if(TARGET rangesiftd AND TARGET rangesift)
                  LIBS rangesift_daemon rangesift_dds LABELS functional)
   target_include_directories(test_dds_offload PRIVATE ${PROJECT_SOURCE_DIR}/tests ${PROJECT_SOURCE_DIR}/tests/drivers
                              ${PROJECT_SOURCE_DIR}/tests/functional)
-  add_dependencies(test_dds_offload rangesiftd rangesift rangesift_demo)
-  target_compile_definitions(test_dds_offload PRIVATE
+  add_dependencies(test_dds_offload rangesiftd rangesift rangesift_demo rangesift_delay_line)
+  target_compile_definitions(test_dds_offload PRIVATE DELAY_LINE_PATH="$<TARGET_FILE:rangesift_delay_line>"
     RANGESIFTD_PATH="$<TARGET_FILE:rangesiftd>" RANGESIFT_CLI_PATH="$<TARGET_FILE:rangesift>"
     RANGESIFT_DEMO_CONFIG_PATH="${CMAKE_BINARY_DIR}/config/demo.toml")
 endif()

@@ -5,6 +5,9 @@
 // SIFT + search on each itself (the on-board result for that input) and compares with the UDP datagram of that SID.
 // [offload] remote-search likewise with `rangesift worker`s as searchers: the test subscribes to the descriptors
 // topic and searches each segment's descriptors itself.
+// ShapedOffload shapes the worker links mid-run: netem on the veth pairs where the kernel has sch_netem; where it
+// does not (this machine's), each veth pair is replaced by the userspace delay line (tests/support/delay_line: a TAP
+// port of br0 <-> eth0 in the worker's namespace), bypassed until the test switches its 20 ms + 10 % loss on.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -31,6 +34,7 @@ namespace {
 
 constexpr int kDeadlineMs = 300;
 const std::string kIp = "/usr/sbin/ip";
+const char* const kDelayLine = DELAY_LINE_PATH;
 
 int sh(const std::string& cmd) { return std::system((cmd + " >/dev/null 2>&1").c_str()); }
 
@@ -110,19 +114,71 @@ class Offload : public ::testing::Test {
     const std::string tag = std::to_string(::getpid() % 100000);
     std::string cmd =
         "set -e; ip link add br0 type bridge mcast_snooping 0; ip addr add 10.79.0.1/24 dev br0; ip link set br0 up";
+    if (sh("sh -c '" + cmd + "'") != 0) GTEST_SKIP() << "cannot build the bridge: " << cmd;
+    // Links to be shaped: veth + netem where the kernel has sch_netem; else the userspace delay line (two TAP devices,
+    // tests/support/delay_line) in place of each veth pair; else veth + tbf (shape_links()).
+    if (shaped_links_ && sh("tc qdisc add dev br0 root netem delay 1ms") == 0) {
+      sh("tc qdisc del dev br0 root");
+      links_ = Links::veth_netem;
+    } else if (shaped_links_ && ::access(kDelayLine, X_OK) == 0 && ::access("/dev/net/tun", R_OK | W_OK) == 0) {
+      links_ = Links::delay_line;
+    } else {
+      links_ = shaped_links_ ? Links::veth_tbf : Links::veth;
+    }
+    cmd = "set -e";
     for (int i = 1; i <= 2; ++i) {
       const std::string ns = "rsoff" + tag + "w" + std::to_string(i), v = "vb" + std::to_string(i);
       namespaces_.push_back(ns);
-      cmd += "; ip netns add " + ns + "; ip link add " + v + " type veth peer name eth0 netns " + ns +
-             "; ip link set " + v + " master br0; ip link set " + v + " up; ip -n " + ns + " addr add 10.79.0." +
-             std::to_string(1 + i) + "/24 dev eth0; ip -n " + ns + " link set eth0 up; ip -n " + ns + " link set lo up";
+      cmd += "; ip netns add " + ns + "; ip -n " + ns + " link set lo up";
+      if (links_ != Links::delay_line)
+        cmd += "; ip link add " + v + " type veth peer name eth0 netns " + ns + "; ip -n " + ns + " link set eth0 up";
     }
-    if (sh("sh -c '" + cmd + "'") != 0) GTEST_SKIP() << "cannot build the bridge + veth topology: " << cmd;
+    if (sh("sh -c '" + cmd + "'") != 0) GTEST_SKIP() << "cannot build the worker namespaces: " << cmd;
     dir_ = temp_dir("dds-offload");
+    for (int i = 1; i <= 2; ++i) {
+      const std::string ns = namespaces_[static_cast<std::size_t>(i - 1)], v = "vb" + std::to_string(i);
+      if (links_ == Links::delay_line) {
+        // vbN here (a bridge port) <-> eth0 in the worker's namespace; forwarding untouched until shape_links().
+        const std::string out = dir_ + "/dl" + std::to_string(i) + ".out";
+        delay_lines_.push_back(std::make_unique<Subprocess>(
+            std::vector<std::string>{kDelayLine, "--tap-a", v, "--tap-b", "eth0", "--ns-b", ns, "--delay-ms", "20",
+                                     "--loss", "0.1", "--seed", std::to_string(i), "--bypass"},
+            std::map<std::string, std::string>{}, out, dir_ + "/dl" + std::to_string(i) + ".err"));
+        delay_line_out_.push_back(out);
+        ASSERT_TRUE(eventually([&] { return read_file(out).starts_with("ready"); }, 5000))
+            << read_file(dir_ + "/dl" + std::to_string(i) + ".err");
+      }
+      cmd = "set -e; ip link set " + v + " master br0; ip link set " + v + " up; ip -n " + ns + " addr add 10.79.0." +
+            std::to_string(1 + i) + "/24 dev eth0";
+      ASSERT_EQ(sh("sh -c '" + cmd + "'"), 0) << cmd;
+    }
   }
   void TearDown() override {
-    workers_.clear();  // killed before their namespaces go
+    workers_.clear();      // killed before their namespaces go
+    delay_lines_.clear();  // and their TAP devices with them
     for (const auto& ns : namespaces_) sh(kIp + " netns del " + ns);
+  }
+
+  // Shapes the daemon <-> worker links (both directions); a description of how, empty if it could not.
+  std::string shape_links() {
+    auto tc = [&](const std::string& q) {
+      bool ok = sh("tc qdisc add dev vb1 root " + q) == 0 && sh("tc qdisc add dev vb2 root " + q) == 0;
+      for (const auto& ns : namespaces_)
+        ok = ok && sh(kIp + " netns exec " + ns + " tc qdisc add dev eth0 root " + q) == 0;
+      return ok;
+    };
+    switch (links_) {
+      case Links::veth_netem:
+        return tc("netem delay 20ms loss 10%") ? "netem delay 20ms loss 10%" : "";
+      case Links::delay_line: {
+        for (auto& d : delay_lines_) d->signal(SIGUSR1);
+        for (auto& out : delay_line_out_)
+          if (!eventually([&] { return read_file(out).find("shaping on") != std::string::npos; }, 2000)) return "";
+        return "delay line (no sch_netem) 20 ms, loss 10 %";
+      }
+      default:
+        return tc("tbf rate 200kbit burst 4kb latency 100ms") ? "tbf rate 200kbit burst 4kb latency 100ms" : "";
+    }
   }
 
   // The daemon's configuration and environment; domain per test so that nothing of another test is seen.
@@ -194,6 +250,11 @@ class Offload : public ::testing::Test {
     EXPECT_EQ(daemon_->wait(5000), 0) << diagnostics();
   }
 
+  enum class Links { veth, veth_netem, delay_line, veth_tbf };
+  bool shaped_links_ = false;  // set by a fixture whose test shapes the links (SetUp picks how)
+  Links links_ = Links::veth;
+  std::vector<std::unique_ptr<Subprocess>> delay_lines_;
+  std::vector<std::string> delay_line_out_;
   std::vector<std::string> namespaces_;
   std::string dir_;
   int domain_ = 0;
@@ -335,33 +396,28 @@ TEST_F(Offload, StalledWorkerIsDroppedAndUsedAgainOnceItResumes) {
   stop_daemon();
 }
 
-TEST_F(Offload, ShapedLinksDoNotStallTheOnboardPipeline) {
+// The links shaped mid-run: netem delay 20 ms + 10 % loss where the kernel has it, else the same through the userspace
+// delay line (this machine's kernel has no sch_netem), else a 200 kbit/s token bucket.
+class ShapedOffload : public Offload {
+ protected:
+  ShapedOffload() { shaped_links_ = true; }
+};
+
+TEST_F(ShapedOffload, ShapedLinksDoNotStallTheOnboardPipeline) {
   ASSERT_NO_FATAL_FAILURE(start_daemon(33));
   start_worker(1);
   start_worker(2);
   ASSERT_TRUE(eventually([&] { return stat("offload_workers") == 2; }, 20000)) << diagnostics();
   auto counters = [&] {
     const std::string j = status(run_->socket);
-    return std::array<double, 2>{stage_number(j, "fusion", "cycles"), json_number(j, "results")};
+    return std::array<double, 3>{stage_number(j, "fusion", "cycles"), json_number(j, "results"),
+                                 json_number(j, "offload_results")};
   };
   const auto a0 = counters();
   obs_.pump(2000);
   const auto a1 = counters();
-  // netem (delay + loss) if the kernel has it; else a token bucket throttling the link to 200 kbit/s.
-  std::string shaping = "netem delay 20ms loss 10%";
-  auto shape = [&](const std::string& q) {
-    bool ok = sh("tc qdisc add dev vb1 root " + q) == 0 && sh("tc qdisc add dev vb2 root " + q) == 0;
-    for (const auto& ns : namespaces_)
-      ok = ok && sh(kIp + " netns exec " + ns + " tc qdisc add dev eth0 root " + q) == 0;
-    return ok;
-  };
-  if (!shape(shaping)) {
-    sh("tc qdisc del dev vb1 root");
-    sh("tc qdisc del dev vb2 root");
-    for (const auto& ns : namespaces_) sh(kIp + " netns exec " + ns + " tc qdisc del dev eth0 root");
-    shaping = "tbf rate 200kbit burst 4kb latency 100ms";
-    ASSERT_TRUE(shape(shaping)) << "neither netem nor tbf available";
-  }
+  const std::string shaping = shape_links();
+  ASSERT_FALSE(shaping.empty()) << "cannot shape the links";
   const auto b0 = counters();
   obs_.pump(3000);
   const auto b1 = counters();
@@ -374,9 +430,31 @@ TEST_F(Offload, ShapedLinksDoNotStallTheOnboardPipeline) {
   EXPECT_GT(fusion_shaped, 0.5 * fusion_before) << json;
   EXPECT_GT(results_shaped, 0.25 * results_before) << json;
   EXPECT_EQ(obs_.duplicated(), 0u);
-  std::printf("%s: fusion %.1f -> %.1f /s, results %.1f -> %.1f /s; %s\n", shaping.c_str(), fusion_before,
-              fusion_shaped, results_before, results_shaped,
-              json.substr(json.find("\"offload_workers\"")).substr(0, 200).c_str());
+  std::string lines;
+  if (links_ == Links::delay_line) {
+    // The shaping really happened: frames were delayed through and lost on the way.
+    std::uint64_t lost = 0, forwarded = 0;
+    for (auto& d : delay_lines_) d->signal(SIGTERM);
+    for (std::size_t i = 0; i < delay_lines_.size(); ++i) {
+      EXPECT_EQ(delay_lines_[i]->wait(5000), 0);
+      const std::string err = read_file(dir_ + "/dl" + std::to_string(i + 1) + ".err");
+      lines += err;
+      for (const char* dir : {"a->b", "b->a"}) {
+        const auto pos = err.find(dir);
+        ASSERT_NE(pos, std::string::npos) << err;
+        unsigned long long f = 0, l = 0;
+        ASSERT_EQ(std::sscanf(err.c_str() + err.find("forwarded", pos), "forwarded %llu, lost %llu", &f, &l), 2) << err;
+        forwarded += f;
+        lost += l;
+      }
+    }
+    EXPECT_GT(forwarded, 0u) << lines;
+    EXPECT_GT(lost, 0u) << lines;
+    EXPECT_GT(b1[2], b0[2]) << "some results still come back from the workers over the shaped links\n" << lines;
+  }
+  std::printf("%s: fusion %.1f -> %.1f /s, results %.1f -> %.1f /s, offload results %.1f -> %.1f /s; %s\n%s",
+              shaping.c_str(), fusion_before, fusion_shaped, results_before, results_shaped, (a1[2] - a0[2]) / 2,
+              (b1[2] - b0[2]) / 3, json.substr(json.find("\"offload_workers\"")).substr(0, 200).c_str(), lines.c_str());
 }
 
 // [offload] remote-search: SIFT on board, descriptors to `rangesift worker`s whose files say "remote-search"
