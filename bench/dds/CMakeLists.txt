@@ -4,8 +4,9 @@ if(RANGESIFT_WITH_DDS AND TARGET rangesift)
   target_include_directories(bench_dds PRIVATE ${PROJECT_SOURCE_DIR}/src ${CLI11_INCLUDE_DIR})
   target_link_libraries(bench_dds PRIVATE rangesift_daemon rangesift_dds rangesift_sift rangesift_search rangesift_db
                                           rangesift_config rangesift::opencv_imgproc rangesift::opencv_core rangesift_flags)
-  add_dependencies(bench_dds rangesift rangesift_demo)
+  add_dependencies(bench_dds rangesift rangesift_demo rangesift_delay_line)
   add_test(NAME bench_dds_smoke COMMAND bench_dds --smoke --cli $<TARGET_FILE:rangesift>
+                                        --delay-line $<TARGET_FILE:rangesift_delay_line>
                                         --config ${CMAKE_BINARY_DIR}/config/demo.toml)
   set_tests_properties(bench_dds_smoke PROPERTIES LABELS bench-smoke TIMEOUT 120)
 endif()

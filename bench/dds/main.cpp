@@ -3,7 +3,11 @@
 // ([offload] remote-search). Rows: on board (SIFT + search, SIFT only, search only); 1, 2 and 4 workers of each role;
 // each with netem delays 0/5/20 ms on lo where the kernel has netem (rows it cannot shape are reported as such). Per
 // row: sequential round trips (one in flight: latency p50/p99/max) and a pipelined run (2 in flight per worker: per
-// second), as ratios to on board. `--smoke`: a few segments, 1 worker of each role, no shaping (CTest bench_dds_smoke).
+// second), as ratios to on board. Then the same rows with the workers in network namespaces of their own, each behind
+// the userspace delay line (tests/support/delay_line, `--delay-line`; it stands in for netem, which this kernel
+// lacks) at 0, 5 and 20 ms each way, on a bridge in the bench's namespace, and where off-loading starts to pay.
+// `--smoke`: a few segments, 1 worker of each role, no shaping on lo, one namespace row at 5 ms (CTest
+// bench_dds_smoke).
 #include <fcntl.h>
 #include <sched.h>
 #include <signal.h>
@@ -74,18 +78,104 @@ pid_t spawn(const std::vector<std::string>& argv) {
   return pid;
 }
 
+// Like spawn(), stdout to `out` (the delay line's "ready"), stderr to `err`.
+pid_t spawn_to(const std::vector<std::string>& argv, const std::string& out, const std::string& err) {
+  std::vector<char*> args;
+  for (auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  pid_t pid = -1;
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&fa, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (posix_spawn(&pid, args[0], &fa, nullptr, args.data(), environ) != 0) pid = -1;
+  posix_spawn_file_actions_destroy(&fa);
+  return pid;
+}
+
+void stop(std::vector<pid_t>& pids) {
+  for (pid_t p : pids)
+    if (p > 0) kill(p, SIGTERM);
+  for (pid_t p : pids)
+    if (p > 0) waitpid(p, nullptr, 0);
+  pids.clear();
+}
+
+int sh(const std::string& cmd) { return std::system((cmd + " >/dev/null 2>&1").c_str()); }
+
+std::string slurp(const std::string& path) {
+  std::string s;
+  if (FILE* f = std::fopen(path.c_str(), "r")) {
+    char buf[512];
+    for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;) s.append(buf, n);
+    std::fclose(f);
+  }
+  return s;
+}
+
+// Worker namespaces behind delay lines: a bridge br0 in the bench's namespace (10.79.1.1/24); worker i's namespace
+// has eth0 (10.79.1.(1+i)), the far end of a delay line whose near TAP (dbI) is a port of br0. Namespaces live for
+// the bench; delay lines (and so the eth0s) per delay. Deleted in the destructor, also on an early return.
+class Fleet {
+ public:
+  Fleet(std::string delay_line, int n)
+      : line_(std::move(delay_line)), dir_("/tmp/bench_dds-" + std::to_string(getpid())) {
+    std::filesystem::create_directories(dir_);
+    ok_ = sh("ip link add br0 type bridge mcast_snooping 0") == 0 && sh("ip addr add 10.79.1.1/24 dev br0") == 0 &&
+          sh("ip link set br0 up") == 0;
+    for (int i = 1; ok_ && i <= n; ++i) {
+      ns_.push_back("rsbd" + std::to_string(getpid() % 100000) + "w" + std::to_string(i));
+      ok_ = sh("ip netns add " + ns_.back()) == 0 && sh("ip -n " + ns_.back() + " link set lo up") == 0;
+    }
+  }
+  Fleet(const Fleet&) = delete;
+  Fleet& operator=(const Fleet&) = delete;
+  ~Fleet() {
+    stop(lines_);
+    for (auto& ns : ns_) sh("ip netns del " + ns);
+    std::filesystem::remove_all(dir_);
+  }
+  [[nodiscard]] bool ok() const { return ok_; }
+  [[nodiscard]] const std::string& ns(int i) const { return ns_[static_cast<std::size_t>(i)]; }
+  // (Re)starts every link with `delay_ms` each way; false if one is not up within 5 s.
+  bool links(int delay_ms) {
+    stop(lines_);
+    for (std::size_t i = 0; i < ns_.size(); ++i) {
+      const std::string tap = "db" + std::to_string(i + 1), out = dir_ + "/" + tap + ".out";
+      lines_.push_back(spawn_to({line_, "--tap-a", tap, "--tap-b", "eth0", "--ns-b", ns_[i], "--delay-ms",
+                                 std::to_string(delay_ms), "--seed", std::to_string(i + 1)},
+                                out, dir_ + "/" + tap + ".err"));
+      const Nanos until = monotonic_ns() + 5'000'000'000;
+      while (slurp(out).rfind("ready", 0) != 0 && monotonic_ns() < until) usleep(10'000);
+      if (slurp(out).rfind("ready", 0) != 0 || sh("ip link set " + tap + " master br0") != 0 ||
+          sh("ip -n " + ns_[i] + " addr add 10.79.1." + std::to_string(i + 2) + "/24 dev eth0") != 0) {
+        std::fprintf(stderr, "bench_dds: delay line %s: %s\n", tap.c_str(), slurp(dir_ + "/" + tap + ".err").c_str());
+        return false;
+      }
+    }
+    return true;
+  }
+
+ private:
+  std::string line_, dir_;
+  bool ok_ = false;
+  std::vector<std::string> ns_;
+  std::vector<pid_t> lines_;
+};
+
 bool lo_up() { return unshare(CLONE_NEWNET) == 0 && std::system("ip link set lo up") == 0; }
 
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app("bench_dds: segment and descriptor round trips over DDS to rangesift workers vs on board");
-  std::string cli, config_path;
+  std::string cli, config_path, delay_line;
   int segments = 200;
   bool smoke = false;
   app.add_option("--cli", cli, "path of the rangesift CLI (runs `rangesift worker`)")->required();
   app.add_option("--config", config_path, "configuration (demo.toml): database, [sift], [search]")->required();
   app.add_option("--segments", segments, "segments per row");
+  app.add_option("--delay-line", delay_line, "path of rangesift_delay_line: adds the rows with workers in namespaces");
   app.add_flag("--smoke", smoke, "a few segments, 1 worker of each role, no shaping");
   CLI11_PARSE(app, argc, argv);
   if (smoke) segments = 5;
@@ -288,6 +378,76 @@ int main(int argc, char** argv) {
     }
     unsetenv("RANGESIFT__OFFLOAD__MODE");
   }
+  // The same, with every worker in a namespace of its own behind a delay line (0 / 5 / 20 ms each way).
+  struct NsRow {
+    bool descriptors = false;
+    int workers = 0, delay = 0;
+    Stats seq;
+    double per_s = 0;
+  };
+  std::vector<NsRow> ns_rows;
+  if (!delay_line.empty()) {
+    const int most = counts.back();
+    Fleet fleet(delay_line, most);
+    rangesift::config::DdsSection bridged = cfg->dds;
+    bridged.domain_id = 42;
+    bridged.interfaces = {"br0"};
+    if (!fleet.ok()) {
+      std::fprintf(stderr, "bench_dds: cannot build the worker namespaces and their bridge\n");
+      return 1;
+    }
+    auto bridge_participant = rangesift::dds::Participant::open(bridged);
+    if (!bridge_participant) {
+      std::fprintf(stderr, "bench_dds: %s\n", bridge_participant.error().message().c_str());
+      return 1;
+    }
+    auto seg_ns = rangesift::dds::WorkerLink::open(*bridge_participant, rangesift::dds::WorkerRole::sifter);
+    auto desc_ns = rangesift::dds::WorkerLink::open(*bridge_participant, rangesift::dds::WorkerRole::searcher);
+    if (!seg_ns || !desc_ns) {
+      std::fprintf(stderr, "bench_dds: %s\n", (!seg_ns ? seg_ns.error() : desc_ns.error()).message().c_str());
+      return 1;
+    }
+    // The workers (spawned through `ip netns exec`) inherit this environment: domain 42 on their eth0.
+    setenv("RANGESIFT__DDS__DOMAIN_ID", "42", 1);
+    setenv("RANGESIFT__DDS__INTERFACES", "[\"eth0\"]", 1);
+    const std::vector<int> ns_delays = smoke ? std::vector<int>{5} : std::vector<int>{0, 5, 20};
+    for (rangesift::dds::WorkerLink* link : {&*seg_ns, &*desc_ns}) {
+      const bool descriptors = link->role() == rangesift::dds::WorkerRole::searcher;
+      if (descriptors) setenv("RANGESIFT__OFFLOAD__MODE", "\"remote-search\"", 1);
+      for (int d : ns_delays) {
+        if (!fleet.links(d)) return 1;
+        std::vector<pid_t> pids;
+        std::vector<std::uint64_t> ids;
+        for (int w : counts) {
+          while (static_cast<int>(pids.size()) < w)
+            pids.push_back(spawn({"/usr/sbin/ip", "netns", "exec", fleet.ns(static_cast<int>(pids.size())), cli,
+                                  "worker", "--config", config_path, "--seconds", "900"}));
+          const Nanos until = monotonic_ns() + 20'000'000'000;
+          do {
+            link->live_workers(ids);
+            usleep(20'000);
+          } while (static_cast<int>(ids.size()) < w && monotonic_ns() < until);
+          char name[64];
+          std::snprintf(name, sizeof name, "%d %s, ns + line %d ms", w,
+                        descriptors ? "searcher(s) desc" : "worker(s) seg", d);
+          if (static_cast<int>(ids.size()) < w) {
+            std::printf("%-34s (not run: %zu of %d live after 20 s)\n", name, ids.size(), w);
+            rc = 1;
+            break;
+          }
+          usleep(300'000);
+          (void)run(*link, ids, std::min(segments, 5) * w, 1);
+          const Stats seq = run(*link, ids, segments, 1);
+          const Stats pipe = run(*link, ids, segments, 2 * w);
+          row(name, seq, pipe.per_s, seq.lost + pipe.lost);
+          ns_rows.push_back({descriptors, w, d, seq, pipe.per_s});
+          if (seq.n == 0) rc = 1;
+        }
+        stop(pids);
+      }
+      unsetenv("RANGESIFT__OFFLOAD__MODE");
+    }
+  }
   std::printf(
       "seg/s: pipelined, 2 in flight per worker (on board: one thread, back to back; SIFT/search only: "
       "1 / p50); write ms: p50 of the dds_write call alone, inside the round trip\n");
@@ -300,6 +460,29 @@ int main(int argc, char** argv) {
         " %.2f x remote; desc/seg round trip %.2f\n",
         counts[i], on_board_sift.p50_ms, desc_rows[i].p50_ms, rs, rs / on_board.p50_ms, rs / seg_rows[i].p50_ms,
         desc_rows[i].p50_ms / seg_rows[i].p50_ms);
+  }
+  // Where off-loading starts to pay, per role and delay: the fewest workers whose end-to-end rate beats all on board
+  // (segments: the pipelined rate; descriptors: the board still runs SIFT, so the lower of 1 / on-board SIFT p50 and
+  // the pipelined descriptor rate), with the p50 latency ratio (descriptors: on-board SIFT + descriptor round trip).
+  for (const bool descriptors : {false, true}) {
+    for (int d : std::vector<int>{0, 5, 20}) {
+      std::string line;
+      int pays = 0;
+      for (const NsRow& r : ns_rows) {
+        if (r.descriptors != descriptors || r.delay != d) continue;
+        const double board_rate = on_board.per_s;
+        const double rate = descriptors ? std::min(1e3 / on_board_sift.p50_ms, r.per_s) : r.per_s;
+        const double latency = descriptors ? on_board_sift.p50_ms + r.seq.p50_ms : r.seq.p50_ms;
+        char buf[96];
+        std::snprintf(buf, sizeof buf, " %d: rate %.2f x, p50 %.2f x;", r.workers, rate / board_rate,
+                      latency / on_board.p50_ms);
+        line += buf;
+        if (pays == 0 && rate > board_rate) pays = r.workers;
+      }
+      if (line.empty()) continue;
+      std::printf("ns + line %2d ms, %s vs on board:%s rate pays %s\n", d, descriptors ? "desc" : "seg ", line.c_str(),
+                  pays > 0 ? ("from " + std::to_string(pays) + " worker(s)").c_str() : "at no count here");
+    }
   }
   return rc;
 }
