@@ -23,8 +23,10 @@
 #include <cstdio>
 #include <cstring>
 #include <optional>
+#include <span>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "delay_queue.hpp"
 
@@ -131,7 +133,7 @@ void print_counters(const Direction& d, const std::string& from, const std::stri
 
 // Reads what is waiting on d.in (bounded, so one busy direction cannot starve the other) into the queue.
 // False on a read error other than "nothing more".
-bool take_in(Direction& d, std::array<std::byte, 65536>& buf, std::string& error) {
+bool take_in(Direction& d, std::span<std::byte> buf, std::string& error) {
   for (int i = 0; i < 256; ++i) {
     const ssize_t n = ::read(d.in, buf.data(), buf.size());
     if (n < 0) {
@@ -223,7 +225,7 @@ int main(int argc, char** argv) {
   std::printf("ready %s %s\n", a.name.c_str(), b.name.c_str());
   apply(!bypass);
 
-  static std::array<std::byte, 65536> buf;  // one frame at a time; static: off the stack, allocated once
+  std::vector<std::byte> buf(65536);  // one frame at a time, allocated once
   int rc = 0;
   for (bool running = true; running;) {
     // Sleep until a frame is due or something arrives; no timeout when both queues are empty.
