@@ -262,7 +262,7 @@ int main(int argc, char** argv) {
     desc.xy.push_back(k.y);
   }
   std::uint64_t sid = 1;
-  std::vector<rangesift::net::ResultDatagram> answers;
+  std::vector<rangesift::dds::Detection> answers;
 
   // Sends `n` samples round-robin over `ids`, at most `window` unanswered; a sample unanswered for 1 s counts lost.
   auto run = [&](rangesift::dds::WorkerLink& link, const std::vector<std::uint64_t>& ids, int n, int window) {
@@ -295,7 +295,7 @@ int main(int argc, char** argv) {
       (void)link.take(answers, 2'000'000);
       const Nanos now = monotonic_ns();
       for (const auto& a : answers) {
-        auto it = std::find_if(flying.begin(), flying.end(), [&](const auto& f) { return f.first == a.sid; });
+        auto it = std::find_if(flying.begin(), flying.end(), [&](const auto& f) { return f.first == a.result.sid; });
         if (it == flying.end()) continue;
         rtt.push_back(now - it->second);
         flying.erase(it);

@@ -133,6 +133,7 @@ struct Job {
   std::uint32_t votes = 0, runner_up_votes = 0;
   bool remote = false;                   // answered by a remote worker: `features` is not this segment's
   std::uint32_t remote_descriptors = 0;  // the worker's descriptor count
+  std::string remote_name;  // the object's name in the worker's database (the board's may lack it); reserved once
 };
 
 // The segment's own fields, which the result datagram and the segment sent to a worker both carry.
@@ -668,7 +669,7 @@ struct Pipeline::Impl {
     workers.reserve(64);
     std::vector<std::uint64_t> live;
     live.reserve(64);
-    std::vector<net::ResultDatagram> answers;
+    std::vector<dds::Detection> answers;
     answers.reserve(256);
     dds::SegmentSample out;
     dds::DescriptorSample out_desc;
@@ -819,7 +820,8 @@ struct Pipeline::Impl {
         (void)offload_link->take(answers, kOffloadWaitNs);
       }
       now = monotonic_ns();
-      for (const net::ResultDatagram& a : answers) {
+      for (const dds::Detection& answer : answers) {
+        const net::ResultDatagram& a = answer.result;
         auto it = std::find_if(flights.begin(), flights.end(), [&](const InFlight& f) { return f.sid == a.sid; });
         if (it == flights.end()) {
           off_duplicates.fetch_add(1, std::memory_order_relaxed);  // answered already (re-sent, or late)
@@ -832,6 +834,7 @@ struct Pipeline::Impl {
         job.runner_up_votes = a.runner_up_votes;
         job.remote = true;
         job.remote_descriptors = a.descriptors;
+        job.remote_name.assign(answer.object_name);
         job.flags |= a.flags & net::kRecognised;
         if (cfg.search.verify_geometry) job.flags |= net::kGeometryChecked;
         if (cfg.sift.max_keypoints > 0 && a.descriptors >= static_cast<std::uint32_t>(cfg.sift.max_keypoints))
@@ -888,7 +891,7 @@ struct Pipeline::Impl {
       d.t_publish_ns = monotonic_ns();
       net::encode(d, bytes);
       sender->send(bytes);
-      if (dds_out) publish_dds(d, dds_limit);
+      if (dds_out) publish_dds(d, job, dds_limit);
       results.fetch_add(1, std::memory_order_relaxed);
       latency.record(d.t_capture_ns, d.t_publish_ns);
       if (scene) score(job, d);
@@ -899,8 +902,9 @@ struct Pipeline::Impl {
   }
 
   // The same result on the DDS topic; a failure is counted and logged, never stops the UDP output.
-  void publish_dds(const net::ResultDatagram& d, log::RateLimit& limit) {
-    const std::string_view name = d.object_id >= 0 ? database->object_name(d.object_id) : std::string_view();
+  void publish_dds(const net::ResultDatagram& d, const Job& job, log::RateLimit& limit) {
+    std::string_view name = d.object_id >= 0 ? database->object_name(d.object_id) : std::string_view();
+    if (name.empty() && job.remote) name = job.remote_name;  // an object only the remote database holds
     if (auto st = dds_out->publish(d, name); st) {
       dds_published.fetch_add(1, std::memory_order_relaxed);
     } else {
@@ -1046,6 +1050,7 @@ Result<std::unique_ptr<Pipeline>> Pipeline::create(const config::Config& cfg, Ta
   for (auto& j : m.jobs) {  // sized once so the frame path does not grow them
     reserve_resident(j.features.keypoints, m.job_keypoints);
     reserve_resident(j.features.descriptors, m.job_keypoints * sift::kDescriptorBytes);
+    j.remote_name.reserve(256);
   }
   for (int w = 0; w < t.sift_workers; ++w) {
     m.to_sift.push_back(std::make_unique<Edge<JobToken>>(t.segment));

@@ -102,6 +102,6 @@ void WorkerLink::live_workers(std::vector<std::uint64_t>& out) { out.clear(); }
 Status WorkerLink::send(const SegmentSample&) { return unsupported(); }
 Status WorkerLink::send(const DescriptorSample&) { return unsupported(); }
 WorkerRole WorkerLink::role() const noexcept { return WorkerRole::sifter; }
-Status WorkerLink::take(std::vector<net::ResultDatagram>&, Nanos) { return unsupported(); }
+Status WorkerLink::take(std::vector<Detection>&, Nanos) { return unsupported(); }
 
 }  // namespace rangesift::dds

@@ -141,11 +141,12 @@ Status WorkerLink::send(const DescriptorSample& s) {
 
 WorkerRole WorkerLink::role() const noexcept { return impl_->role; }
 
-Status WorkerLink::take(std::vector<net::ResultDatagram>& out, Nanos timeout_ns) {
+Status WorkerLink::take(std::vector<Detection>& out, Nanos timeout_ns) {
   return impl_->results.take<16>(timeout_ns, [&](const void* sample) {
-    net::ResultDatagram d;
-    datagram_from_detection(sample, d);
-    out.push_back(d);
+    Detection& d = out.emplace_back();
+    datagram_from_detection(sample, d.result);
+    const char* name = static_cast<const rangesift_msgs_msg_dds__Detection_*>(sample)->object_name;
+    if (name != nullptr) d.object_name = name;
   });
 }
 

@@ -13,6 +13,7 @@
 #include "base/clock.hpp"
 #include "base/error.hpp"
 #include "dds/descriptors.hpp"
+#include "dds/detections.hpp"
 #include "dds/participant.hpp"
 #include "dds/segments.hpp"
 #include "net/protocol.hpp"
@@ -38,8 +39,9 @@ class WorkerLink {
   Status send(const SegmentSample& s);
   Status send(const DescriptorSample& s);
   [[nodiscard]] WorkerRole role() const noexcept;
-  // Waits up to `timeout_ns` (0 = not at all), then appends to `out` every worker result that arrived.
-  Status take(std::vector<net::ResultDatagram>& out, Nanos timeout_ns);
+  // Waits up to `timeout_ns` (0 = not at all), then appends to `out` every worker result that arrived, with the
+  // object's name in the worker's database (the board's may not hold that object).
+  Status take(std::vector<Detection>& out, Nanos timeout_ns);
 
  private:
   struct Impl;

@@ -22,6 +22,7 @@
 #include "daemon_harness.hpp"
 #include "db/database.hpp"
 #include "dds/descriptors.hpp"
+#include "dds/detections.hpp"
 #include "dds/segments.hpp"
 #include "net/protocol.hpp"
 #include "net/udp.hpp"
@@ -208,6 +209,7 @@ class Offload : public ::testing::Test {
     obs_.rx.emplace(std::move(*rx));
     auto participant = dds::Participant::open(cfg->dds);
     ASSERT_TRUE(participant) << participant.error().message();
+    participant_ = *participant;
     if (search_only) {
       auto reader = dds::DescriptorReader::open(*participant, std::string(dds::kDescriptorsTopic));
       ASSERT_TRUE(reader) << reader.error().message();
@@ -259,6 +261,7 @@ class Offload : public ::testing::Test {
   std::vector<std::unique_ptr<Subprocess>> delay_lines_;
   std::vector<std::string> delay_line_out_;
   std::vector<std::string> namespaces_;
+  std::shared_ptr<dds::Participant> participant_;  // the observer's (one per domain and process)
   std::string dir_;
   int domain_ = 0;
   std::optional<DaemonRun> run_;
@@ -554,9 +557,12 @@ TEST_F(RemoteSearch, BoardWithASmallerDatabaseSharesTheSearchersIdsAndFallsBackT
   ASSERT_GE(graf, 0);
   ASSERT_EQ(board_db->object_name(graf), "") << "graf removed from the board's copy";
   daemon_env_["RANGESIFT__SEARCH__DATABASE"] = "\"" + board + "\"";
+  daemon_env_["RANGESIFT__DDS__ENABLED"] = "true";  // the results topic too: it names what the board lacks
 
   ASSERT_NO_FATAL_FAILURE(start_daemon(38));
   ASSERT_EQ(cfg_.search.database, board);
+  auto detections = dds::DetectionReader::open(participant_, cfg_.dds.topic);
+  ASSERT_TRUE(detections) << detections.error().message();
   start_worker(1);
   start_worker(2);
   ASSERT_TRUE(eventually([&] { return stat("offload_workers") == 2; }, 20000)) << diagnostics();
@@ -574,6 +580,18 @@ TEST_F(RemoteSearch, BoardWithASmallerDatabaseSharesTheSearchersIdsAndFallsBackT
   while (recognised_as(graf, {}) == 0 && monotonic_ns() < give_up) obs_.pump(500);
   EXPECT_GT(recognised_as(graf, {}), 0u) << "the searchers recognise the object the board lacks\n" << diagnostics();
   EXPECT_GT(stat("offload_results"), 0);
+  // On the results topic it has the searchers' name for it, though the board's database has none.
+  std::vector<dds::Detection> batch;
+  std::size_t graf_named = 0, graf_seen = 0;
+  for (int i = 0; i < 40 && graf_named == 0; ++i) {
+    ASSERT_TRUE(detections->take(batch, 50'000'000));
+    for (const auto& d : batch) {
+      if (d.result.object_id != graf) continue;
+      ++graf_seen;
+      graf_named += d.object_name == "graf" ? 1 : 0;
+    }
+  }
+  EXPECT_GT(graf_named, 0u) << graf_seen << " detections of graf's id on the results topic, none named \"graf\"";
 
   for (auto& w : workers_) w->signal(SIGKILL);
   ASSERT_TRUE(eventually([&] { return stat("offload_workers") == 0; }, 5000)) << diagnostics();
