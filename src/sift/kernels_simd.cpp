@@ -348,6 +348,48 @@ void FindExtremaLayersRow(const Plane* dog, int layers, int y, int x0, int x1, f
   }
 }
 
+// descriptor_row_span for every window row i0..i1 at once, a vector of rows at a time, with the same float operations
+// (so the same spans): writes j_lo, j_hi (as floats) per row from index 0; an empty row gets j_lo > j_hi. The scalar
+// version's 4 dependent divisions per row were ~5 % of a single-octave call.
+void DescriptorRowSpans(const DescriptorGeometry& g, float* j_lo, float* j_hi) {
+  const hn::ScalableTag<float> d;
+  const int n = static_cast<int>(hn::Lanes(d));
+  const int rows = g.i1 - g.i0 + 1;
+  if (std::abs(g.cos_t) < 1e-12f || std::abs(g.sin_t) < 1e-12f) {  // degenerate slopes: the scalar branches
+    for (int k = 0; k < rows; ++k) {
+      int lo = 0, hi = 0;
+      const bool any = descriptor_row_span(g, g.i0 + k, lo, hi);
+      j_lo[k] = any ? static_cast<float>(lo) : 1.f;
+      j_hi[k] = any ? static_cast<float>(hi) : 0.f;
+    }
+    return;
+  }
+  constexpr float half = kDescWidth / 2 + 0.5f;
+  const auto plus_half = hn::Set(d, half), minus_half = hn::Set(d, -half);
+  const auto lo0 = hn::Set(d, static_cast<float>(g.j0) - g.fx), hi0 = hn::Set(d, static_cast<float>(g.j1) - g.fx);
+  const auto cos_t = hn::Set(d, g.cos_t), sin_t = hn::Set(d, g.sin_t), fx = hn::Set(d, g.fx), fy = hn::Set(d, g.fy);
+  const auto j0 = hn::Set(d, static_cast<float>(g.j0)), j1 = hn::Set(d, static_cast<float>(g.j1));
+  const auto one = hn::Set(d, 1.f);
+  for (int k = 0; k < rows; k += n) {
+    const auto di = hn::Sub(hn::Iota(d, static_cast<float>(g.i0 + k)), fy);
+    auto lo = lo0, hi = hi0;
+    auto clip = [&](decltype(cos_t) slope, decltype(cos_t) offset) {
+      const auto a = hn::Div(hn::Sub(minus_half, offset), slope), b = hn::Div(hn::Sub(plus_half, offset), slope);
+      const auto swap = hn::Gt(a, b);
+      lo = hn::Max(lo, hn::IfThenElse(swap, b, a));
+      hi = hn::Min(hi, hn::IfThenElse(swap, a, b));
+    };
+    clip(cos_t, hn::Mul(hn::Neg(di), sin_t));  // c_rot = dj cos - di sin
+    clip(sin_t, hn::Mul(di, cos_t));           // r_rot = dj sin + di cos
+    // While lo <= hi both lie within [j0 - fx, j1 - fx], so these whole numbers are exact in float.
+    const auto jl = hn::Max(j0, hn::Sub(hn::Floor(hn::Add(lo, fx)), one));
+    const auto jh = hn::Min(j1, hn::Add(hn::Ceil(hn::Add(hi, fx)), one));
+    const auto empty = hn::Lt(hi, lo);
+    hn::StoreU(hn::IfThenElse(empty, one, jl), d, j_lo + k);
+    hn::StoreU(hn::IfThenElse(empty, hn::Zero(d), jh), d, j_hi + k);
+  }
+}
+
 void DescriptorAccumulate(const Plane& mag, const Plane& ori, const DescriptorGeometry& g, DescriptorScratch& scratch,
                           float* hist) {
   // Two passes per window row. First, a vector of samples at a time: bin coordinates, the magnitude times the
@@ -368,8 +410,11 @@ void DescriptorAccumulate(const Plane& mag, const Plane& ori, const DescriptorGe
   float* w01 = scratch.samples.row(1);
   float* w10 = scratch.samples.row(2);
   float* w11 = scratch.samples.row(3);
-  float* obins = scratch.samples.row(4);  // orientation bin in [0, 8]
-  float* cells = scratch.samples.row(5);  // first float of cell (r0, c0)
+  float* obins = scratch.samples.row(4);    // orientation bin in [0, 8]
+  float* cells = scratch.samples.row(5);    // first float of cell (r0, c0)
+  float* span_lo = scratch.samples.row(6);  // columns of window row i0 + k: span_lo[k] .. span_hi[k]
+  float* span_hi = scratch.samples.row(7);
+  DescriptorRowSpans(g, span_lo, span_hi);
   // Neighbouring samples mostly hit the same cells: spreading them over 4 histogram copies breaks the
   // load-add-store dependency chains. Fixed assignment (sample k -> copy k % 4) keeps results deterministic.
   alignas(64) float copies[8 * kLen] = {};
@@ -390,8 +435,8 @@ void DescriptorAccumulate(const Plane& mag, const Plane& ori, const DescriptorGe
   const auto h_zero = hn::Zero(dh);
   const float* wcol = scratch.weights_col.data() + g.radius;
   for (int i = g.i0; i <= g.i1; ++i) {
-    int j_lo = 0, j_hi = 0;
-    if (!descriptor_row_span(g, i, j_lo, j_hi)) continue;
+    const int j_lo = static_cast<int>(span_lo[i - g.i0]), j_hi = static_cast<int>(span_hi[i - g.i0]);
+    if (j_lo > j_hi) continue;
     const float di = static_cast<float>(i) - g.fy;
     const auto base_c = hn::Set(d, -di * g.sin_t), base_r = hn::Set(d, di * g.cos_t);
     const float* mrow = mag.row(g.py + i) + g.px;
