@@ -479,7 +479,15 @@ void DescriptorAccumulate(const Plane& mag, const Plane& ori, const DescriptorGe
       hn::StoreU(obin, d, obins + k);
       hn::StoreU(cell, d, cells + k);
     }
-    for (int k = 0; k < count; ++k) {
+    // A sample of zero weight adds exactly +0 to bins that are >= +0 (every weight is >= 0): the dead samples at
+    // both ends of the row (the span's margin columns, outside the rotated window) are left out, and sample k keeps
+    // copy k % 8, so the sums are the same.
+    auto dead = [&](int k) { return w00[k] == 0.f && w01[k] == 0.f && w10[k] == 0.f && w11[k] == 0.f; };
+    int k_end = count;
+    while (k_end > 0 && dead(k_end - 1)) --k_end;
+    int k_begin = 0;
+    while (k_begin < k_end && dead(k_begin)) ++k_begin;
+    for (int k = k_begin; k < k_end; ++k) {
       float* h = copies + (k & 7) * kLen + static_cast<int>(cells[k]);
       const auto ob = hn::Set(dh, obins[k]);
       const auto a0 = hn::Set(dh, w00[k]), b0 = hn::Set(dh, w01[k]);
