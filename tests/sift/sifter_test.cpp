@@ -212,7 +212,9 @@ TEST(Kernels, DescriptorHistogramSimdMatchesScalar) {
   std::uniform_real_distribution<float> ux(2.f, 117.f), uy(2.f, 87.f), us(1.6f, 6.f), ua(0.f, 6.2831f);
   constexpr int n = kDescBins + 2;
   for (int t = 0; t < 300; ++t) {
-    const float x = ux(rng), y = uy(rng), scale = us(rng), angle = t == 0 ? 0.f : ua(rng);
+    // Axis-aligned angles first: one of the rotation's slopes is 0 or nearly 0 there (the row spans' edge cases).
+    constexpr float kAxis[] = {0.f, 1.5707964f, 3.1415927f, 4.712389f};
+    const float x = ux(rng), y = uy(rng), scale = us(rng), angle = t < 4 ? kAxis[t] : ua(rng);
     const DescriptorGeometry g = descriptor_geometry(mag, x, y, scale, angle, scratch);
     float a[kDescHistLen] = {}, b[kDescHistLen] = {};
     descriptor_accumulate_scalar(mag, ori, g, scratch, a);
