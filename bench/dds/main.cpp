@@ -6,8 +6,9 @@
 // second), as ratios to on board. Then the same rows with the workers in network namespaces of their own, each behind
 // the userspace delay line (tests/support/delay_line, `--delay-line`; it stands in for netem, which this kernel
 // lacks) at 0, 5 and 20 ms each way, on a bridge in the bench's namespace, and where off-loading starts to pay.
-// `--smoke`: a few segments, 1 worker of each role, no shaping on lo, one namespace row at 5 ms (CTest
-// bench_dds_smoke).
+// `--transport`: only the pure transport rows (transport.hpp: SegmentSample ping-pong with an echo process, no work,
+// beside issue 12's 230 KB reference). `--smoke`: a few transport round trips, then a few segments, 1 worker of
+// each role, no shaping on lo, one namespace row at 5 ms (CTest bench_dds_smoke).
 #include <fcntl.h>
 #include <sched.h>
 #include <signal.h>
@@ -34,6 +35,7 @@
 #include "dds/worker_link.hpp"
 #include "search/searcher.hpp"
 #include "sift/sifter.hpp"
+#include "transport.hpp"
 
 extern char** environ;
 
@@ -171,17 +173,28 @@ int main(int argc, char** argv) {
   CLI::App app("bench_dds: segment and descriptor round trips over DDS to rangesift workers vs on board");
   std::string cli, config_path, delay_line;
   int segments = 200;
-  bool smoke = false;
-  app.add_option("--cli", cli, "path of the rangesift CLI (runs `rangesift worker`)")->required();
-  app.add_option("--config", config_path, "configuration (demo.toml): database, [sift], [search]")->required();
+  bool smoke = false, transport = false;
+  app.add_option("--cli", cli, "path of the rangesift CLI (runs `rangesift worker`); required unless --transport");
+  app.add_option("--config", config_path, "configuration (demo.toml): database, [sift], [search]; as --cli");
   app.add_option("--segments", segments, "segments per row");
   app.add_option("--delay-line", delay_line, "path of rangesift_delay_line: adds the rows with workers in namespaces");
-  app.add_flag("--smoke", smoke, "a few segments, 1 worker of each role, no shaping");
+  app.add_flag("--smoke", smoke, "a few transport round trips and segments, 1 worker of each role, no shaping");
+  app.add_flag("--transport", transport, "only the transport rows: ping-pong with an echo process, no work");
   CLI11_PARSE(app, argc, argv);
   if (smoke) segments = 5;
+  if (!transport && (cli.empty() || config_path.empty())) {
+    std::fprintf(stderr, "bench_dds: --cli and --config are required unless --transport\n");
+    return 2;
+  }
   if (!lo_up()) {
     std::fprintf(stderr, "bench_dds: needs a private network namespace (root): %s\n", std::strerror(errno));
     return 1;
+  }
+  // First: the transport rows fork their echo processes before this process has any DDS entity or thread.
+  if (transport || smoke) {
+    const int trc = rangesift::bench::run_transport(smoke ? rangesift::bench::TransportOptions{20, 50}
+                                                          : rangesift::bench::TransportOptions{});
+    if (transport || trc != 0) return trc;
   }
   const std::string domain = "41";
   setenv("RANGESIFT__DDS__DOMAIN_ID", domain.c_str(), 1);
