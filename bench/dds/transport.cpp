@@ -9,7 +9,9 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -51,8 +53,12 @@ std::vector<Transport> transports() {
   return {by_default, tuned};
 }
 
-// The echo process: takes pings, stamps frame_id with how many it has taken so far (the bench reads from it how many
-// of a burst arrived), writes them back as pongs; until SIGTERM (default action) or its parent's end.
+// A burst's pings: counted by the echo, not answered (answers would contend with the burst for the same sockets and
+// the bench's keep-last pong history, which nobody reads while the burst is written).
+constexpr std::uint32_t kCountOnly = 1u << 31;
+
+// The echo process: counts the kCountOnly pings it takes, writes every other ping back as a pong stamped with that
+// count in frame_id; until SIGTERM (default action) or its parent's end.
 int echo(const config::DdsSection& s) {
   auto participant = dds::Participant::open(s);
   if (!participant) {
@@ -66,14 +72,18 @@ int echo(const config::DdsSection& s) {
     return 1;
   }
   std::vector<dds::SegmentSample> got;
-  std::uint64_t taken = 0;
+  std::uint64_t counted = 0;
   for (const Nanos until = monotonic_ns() + kEchoLifetimeNs; monotonic_ns() < until;) {
     if (auto st = in->take(got, 100'000'000); !st) {
       std::fprintf(stderr, "bench_dds echo: %s\n", st.error().message().c_str());
       return 1;
     }
     for (auto& sample : got) {
-      sample.frame_id = ++taken;
+      if ((sample.flags & kCountOnly) != 0) {
+        ++counted;
+        continue;
+      }
+      sample.frame_id = counted;
       (void)out->publish(sample);
     }
   }
@@ -116,6 +126,21 @@ class Echo {
   int go_fd_ = -1;
 };
 
+// The kernel's count of UDP datagrams dropped for a full socket receive buffer, in this network namespace
+// (/proc/net/snmp, Udp: RcvbufErrors); -1 if unreadable.
+long long udp_rcvbuf_errors() {
+  std::ifstream snmp("/proc/net/snmp");
+  std::string header, values;
+  while (std::getline(snmp, header) && std::getline(snmp, values)) {
+    if (header.rfind("Udp:", 0) != 0) continue;
+    std::istringstream names(header), counts(values);
+    std::string name, count;
+    while (names >> name && counts >> count)
+      if (name == "RcvbufErrors") return std::stoll(count);
+  }
+  return -1;
+}
+
 struct Latency {
   double p50_ms = 0, p99_ms = 0;
   std::size_t n = 0, lost = 0;
@@ -123,9 +148,10 @@ struct Latency {
 
 struct Burst {
   int sent = 0;
-  std::uint64_t echo_took = 0;  // at least: the last pongs of a burst may be the lost ones
-  std::size_t back = 0;
-  double write_s = 0, span_s = 0;  // writing the burst; first write to last pong
+  std::uint64_t took = 0;      // of the burst, by the echo's count
+  double write_s = 0;          // writing the burst
+  bool counted = false;        // the echo's count was read before and after
+  long long rcvbuf_drops = 0;  // datagrams, all sockets of the namespace (the pongs of the count reads never drop)
 };
 
 // The bench's side of one configuration: pings out, pongs in, the echo's running count.
@@ -153,8 +179,9 @@ class Pinger {
       for (Nanos now = t0; !back && now - t0 < kAnswerTimeoutNs; now = monotonic_ns()) {
         (void)pong_.take(got_, kAnswerTimeoutNs - (now - t0));
         for (const auto& g : got_) {
-          echo_took_ = std::max(echo_took_, g.frame_id);
-          back = back || g.sid == s.sid;
+          if (g.sid != s.sid) continue;
+          back = true;
+          echo_count_ = g.frame_id;
         }
       }
       if (back) {
@@ -174,27 +201,25 @@ class Pinger {
     return l;
   }
 
-  // `n` pings back to back as fast as dds_write returns, then the pongs until kBurstQuietNs of silence.
+  // `n` kCountOnly pings back to back as fast as dds_write returns; the echo's count read before and after (one
+  // answered ping each, after kBurstQuietNs for the echo to drain its reader).
   Burst burst(dds::SegmentSample& s, int n) {
     Burst b;
-    const std::uint64_t first = sid_ + 1, took_before = echo_took_;
+    const bool before = count(s);
+    const std::uint64_t took_before = echo_count_;
+    const long long rcvbuf_before = udp_rcvbuf_errors();
+    s.flags = kCountOnly;
     const Nanos t0 = monotonic_ns();
     for (; b.sent < n; ++b.sent) {
       s.sid = ++sid_;
       (void)ping_.publish(s);
     }
-    Nanos last = monotonic_ns();
-    b.write_s = static_cast<double>(last - t0) / 1e9;
-    for (Nanos quiet_since = last; monotonic_ns() - quiet_since < kBurstQuietNs;) {
-      (void)pong_.take(got_, 50'000'000);
-      for (const auto& g : got_) {
-        echo_took_ = std::max(echo_took_, g.frame_id);
-        if (g.sid >= first && g.sid <= sid_) ++b.back;
-      }
-      if (!got_.empty()) quiet_since = last = monotonic_ns();
-    }
-    b.echo_took = echo_took_ - took_before;
-    b.span_s = static_cast<double>(last - t0) / 1e9;
+    b.write_s = static_cast<double>(monotonic_ns() - t0) / 1e9;
+    s.flags = 0;
+    usleep(static_cast<useconds_t>(kBurstQuietNs / 1000));
+    b.rcvbuf_drops = udp_rcvbuf_errors() - rcvbuf_before;
+    b.counted = before && count(s);
+    b.took = echo_count_ - took_before;
     return b;
   }
 
@@ -202,7 +227,14 @@ class Pinger {
   dds::SegmentWriter ping_;
   dds::SegmentReader pong_;
   std::vector<dds::SegmentSample> got_;
-  std::uint64_t sid_ = 0, echo_took_ = 0;
+  std::uint64_t sid_ = 0, echo_count_ = 0;
+
+  // Reads the echo's count (into echo_count_) with an answered ping; a few tries, a ping may be lost too.
+  bool count(dds::SegmentSample& s) {
+    for (int attempt = 0; attempt < 3; ++attempt)
+      if (round_trips(s, 1).n == 1) return true;
+    return false;
+  }
 };
 
 // What the kernel granted Cyclone's UDP sockets in this namespace (ss -m: rb = receive, tb = send buffer, bytes).
@@ -224,8 +256,8 @@ int run_transport(const TransportOptions& options) {
       "in between; best-effort keep-last %d; round trips one in flight (%d), burst back to back (%d)\n",
       dds::kSegmentHistory, options.round_trips, options.burst);
   std::printf("reference (issue 12): 230 KB sample one-way ~0.3-0.4 ms median over UDP, ~0.16 ms over iceoryx SHM\n");
-  std::printf("%-8s %8s %9s %9s %11s %5s | %6s %9s %8s %9s %6s %6s %9s\n", "buffers", "bytes", "rt p50", "rt p99",
-              "1-way p50", "lost", "burst", "written/s", "MB/s", "echo took", "back", "drops", "back/s");
+  std::printf("%-8s %8s %9s %9s %11s %5s | %6s %9s %8s %9s %6s %7s %10s\n", "buffers", "bytes", "rt p50", "rt p99",
+              "1-way p50", "lost", "burst", "written/s", "MB/s", "echo took", "drops", "drop %", "rcvbuf dgr");
   int rc = 0;
   const std::vector<std::pair<int, int>> sizes = {{140, 112}, {480, 480}};  // our rescaled segment; the reference's
   for (std::size_t c = 0; c < configs.size(); ++c) {
@@ -261,19 +293,23 @@ int run_transport(const TransportOptions& options) {
       (void)pinger.round_trips(s, 20);  // warm-up
       const Latency l = pinger.round_trips(s, options.round_trips);
       const Burst b = pinger.burst(s, options.burst);
-      const double bytes = static_cast<double>(s.pixels.size());
-      std::printf("%-8s %8zu %9.3f %9.3f %11.3f %5zu | %6d %9.0f %8.1f %9llu %6zu %6zu %9.0f\n", configs[c].name,
-                  s.pixels.size(), l.p50_ms, l.p99_ms, l.p50_ms / 2, l.lost, b.sent, b.sent / b.write_s,
-                  b.sent * bytes / b.write_s / 1e6, static_cast<unsigned long long>(b.echo_took), b.back,
-                  static_cast<std::size_t>(b.sent) - b.back, static_cast<double>(b.back) / b.span_s);
-      if (l.n == 0 || b.back == 0) rc = 1;
+      const double bytes = static_cast<double>(s.pixels.size()), sent = b.sent;
+      std::printf("%-8s %8zu %9.3f %9.3f %11.3f %5zu | %6d %9.0f %8.1f %9llu %6.0f %7.1f %10lld\n", configs[c].name,
+                  s.pixels.size(), l.p50_ms, l.p99_ms, l.p50_ms / 2, l.lost, b.sent, sent / b.write_s,
+                  sent * bytes / b.write_s / 1e6, static_cast<unsigned long long>(b.took),
+                  sent - static_cast<double>(b.took), 100.0 * (sent - static_cast<double>(b.took)) / sent,
+                  b.rcvbuf_drops);
+      if (l.n == 0 || !b.counted) rc = 1;
     }
     print_socket_buffers();
     echoes[c].reset();  // its sockets gone before the next configuration's
   }
   std::printf(
-      "rt: round trip ping + pong (ms); 1-way = rt / 2; written/s, MB/s: the burst's dds_write rate; echo took: pings "
-      "the echo took (at least); back: pongs received; drops = burst - back (either direction)\n");
+      "rt: round trip ping + pong (ms); 1-way = rt / 2; burst: pings written back to back, not answered; written/s, "
+      "MB/s: the burst's dds_write rate; echo took: burst pings the echo process took from its reader; drops = burst - "
+      "took (socket buffers and the reader's keep-last history); rcvbuf dgr: UDP datagrams the kernel dropped for a "
+      "full "
+      "receive buffer during the burst (/proc/net/snmp RcvbufErrors; a sample is several datagrams)\n");
   return rc;
 }
 
