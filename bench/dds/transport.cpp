@@ -151,7 +151,7 @@ struct Burst {
   std::uint64_t took = 0;      // of the burst, by the echo's count
   double write_s = 0;          // writing the burst
   bool counted = false;        // the echo's count was read before and after
-  long long rcvbuf_drops = 0;  // datagrams, all sockets of the namespace (the pongs of the count reads never drop)
+  long long rcvbuf_drops = 0;  // datagrams, all sockets of the namespace, from the burst's start to kBurstQuietNs after
 };
 
 // The bench's side of one configuration: pings out, pongs in, the echo's running count.
@@ -308,8 +308,7 @@ int run_transport(const TransportOptions& options) {
       "rt: round trip ping + pong (ms); 1-way = rt / 2; burst: pings written back to back, not answered; written/s, "
       "MB/s: the burst's dds_write rate; echo took: burst pings the echo process took from its reader; drops = burst - "
       "took (socket buffers and the reader's keep-last history); rcvbuf dgr: UDP datagrams the kernel dropped for a "
-      "full "
-      "receive buffer during the burst (/proc/net/snmp RcvbufErrors; a sample is several datagrams)\n");
+      "full receive buffer during the burst (/proc/net/snmp RcvbufErrors; a sample is several datagrams)\n");
   return rc;
 }
 
