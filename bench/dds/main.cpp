@@ -23,7 +23,9 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <memory>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -118,6 +120,31 @@ std::string slurp(const std::string& path) {
 // Worker namespaces behind delay lines: a bridge br0 in the bench's namespace (10.79.1.1/24); worker i's namespace
 // has eth0 (10.79.1.(1+i)), the far end of a delay line whose near TAP (dbI) is a port of br0. Namespaces live for
 // the bench; delay lines (and so the eth0s) per delay. Deleted in the destructor, also on an early return.
+// A participant on `dds` and one link per role on it, as the daemon's offload stage opens them in "remote" and in
+// "remote-search"; nullopt (the reason printed) if DDS refuses.
+struct Links {
+  std::shared_ptr<rangesift::dds::Participant> participant;
+  std::optional<rangesift::dds::WorkerLink> segments, descriptors;
+};
+std::optional<Links> open_links(const rangesift::config::DdsSection& dds) {
+  auto participant = rangesift::dds::Participant::open(dds);
+  if (!participant) {
+    std::fprintf(stderr, "bench_dds: %s\n", participant.error().message().c_str());
+    return std::nullopt;
+  }
+  auto seg = rangesift::dds::WorkerLink::open(*participant, rangesift::dds::WorkerRole::sifter);
+  auto desc = rangesift::dds::WorkerLink::open(*participant, rangesift::dds::WorkerRole::searcher);
+  if (!seg || !desc) {
+    std::fprintf(stderr, "bench_dds: %s\n", (!seg ? seg.error() : desc.error()).message().c_str());
+    return std::nullopt;
+  }
+  Links l;
+  l.participant = *participant;
+  l.segments.emplace(std::move(*seg));
+  l.descriptors.emplace(std::move(*desc));
+  return l;
+}
+
 class Fleet {
  public:
   Fleet(std::string delay_line, int n)
@@ -245,18 +272,8 @@ int main(int argc, char** argv) {
   const Stats on_board_sift = summarise(local_sift, 0, 0);
   const Stats on_board_search = summarise(local_search, 0, 0);
 
-  auto participant = rangesift::dds::Participant::open(cfg->dds);
-  if (!participant) {
-    std::fprintf(stderr, "bench_dds: %s\n", participant.error().message().c_str());
-    return 1;
-  }
-  // One link per role, as the daemon's offload stage opens in "remote" and in "remote-search".
-  auto seg_link = rangesift::dds::WorkerLink::open(*participant, rangesift::dds::WorkerRole::sifter);
-  auto desc_link = rangesift::dds::WorkerLink::open(*participant, rangesift::dds::WorkerRole::searcher);
-  if (!seg_link || !desc_link) {
-    std::fprintf(stderr, "bench_dds: %s\n", (!seg_link ? seg_link.error() : desc_link.error()).message().c_str());
-    return 1;
-  }
+  auto links = open_links(cfg->dds);
+  if (!links) return 1;
   rangesift::dds::SegmentSample seg;
   seg.width = static_cast<std::uint32_t>(small.cols);
   seg.height = static_cast<std::uint32_t>(small.rows);
@@ -342,7 +359,7 @@ int main(int argc, char** argv) {
   const std::vector<int> delays = smoke ? std::vector<int>{0} : std::vector<int>{0, 5, 20};
   int rc = 0;
   std::vector<Stats> seg_rows, desc_rows;  // netem 0 rows, per worker count
-  for (rangesift::dds::WorkerLink* link : {&*seg_link, &*desc_link}) {
+  for (rangesift::dds::WorkerLink* link : {&*links->segments, &*links->descriptors}) {
     const bool descriptors = link->role() == rangesift::dds::WorkerRole::searcher;
     // A worker's role is its file's [offload] mode; the spawned workers inherit this environment.
     if (descriptors) setenv("RANGESIFT__OFFLOAD__MODE", "\"remote-search\"", 1);
@@ -409,22 +426,13 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "bench_dds: cannot build the worker namespaces and their bridge\n");
       return 1;
     }
-    auto bridge_participant = rangesift::dds::Participant::open(bridged);
-    if (!bridge_participant) {
-      std::fprintf(stderr, "bench_dds: %s\n", bridge_participant.error().message().c_str());
-      return 1;
-    }
-    auto seg_ns = rangesift::dds::WorkerLink::open(*bridge_participant, rangesift::dds::WorkerRole::sifter);
-    auto desc_ns = rangesift::dds::WorkerLink::open(*bridge_participant, rangesift::dds::WorkerRole::searcher);
-    if (!seg_ns || !desc_ns) {
-      std::fprintf(stderr, "bench_dds: %s\n", (!seg_ns ? seg_ns.error() : desc_ns.error()).message().c_str());
-      return 1;
-    }
+    auto ns_links = open_links(bridged);
+    if (!ns_links) return 1;
     // The workers (spawned through `ip netns exec`) inherit this environment: domain 42 on their eth0.
     setenv("RANGESIFT__DDS__DOMAIN_ID", "42", 1);
     setenv("RANGESIFT__DDS__INTERFACES", "[\"eth0\"]", 1);
     const std::vector<int> ns_delays = smoke ? std::vector<int>{5} : std::vector<int>{0, 5, 20};
-    for (rangesift::dds::WorkerLink* link : {&*seg_ns, &*desc_ns}) {
+    for (rangesift::dds::WorkerLink* link : {&*ns_links->segments, &*ns_links->descriptors}) {
       const bool descriptors = link->role() == rangesift::dds::WorkerRole::searcher;
       if (descriptors) setenv("RANGESIFT__OFFLOAD__MODE", "\"remote-search\"", 1);
       for (int d : ns_delays) {
