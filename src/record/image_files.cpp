@@ -1,6 +1,7 @@
 #include "record/image_files.hpp"
 
 #include <algorithm>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -33,16 +34,21 @@ Status write_png(const fs::path& path, const cv::Mat& m) {
   return {};
 }
 
-// A 16-bit millimetre image from a range record (other units converted, saturating; float metres too).
+// A 16-bit millimetre image from a range record (other units converted, saturating; float metres too). A record's
+// pixels need not be aligned for their type in the file, so a misaligned view is copied (bytewise) before any
+// arithmetic reads it as 16- or 32-bit values.
 cv::Mat range_mm(const FrameView& f) {
+  auto* p = const_cast<std::byte*>(f.image.data());
+  const bool aligned = reinterpret_cast<std::uintptr_t>(p) % alignof(float) == 0;
   if (f.meta.format == PixelFormat::range_f32) {
-    cv::Mat m(f.meta.height, f.meta.width, CV_32F, const_cast<std::byte*>(f.image.data()));
+    cv::Mat m(f.meta.height, f.meta.width, CV_32F, p);
     cv::Mat out;
-    m.convertTo(out, CV_16U, 1000.0);
+    (aligned ? m : m.clone()).convertTo(out, CV_16U, 1000.0);
     return out;
   }
-  cv::Mat m(f.meta.height, f.meta.width, CV_16U, const_cast<std::byte*>(f.image.data()));
+  cv::Mat m(f.meta.height, f.meta.width, CV_16U, p);
   if (f.meta.range_unit_mm == 1.0f) return m.clone();
+  if (!aligned) m = m.clone();
   cv::Mat out;
   m.convertTo(out, CV_16U, f.meta.range_unit_mm);
   return out;

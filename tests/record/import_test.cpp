@@ -1,8 +1,10 @@
 // Import of the real RGB-D set pcl_organized_rgbd, read back pixel for pixel, and export -> import round trip.
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
+#include <vector>
 
 #include "record/image_files.hpp"
 #include "record/reader.hpp"
@@ -36,10 +38,12 @@ TEST(Import, PclOrganizedRgbdReadsBackPixelForPixel) {
   EXPECT_EQ(f.meta.format, PixelFormat::range_u16);
   ASSERT_EQ(f.image.size(), depth.total() * 2);
   EXPECT_EQ(std::memcmp(f.image.data(), depth.data, f.image.size()), 0);
-  // Real depth: a person at ~1.8-8 m, zeros where there is no return.
-  const auto* mm = reinterpret_cast<const std::uint16_t*>(f.image.data());
+  // Real depth: a person at ~1.8-8 m, zeros where there is no return. A record's pixels need not be 2-byte aligned
+  // in the file (its header's length varies), so the values are copied out, not read through a cast.
+  std::vector<std::uint16_t> mm(depth.total());
+  std::memcpy(mm.data(), f.image.data(), mm.size() * sizeof(std::uint16_t));
   int valid = 0;
-  for (std::size_t i = 0; i < depth.total(); ++i) valid += mm[i] > 0 ? 1 : 0;
+  for (const std::uint16_t v : mm) valid += v > 0 ? 1 : 0;
   EXPECT_GT(valid, static_cast<int>(depth.total() / 2));
   const auto report = (*reader)->scan();
   EXPECT_EQ(report.status, ParseStatus::end);
