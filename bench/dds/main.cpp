@@ -35,6 +35,7 @@
 #include "daemon/stage_options.hpp"
 #include "db/database.hpp"
 #include "dds/worker_link.hpp"
+#include "quantile.hpp"
 #include "search/searcher.hpp"
 #include "sift/sifter.hpp"
 #include "transport.hpp"
@@ -59,38 +60,22 @@ Stats summarise(std::vector<Nanos> v, std::size_t lost, double per_s) {
   s.per_s = per_s;
   if (v.empty()) return s;
   std::sort(v.begin(), v.end());
-  auto at = [&](double q) {
-    return static_cast<double>(v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))]) / 1e6;
-  };
-  s.p50_ms = at(0.5);
-  s.p99_ms = at(0.99);
+  s.p50_ms = rangesift::bench::quantile_ms(v, 0.5);
+  s.p99_ms = rangesift::bench::quantile_ms(v, 0.99);
   s.max_ms = static_cast<double>(v.back()) / 1e6;
   return s;
 }
 
-// The worker inherits this process's environment ([dds] domain and interfaces set in main()).
-pid_t spawn(const std::vector<std::string>& argv) {
+// Spawns `argv` with this process's environment (a worker's [dds] domain and interfaces are set in main()); stdout
+// to `out` if given (the delay line's "ready"), else inherited; stderr to `err`.
+pid_t spawn(const std::vector<std::string>& argv, const std::string& out = {}, const std::string& err = "/dev/null") {
   std::vector<char*> args;
   for (auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
   pid_t pid = -1;
   posix_spawn_file_actions_t fa;
   posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 2, "/dev/null", O_WRONLY, 0);
-  if (posix_spawn(&pid, args[0], &fa, nullptr, args.data(), environ) != 0) pid = -1;
-  posix_spawn_file_actions_destroy(&fa);
-  return pid;
-}
-
-// Like spawn(), stdout to `out` (the delay line's "ready"), stderr to `err`.
-pid_t spawn_to(const std::vector<std::string>& argv, const std::string& out, const std::string& err) {
-  std::vector<char*> args;
-  for (auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-  args.push_back(nullptr);
-  pid_t pid = -1;
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (!out.empty()) posix_spawn_file_actions_addopen(&fa, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   posix_spawn_file_actions_addopen(&fa, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   if (posix_spawn(&pid, args[0], &fa, nullptr, args.data(), environ) != 0) pid = -1;
   posix_spawn_file_actions_destroy(&fa);
@@ -171,9 +156,9 @@ class Fleet {
     stop(lines_);
     for (std::size_t i = 0; i < ns_.size(); ++i) {
       const std::string tap = "db" + std::to_string(i + 1), out = dir_ + "/" + tap + ".out";
-      lines_.push_back(spawn_to({line_, "--tap-a", tap, "--tap-b", "eth0", "--ns-b", ns_[i], "--delay-ms",
-                                 std::to_string(delay_ms), "--seed", std::to_string(i + 1)},
-                                out, dir_ + "/" + tap + ".err"));
+      lines_.push_back(spawn({line_, "--tap-a", tap, "--tap-b", "eth0", "--ns-b", ns_[i], "--delay-ms",
+                              std::to_string(delay_ms), "--seed", std::to_string(i + 1)},
+                             out, dir_ + "/" + tap + ".err"));
       const Nanos until = monotonic_ns() + 5'000'000'000;
       while (slurp(out).rfind("ready", 0) != 0 && monotonic_ns() < until) usleep(10'000);
       if (slurp(out).rfind("ready", 0) != 0 || sh("ip link set " + tap + " master br0") != 0 ||

@@ -19,6 +19,7 @@
 #include "config/config.hpp"
 #include "dds/participant.hpp"
 #include "dds/segments.hpp"
+#include "quantile.hpp"
 
 namespace rangesift::bench {
 namespace {
@@ -193,11 +194,8 @@ class Pinger {
     l.n = rtt.size();
     if (rtt.empty()) return l;
     std::sort(rtt.begin(), rtt.end());
-    auto at = [&](double q) {
-      return static_cast<double>(rtt[static_cast<std::size_t>(q * static_cast<double>(rtt.size() - 1))]) / 1e6;
-    };
-    l.p50_ms = at(0.5);
-    l.p99_ms = at(0.99);
+    l.p50_ms = quantile_ms(rtt, 0.5);
+    l.p99_ms = quantile_ms(rtt, 0.99);
     return l;
   }
 
