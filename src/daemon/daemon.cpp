@@ -253,20 +253,19 @@ int run(const std::string& config_path) {
     }
     if (s == SIGHUP) {
       ReloadReport report;
-      auto fresh = config::load_file(config_path, environ);
-      auto after = fresh ? flatten_toml_file(config_path) : Result<FlatToml>(std::unexpected(fresh.error()));
-      if (!fresh || !after) {
-        report.rejected = (!fresh ? fresh.error() : after.error()).message();
+      auto fresh = read_for_reload(config_path, environ);
+      if (!fresh) {
+        report.rejected = fresh.error().message();
         report.number = ++reloads;
         RS_LOG(err, "daemon", "SIGHUP: new configuration rejected, the running one stays in force:\n%s",
                report.rejected.c_str());
         last_reload.set(report.line());
         continue;
       }
-      const ReloadPlan plan = plan_reload(running, *after, *fresh);
-      report = apply_reload(p, plan, *fresh, kCameraRequestNs);
+      const ReloadPlan plan = plan_reload(running, fresh->flat, fresh->config);
+      report = apply_reload(p, plan, fresh->config, kCameraRequestNs);
       report.number = ++reloads;
-      running = in_force_after(running, *after, report);
+      running = in_force_after(running, fresh->flat, report);
       const std::string line = report.line();
       if (report.failed.empty() && report.restart.empty())
         RS_LOG(notice, "daemon", "SIGHUP: %s", line.c_str());

@@ -132,6 +132,14 @@ std::string ReloadReport::line() const {
   return s + out;
 }
 
+Result<ReloadedFile> read_for_reload(const std::string& path, char** env) {
+  auto config = config::load_file(path, env);
+  if (!config) return std::unexpected(config.error());
+  auto flat = flatten_toml_file(path);
+  if (!flat) return std::unexpected(flat.error());
+  return ReloadedFile{std::move(*config), std::move(*flat)};
+}
+
 FlatToml in_force_after(const FlatToml& running, const FlatToml& after, const ReloadReport& report) {
   FlatToml in_force = after;
   auto keep_old = [&](const std::string& key) {

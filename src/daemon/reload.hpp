@@ -21,6 +21,14 @@ using FlatToml = std::map<std::string, std::string>;
 Result<FlatToml> flatten_toml_file(const std::string& path);
 Result<FlatToml> flatten_toml_text(std::string_view text, const std::string& name);
 
+// The configuration file read again for a SIGHUP: validated by config::load_file (with the environment `env`) and
+// flattened; either failing rejects the file, with the reason.
+struct ReloadedFile {
+  config::Config config;
+  FlatToml flat;
+};
+Result<ReloadedFile> read_for_reload(const std::string& path, char** env);
+
 struct CameraChange {
   std::string key;        // as in the file: "camera[1].params.feature.AmplitudeThreshold"
   std::string camera;     // CameraConfig::name

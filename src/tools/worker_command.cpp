@@ -133,18 +133,16 @@ void register_worker(CLI::App& app, int& exit_code) {
     auto reload = [&] {
       daemon::ReloadReport report;
       report.number = ++reloads;
-      auto fresh = config::load_file(a->config, environ);
-      auto after =
-          fresh ? daemon::flatten_toml_file(a->config) : Result<daemon::FlatToml>(std::unexpected(fresh.error()));
-      if (!fresh || !after) {
-        report.rejected = (!fresh ? fresh.error() : after.error()).message();
+      auto fresh = daemon::read_for_reload(a->config, environ);
+      if (!fresh) {
+        report.rejected = fresh.error().message();
         std::fprintf(stderr, "rangesift worker: SIGHUP: %s\n", report.line().c_str());
         return;
       }
-      const daemon::ReloadPlan plan = daemon::plan_reload(running, *after, *fresh);
+      const daemon::ReloadPlan plan = daemon::plan_reload(running, fresh->flat, fresh->config);
       report.restart = plan.restart;
       for (const auto& c : plan.cameras) report.restart.push_back(c.key);  // a worker has no cameras
-      const config::RuntimeParams p = config::runtime_params(*fresh);
+      const config::RuntimeParams p = config::runtime_params(fresh->config);
       if (!plan.runtime.empty()) {
         // Both checked before either changes, so SIFT and search never run on a mix of old and new.
         const sift::SiftOptions so = daemon::make_sift_options(*cfg, p);
@@ -159,7 +157,7 @@ void register_worker(CLI::App& app, int& exit_code) {
           for (const auto& k : plan.runtime) report.failed.push_back(k + ": " + st.error().message());
         }
       }
-      running = daemon::in_force_after(running, *after, report);
+      running = daemon::in_force_after(running, fresh->flat, report);
       std::fprintf(stderr, "rangesift worker: SIGHUP: %s\n", report.line().c_str());
     };
 
