@@ -28,13 +28,22 @@ std::map<std::string, std::string> worker_env(int domain) {
   return {{"RANGESIFT__DDS__DOMAIN_ID", std::to_string(domain)}, {"RANGESIFT__DDS__INTERFACES", "[\"lo\"]"}};
 }
 
-Result<config::Config> load_with(const std::string& path, const std::map<std::string, std::string>& env) {
+// The configuration at `path` with the worker's environment, and the database it names: what the worker loads.
+struct Loaded {
+  config::Config config;
+  db::Database database;
+};
+Result<Loaded> load_with(const std::string& path, const std::map<std::string, std::string>& env) {
   std::vector<std::string> env_text;
   for (const auto& [k, v] : env) env_text.push_back(k + "=" + v);
   std::vector<char*> envp;
   for (auto& e : env_text) envp.push_back(e.data());
   envp.push_back(nullptr);
-  return config::load_file(path, envp.data());
+  auto cfg = config::load_file(path, envp.data());
+  if (!cfg) return std::unexpected(cfg.error());
+  auto database = db::Database::open(cfg->search.database);
+  if (!database) return std::unexpected(database.error());
+  return Loaded{std::move(*cfg), std::move(*database)};
 }
 
 // A segment's image: the graf poster as the demo camera sees it at about 2.4 m, grey.
@@ -76,10 +85,10 @@ TEST(DdsWorker, AnswersASegmentAsLocalProcessingWouldAndIsSeenToDie) {
   if (!rangesift::testing::enter_private_netns()) GTEST_SKIP() << "no private network namespace";
   const std::string dir = temp_dir("dds-worker");
   const auto env = worker_env(23);
-  auto cfg = load_with(kDemoConfig, env);
-  ASSERT_TRUE(cfg) << cfg.error().message();
-  auto database = db::Database::open(cfg->search.database);
-  ASSERT_TRUE(database) << database.error().message();
+  auto loaded = load_with(kDemoConfig, env);
+  ASSERT_TRUE(loaded) << loaded.error().message();
+  const config::Config& cfg = loaded->config;
+  const db::Database& database = loaded->database;
 
   const cv::Mat small = graf_segment_image();
   ASSERT_FALSE(small.empty());
@@ -94,16 +103,16 @@ TEST(DdsWorker, AnswersASegmentAsLocalProcessingWouldAndIsSeenToDie) {
   seg.t_capture_ns = 123456789;
 
   // The same work locally, with the same configuration.
-  const config::RuntimeParams params = config::runtime_params(*cfg);
-  sift::Sifter sifter(daemon::make_sift_options(*cfg, params));
-  search::Searcher searcher(*database, daemon::make_search_options(*cfg, params));
+  const config::RuntimeParams params = config::runtime_params(cfg);
+  sift::Sifter sifter(daemon::make_sift_options(cfg, params));
+  search::Searcher searcher(database, daemon::make_search_options(cfg, params));
   sift::Features features;
   ASSERT_TRUE(sifter.process(small, features));
   auto local = searcher.process(features);
   ASSERT_TRUE(local) << local.error().message();
-  ASSERT_EQ(database->object_name(local->object_id), "graf") << "the reference itself must recognise the poster";
+  ASSERT_EQ(database.object_name(local->object_id), "graf") << "the reference itself must recognise the poster";
 
-  auto participant = dds::Participant::open(cfg->dds);
+  auto participant = dds::Participant::open(cfg.dds);
   ASSERT_TRUE(participant) << participant.error().message();
   auto to_worker = dds::SegmentWriter::open(*participant, std::string(dds::kSegmentsTopic));
   ASSERT_TRUE(to_worker) << to_worker.error().message();
@@ -150,28 +159,28 @@ TEST(DdsWorker, SighupAppliesTheFilesRuntimeParametersAndARejectedFileChangesNot
   auto write = [&](const std::string& t) { std::ofstream(file, std::ios::trunc) << t; };
   write(text);
   const auto env = worker_env(25);
-  auto cfg = load_with(file, env);
-  ASSERT_TRUE(cfg) << cfg.error().message();
-  auto database = db::Database::open(cfg->search.database);
-  ASSERT_TRUE(database) << database.error().message();
+  auto loaded = load_with(file, env);
+  ASSERT_TRUE(loaded) << loaded.error().message();
+  const config::Config& cfg = loaded->config;
+  const db::Database& database = loaded->database;
   const cv::Mat small = graf_segment_image();
   ASSERT_FALSE(small.empty());
   dds::SegmentSample seg = segment_of(small);
 
   // Local references at the file's cutoff and at the new one.
-  config::RuntimeParams params = config::runtime_params(*cfg);
-  sift::Sifter sifter(daemon::make_sift_options(*cfg, params));
+  config::RuntimeParams params = config::runtime_params(cfg);
+  sift::Sifter sifter(daemon::make_sift_options(cfg, params));
   sift::Features features;
   ASSERT_TRUE(sifter.process(small, features));
-  search::Searcher searcher(*database, daemon::make_search_options(*cfg, params));
+  search::Searcher searcher(database, daemon::make_search_options(cfg, params));
   auto before = searcher.process(features);
   params.cutoff = 40;
-  ASSERT_TRUE(searcher.set_options(daemon::make_search_options(*cfg, params)));
+  ASSERT_TRUE(searcher.set_options(daemon::make_search_options(cfg, params)));
   auto after = searcher.process(features);
   ASSERT_TRUE(before && after);
   ASSERT_NE(before->votes, after->votes) << "the new cutoff must make a difference for this test to show anything";
 
-  auto participant = dds::Participant::open(cfg->dds);
+  auto participant = dds::Participant::open(cfg.dds);
   ASSERT_TRUE(participant) << participant.error().message();
   auto to_worker = dds::SegmentWriter::open(*participant, std::string(dds::kSegmentsTopic));
   auto from_worker = dds::DetectionReader::open(*participant, std::string(dds::kWorkerResultsTopic));
