@@ -3,7 +3,7 @@
 // wins), runs our SIFT and the database search with the configuration's [sift]/[search] settings, and answers with a
 // Detection on "rt/rangesift/worker_results". Searcher ("remote-search"): takes descriptors from
 // "rt/rangesift/descriptors", searches the database, answers on "rt/rangesift/search_results". The results writer's
-// liveliness (lease dds::kWorkerLeaseNs) is manual: the processing loop asserts it on every turn, so the daemon side
+// liveliness (lease dds::kWorkerLeaseNs) is manual: its answers and the processing loop assert it, so the daemon side
 // sees a dead, frozen or hung worker, even one whose process and DDS threads still run (docs/dds.md). Samples
 // addressed to another worker (the topic's key) are skipped; 0 = any worker.
 #include <signal.h>
@@ -203,19 +203,24 @@ void register_worker(CLI::App& app, int& exit_code) {
     std::vector<dds::DescriptorSample> desc_batch;
     sift::Features features;
     std::uint64_t sequence = 0, bad_seen = 0;
-    // Asserted on every turn of the loop (at most the take's 100 ms) and after every answer, well inside the lease.
+    // Liveliness: every answer written asserts it; a turn of the loop (at most the take's 100 ms) asserts it
+    // explicitly only when nothing was written for a quarter of the lease, so a busy worker sends no extra message.
+    Nanos last_alive_ns = monotonic_ns();
     auto alive = [&] {
+      if (monotonic_ns() - last_alive_ns < dds::kWorkerLeaseNs / 4) return;
       if (auto st = results->assert_alive(); !st)
         std::fprintf(stderr, "rangesift worker: %s\n", st.error().message().c_str());
+      last_alive_ns = monotonic_ns();
     };
     auto publish = [&](net::ResultDatagram& d) {
       d.t_publish_ns = monotonic_ns();
       const std::string_view name = d.object_id >= 0 ? database->object_name(d.object_id) : std::string_view();
-      if (auto st = results->publish(d, name); !st) {
+      if (auto st = results->publish(d, name); st) {
+        last_alive_ns = d.t_publish_ns;
+      } else {
         std::fprintf(stderr, "rangesift worker: segment %llu: %s\n", static_cast<unsigned long long>(d.sid),
                      st.error().message().c_str());
       }
-      alive();
     };
     exit_code = 0;
     while (!signalled(stop_set) && (end == 0 || monotonic_ns() < end)) {
