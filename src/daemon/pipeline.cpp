@@ -261,10 +261,11 @@ struct Pipeline::Impl {
   std::vector<std::thread> threads;
 
   std::atomic<std::uint64_t> sequence{0}, segment_drops{0}, results{0};
-  sift::SiftCapacity sift_capacity;            // the largest segment a SIFT worker reserves for at start-up
-  std::atomic<std::uint64_t> sift_growths{0};  // SIFT jobs that grew a buffer beyond that reservation
-  std::size_t job_keypoints = 4096;            // keypoints each job slot (and the searcher) reserves for
-  std::atomic<std::uint64_t> pairs_done{0};    // pairs the segment stage finished or a queue dropped
+  sift::SiftCapacity sift_capacity;              // the largest segment a SIFT worker reserves for at start-up
+  std::atomic<std::uint64_t> sift_growths{0};    // SIFT jobs that grew a buffer beyond that reservation
+  std::atomic<std::uint64_t> sift_too_small{0};  // segments smaller than SIFT's minimum side: no features
+  std::size_t job_keypoints = 4096;              // keypoints each job slot (and the searcher) reserves for
+  std::atomic<std::uint64_t> pairs_done{0};      // pairs the segment stage finished or a queue dropped
   std::atomic<std::uint64_t> gt_segments{0}, gt_right{0}, gt_objects{0}, gt_objects_right{0};
   PerfCounter latency;  // work = capture -> publish
 
@@ -537,6 +538,23 @@ struct Pipeline::Impl {
   }
 
   // ---- SIFT workers ----
+  // A job's segment into its features. A segment too small for SIFT (a thin box, not rescaled) gets none and is
+  // counted: the Sifter would refuse it with a message built on the heap, on the frame path.
+  void sift_job(sift::Sifter& sifter, JobToken slot) {
+    Job& job = jobs[slot];
+    const FrameMeta& jm = job_pool->meta(slot);
+    job.features.clear();
+    if (!sift::large_enough(jm.width, jm.height)) {
+      sift_too_small.fetch_add(1, std::memory_order_relaxed);
+      return;
+    }
+    const cv::Mat img(jm.height, jm.width, CV_8UC1, job_pool->data(slot).data(), static_cast<std::size_t>(jm.stride));
+    if (!sifter.process(img, job.features)) job.features.clear();
+    if (cfg.sift.max_keypoints > 0 && job.features.size() >= static_cast<std::size_t>(cfg.sift.max_keypoints)) {
+      job.flags |= net::kKeypointsCapped;
+    }
+  }
+
   void sift_loop(std::size_t w) {
     setup_thread("sift-" + std::to_string(w), cfg.threads.sift, rt_warned, static_cast<int>(w));
     std::uint32_t gen = 0;
@@ -559,12 +577,9 @@ struct Pipeline::Impl {
       const Nanos t0 = monotonic_ns();
       Job& job = jobs[*tok];
       const FrameMeta& jm = job_pool->meta(*tok);
-      const cv::Mat img(jm.height, jm.width, CV_8UC1, job_pool->data(*tok).data(), static_cast<std::size_t>(jm.stride));
-      job.features.clear();
       const std::uint64_t growths = sifter.growths();
       const std::size_t kp_capacity = job.features.keypoints.capacity();
-      auto st = sifter.process(img, job.features);
-      if (!st) job.features.clear();
+      sift_job(sifter, *tok);
       if (sifter.growths() != growths || job.features.keypoints.capacity() != kp_capacity) {
         // Beyond the start-up reservation (an upscaled segment taller than the colour frame, or more keypoints
         // than reserved): this buffer has grown once, later jobs of this size reuse it.
@@ -573,9 +588,6 @@ struct Pipeline::Impl {
           RS_LOG(warning, "sift", "sift-%zu: a %dx%d segment with %zu keypoints outgrew the start-up reservation", w,
                  jm.width, jm.height, job.features.size());
         }
-      }
-      if (cfg.sift.max_keypoints > 0 && job.features.size() >= static_cast<std::size_t>(cfg.sift.max_keypoints)) {
-        job.flags |= net::kKeypointsCapped;
       }
       if (auto back = from_sift[w]->push_patiently(*tok, kLosslessWaitNs, [&] {
             rec.perf.beat(monotonic_ns());
@@ -701,15 +713,7 @@ struct Pipeline::Impl {
     };
     auto on_board = [&](JobToken slot) {
       Job& job = jobs[slot];
-      if (sifter) {
-        const FrameMeta& jm = job_pool->meta(slot);
-        const cv::Mat img(jm.height, jm.width, CV_8UC1, job_pool->data(slot).data(),
-                          static_cast<std::size_t>(jm.stride));
-        job.features.clear();
-        if (!sifter->process(img, job.features)) job.features.clear();
-        if (cfg.sift.max_keypoints > 0 && job.features.size() >= static_cast<std::size_t>(cfg.sift.max_keypoints))
-          job.flags |= net::kKeypointsCapped;
-      }
+      if (sifter) sift_job(*sifter, slot);
       search_job(searcher, job);
       off_local.fetch_add(1, std::memory_order_relaxed);
       finish(slot);
@@ -1291,6 +1295,7 @@ PipelineTotals Pipeline::totals() const {
   t.accuracy = Accuracy{m.gt_segments.load(), m.gt_right.load(), m.gt_objects.load(), m.gt_objects_right.load()};
   t.params_generation = m.params_gen.load(std::memory_order_relaxed);
   t.sift_growths = m.sift_growths.load(std::memory_order_relaxed);
+  t.sift_too_small = m.sift_too_small.load(std::memory_order_relaxed);
   return t;
 }
 

@@ -38,7 +38,8 @@ struct PipelineTotals {
   Percentiles latency;  // capture -> publish, ns
   Accuracy accuracy;
   std::uint32_t params_generation = 0;
-  std::uint64_t sift_growths = 0;  // SIFT jobs that outgrew the workers' start-up reservation (0 when it fits)
+  std::uint64_t sift_growths = 0;    // SIFT jobs that outgrew the workers' start-up reservation (0 when it fits)
+  std::uint64_t sift_too_small = 0;  // segments under SIFT's minimum side (sift::kMinImageSide): no features
 };
 
 class Pipeline {

@@ -17,7 +17,6 @@ namespace rangesift::sift {
 namespace {
 
 constexpr float kInputBlur = 0.5f;  // assumed blur of the camera image (Lowe)
-constexpr int kMinImageSide = 16;
 constexpr int kMaxIntervals = 10;
 // An octave smaller than this has no pixel left inside the detection border
 // worth a keypoint.
@@ -241,7 +240,7 @@ class Sifter::Impl {
                                          "CV_8UC3 BGR)",
                                          cv::typeToString(image.type()).c_str()));
     }
-    if (image.dims != 2 || image.cols < kMinImageSide || image.rows < kMinImageSide) {
+    if (image.dims != 2 || !large_enough(image.cols, image.rows)) {
       return fail(Errc::invalid_argument, fmt("sift: image %dx%d too small (minimum %dx%d)", image.cols, image.rows,
                                               kMinImageSide, kMinImageSide));
     }

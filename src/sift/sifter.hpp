@@ -40,6 +40,13 @@ struct SiftCapacity {
 // per input pixel.
 inline constexpr std::size_t kPixelsPerCandidate = 16;
 
+// Images smaller than this on either side are refused by process(). A caller on a per-frame path checks
+// large_enough() first: the refusal's message is a heap string.
+inline constexpr int kMinImageSide = 16;
+[[nodiscard]] constexpr bool large_enough(int width, int height) noexcept {
+  return width >= kMinImageSide && height >= kMinImageSide;
+}
+
 // Checks ranges; the message names the field and the value.
 Status validate(const SiftOptions& options);
 

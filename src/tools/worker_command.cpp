@@ -248,7 +248,8 @@ void register_worker(CLI::App& app, int& exit_code) {
         if (seg.worker != 0 && seg.worker != self) continue;  // another worker's
         const cv::Mat img(static_cast<int>(seg.height), static_cast<int>(seg.width), CV_8UC1, seg.pixels.data());
         net::ResultDatagram d = answer_for(seg, sequence++);
-        if (!sifter.process(img, features)) features.clear();  // too small or odd: an empty result, still answered
+        // Too small or odd: an empty result, still answered (the size check first: a refusal's message allocates).
+        if (!sift::large_enough(img.cols, img.rows) || !sifter.process(img, features)) features.clear();
         search_into(searcher, features, d);
         publish(d);
       }

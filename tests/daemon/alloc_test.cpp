@@ -5,11 +5,13 @@
 // report). operator new and the malloc family (OpenCV's fastMalloc, Highway's AllocateAligned, C code) are counted
 // separately; both must stay at zero. A second run turns rescaling on (grey conversion and area shrinking on the
 // segment thread's path, smaller and differently sized segments for SIFT and search).
+#include <execinfo.h>
 #include <gtest/gtest.h>
 #include <pthread.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <array>
 #include <atomic>
@@ -37,6 +39,10 @@ struct ThreadSlot {
   std::atomic<std::uint64_t> count{0};    // operator new
   std::atomic<std::uint64_t> mallocs{0};  // malloc family called directly
   char name[16]{};
+  // Call stack of the thread's first counted allocation, so that a failure says where (CI runs are not
+  // reproducible at will). Written once, by the thread itself, before `count`/`mallocs` leave 0.
+  std::array<void*, 32> first_stack{};
+  int first_depth = 0;
 };
 std::array<ThreadSlot, 64> g_slots;
 std::atomic<int> g_next_slot{0};
@@ -54,9 +60,17 @@ ThreadSlot* my_slot() noexcept {
 
 }  // namespace
 
+thread_local bool t_in_backtrace = false;
+
 void rangesift::testing::on_allocation(AllocKind kind) noexcept {
-  if (!g_counting.load(std::memory_order_relaxed)) return;
+  if (!g_counting.load(std::memory_order_relaxed) || t_in_backtrace) return;
   ThreadSlot* slot = my_slot();
+  if (slot->first_depth == 0 && slot->count.load(std::memory_order_relaxed) == 0 &&
+      slot->mallocs.load(std::memory_order_relaxed) == 0) {
+    t_in_backtrace = true;  // the unwinder is loaded before counting starts, but stay safe against re-entry
+    slot->first_depth = ::backtrace(slot->first_stack.data(), static_cast<int>(slot->first_stack.size()));
+    t_in_backtrace = false;
+  }
   (kind == AllocKind::new_op ? slot->count : slot->mallocs).fetch_add(1, std::memory_order_relaxed);
 }
 
@@ -87,6 +101,10 @@ void run_and_check(rangesift::config::Config cfg,
   const auto totals_before = (*p)->totals();
   const auto before = totals_before.results;
   const auto frames_before = (*p)->stages()[0].perf.cycles;
+  {
+    std::array<void*, 4> warm{};  // loads the unwinder (libgcc_s) now: the first backtrace() allocates
+    (void)::backtrace(warm.data(), static_cast<int>(warm.size()));
+  }
   g_counting = true;
   std::this_thread::sleep_for(std::chrono::seconds(2));
   g_counting = false;
@@ -112,6 +130,11 @@ void run_and_check(rangesift::config::Config cfg,
     if (!pipeline_thread(name)) continue;
     EXPECT_EQ(n, 0u) << "thread " << name << " allocated (operator new) on the frame path";
     EXPECT_EQ(m, 0u) << "thread " << name << " allocated (malloc family) on the frame path";
+    if (n + m > 0 && s.first_depth > 0) {  // module(+offset) lines: `addr2line -fCe MODULE OFFSET` names them
+      std::printf("[ alloc ] thread %s, first allocation at:\n", name.c_str());
+      std::fflush(stdout);
+      ::backtrace_symbols_fd(s.first_stack.data(), s.first_depth, STDOUT_FILENO);
+    }
   }
 }
 
@@ -152,6 +175,28 @@ TEST(HotPath, NoAllocationsPerFrameWithRescale) {
   auto cfg = demo_config();
   cfg.rescale.enabled = true;
   run_and_check(cfg);
+}
+
+// Segments too small for SIFT (unrescaled boxes of a few range pixels: small or far objects, fragments) are
+// skipped without building the Sifter's refusal message, a heap string. A small poster is added to the scene, and
+// the segment stage keeps blobs of its size, so such segments occur while counting.
+TEST(HotPath, NoAllocationsPerFrameWithSegmentsTooSmallForSift) {
+  if (!RANGESIFT_COUNTING_ALLOCATOR) GTEST_SKIP() << "sanitizer build: the sanitizer owns the allocator";
+
+  auto cfg = demo_config();
+  ASSERT_FALSE(cfg.scene.objects.empty());
+  auto small = cfg.scene.objects.front();
+  small.width_mm = 40;  // ~7 colour pixels wide at 3 m
+  small.x = 0;
+  small.y = 0.6;
+  small.near_mm = 3000;
+  small.period_s = 0;
+  cfg.scene.objects.push_back(small);
+  cfg.segment.min_area_px = 4;
+  run_and_check(cfg, nullptr,
+                [](const rangesift::daemon::PipelineTotals& a, const rangesift::daemon::PipelineTotals& b) {
+                  EXPECT_GT(b.sift_too_small, a.sift_too_small) << "no segment too small for SIFT while counting";
+                });
 }
 
 // [offload] remote-search with a live searcher (`rangesift worker`, a subprocess in this test's private network
