@@ -7,7 +7,8 @@
 // the userspace delay line (tests/support/delay_line, `--delay-line`; it stands in for netem, which this kernel
 // lacks) at 0, 5 and 20 ms each way, on a bridge in the bench's namespace, and where off-loading starts to pay.
 // `--transport`: only the pure transport rows (transport.hpp: SegmentSample ping-pong with an echo process, no work,
-// beside issue 12's 230 KB reference). `--smoke`: a few transport round trips, then a few segments, 1 worker of
+// beside issue 12's 230 KB reference); with `--shm` also over Cyclone's iceoryx shared memory (a RouDi is started
+// for it when none runs). `--smoke`: a few transport round trips, then a few segments, 1 worker of
 // each role, no shaping on lo, one namespace row at 5 ms (CTest bench_dds_smoke).
 #include <fcntl.h>
 #include <sched.h>
@@ -39,6 +40,9 @@
 #include "search/searcher.hpp"
 #include "sift/sifter.hpp"
 #include "transport.hpp"
+#if RANGESIFT_BENCH_SHM
+#include "tap/roudi.hpp"
+#endif
 
 extern char** environ;
 
@@ -67,7 +71,7 @@ Stats summarise(std::vector<Nanos> v, std::size_t lost, double per_s) {
 }
 
 // Spawns `argv` with this process's environment (a worker's [dds] domain and interfaces are set in main()); stdout
-// to `out` if given (the delay line's "ready"), else inherited; stderr to `err`.
+// to `out` if given (the delay line's "ready"), else inherited; stderr to `err` if given, else inherited.
 pid_t spawn(const std::vector<std::string>& argv, const std::string& out = {}, const std::string& err = "/dev/null") {
   std::vector<char*> args;
   for (auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
@@ -76,7 +80,7 @@ pid_t spawn(const std::vector<std::string>& argv, const std::string& out = {}, c
   posix_spawn_file_actions_t fa;
   posix_spawn_file_actions_init(&fa);
   if (!out.empty()) posix_spawn_file_actions_addopen(&fa, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_addopen(&fa, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (!err.empty()) posix_spawn_file_actions_addopen(&fa, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   if (posix_spawn(&pid, args[0], &fa, nullptr, args.data(), environ) != 0) pid = -1;
   posix_spawn_file_actions_destroy(&fa);
   return pid;
@@ -185,13 +189,15 @@ int main(int argc, char** argv) {
   CLI::App app("bench_dds: segment and descriptor round trips over DDS to rangesift workers vs on board");
   std::string cli, config_path, delay_line;
   int segments = 200;
-  bool smoke = false, transport = false;
+  bool smoke = false, transport = false, shm = false;
   app.add_option("--cli", cli, "path of the rangesift CLI (runs `rangesift worker`); required unless --transport");
   app.add_option("--config", config_path, "configuration (demo.toml): database, [sift], [search]; as --cli");
   app.add_option("--segments", segments, "segments per row");
   app.add_option("--delay-line", delay_line, "path of rangesift_delay_line: adds the rows with workers in namespaces");
   app.add_flag("--smoke", smoke, "a few transport round trips and segments, 1 worker of each role, no shaping");
   app.add_flag("--transport", transport, "only the transport rows: ping-pong with an echo process, no work");
+  app.add_flag("--shm", shm,
+               "with --transport: also over Cyclone's iceoryx shared memory (starts a RouDi if none runs)");
   CLI11_PARSE(app, argc, argv);
   if (smoke) segments = 5;
   if (!transport && (cli.empty() || config_path.empty())) {
@@ -204,8 +210,35 @@ int main(int argc, char** argv) {
   }
   // First: the transport rows fork their echo processes before this process has any DDS entity or thread.
   if (transport || smoke) {
-    const int trc = rangesift::bench::run_transport(smoke ? rangesift::bench::TransportOptions{20, 50}
-                                                          : rangesift::bench::TransportOptions{});
+    rangesift::bench::TransportOptions topt =
+        smoke ? rangesift::bench::TransportOptions{20, 50} : rangesift::bench::TransportOptions{};
+    std::vector<pid_t> roudi;
+    if (shm) {
+#if RANGESIFT_BENCH_SHM
+      // RouDi's socket and shared memory are the host's, not the network namespace's.
+      if (!rangesift::tap::roudi_present()) {
+        ::unlink("/tmp/roudi");  // a stale socket of a killed RouDi
+        roudi.push_back(spawn({"/usr/bin/iox-roudi", "-c", RANGESIFT_BENCH_ROUDI_CONFIG, "-l", "warning"}, {}, {}));
+        const Nanos until = monotonic_ns() + 10'000'000'000;
+        while (!rangesift::tap::roudi_present() && monotonic_ns() < until) usleep(50'000);
+        if (!rangesift::tap::roudi_present()) {
+          std::fprintf(stderr, "bench_dds: iox-roudi -c %s did not come up within 10 s\n",
+                       RANGESIFT_BENCH_ROUDI_CONFIG);
+          stop(roudi);
+          return 1;
+        }
+        std::printf("shm: started iox-roudi -c %s\n", RANGESIFT_BENCH_ROUDI_CONFIG);
+      } else {
+        std::printf("shm: using the RouDi already running (its mempools must hold a 230 KB sample)\n");
+      }
+      topt.shm = true;
+#else
+      std::fprintf(stderr, "bench_dds: --shm needs a build with iceoryx (RANGESIFT_WITH_ICEORYX)\n");
+      return 2;
+#endif
+    }
+    const int trc = rangesift::bench::run_transport(topt);
+    stop(roudi);
     if (transport || trc != 0) return trc;
   }
   const std::string domain = "41";
