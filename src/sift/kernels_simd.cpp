@@ -7,6 +7,7 @@
 //
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <numbers>
 
@@ -115,6 +116,42 @@ void GaussianBlurRows(const Plane& src, Plane& dst, const GaussKernel& kernel, K
       rows[static_cast<std::size_t>(j)] = src.row(yy >= 0 && yy < h ? yy : Reflect101(yy, h));
     }
     int x = 0;
+    if (group == kBlurRowGroup && r >= 1) {
+      // Full group: the four output rows are the four independent chains, and the source rows slide through
+      // registers (tap t + 1 of output row g reads the rows tap t read for rows g + 1 and g - 1), so each tap loads
+      // two source vectors for four outputs instead of eight. Same operations per pixel, in the same order.
+      static_assert(kBlurRowGroup == 4, "the sliding window below is written for four rows");
+      const float* const* c = rows.data() + r;  // c[g]: centre of output row y + g
+      for (; x < wv; x += n) {
+        auto a0 = hn::Mul(k0, hn::LoadU(d, c[0] + x)), a1 = hn::Mul(k0, hn::LoadU(d, c[1] + x));
+        auto a2 = hn::Mul(k0, hn::LoadU(d, c[2] + x)), a3 = hn::Mul(k0, hn::LoadU(d, c[3] + x));
+        // lo_g = row y + g - t, hi_g = row y + g + t
+        auto lo0 = hn::LoadU(d, c[-1] + x), lo1 = hn::LoadU(d, c[0] + x);
+        auto lo2 = hn::LoadU(d, c[1] + x), lo3 = hn::LoadU(d, c[2] + x);
+        auto hi0 = hn::LoadU(d, c[1] + x), hi1 = hn::LoadU(d, c[2] + x);
+        auto hi2 = hn::LoadU(d, c[3] + x), hi3 = hn::LoadU(d, c[4] + x);
+        for (int t = 1;; ++t) {
+          const auto kt = hn::Set(d, k[t]);
+          a0 = hn::MulAdd(kt, hn::Add(lo0, hi0), a0);
+          a1 = hn::MulAdd(kt, hn::Add(lo1, hi1), a1);
+          a2 = hn::MulAdd(kt, hn::Add(lo2, hi2), a2);
+          a3 = hn::MulAdd(kt, hn::Add(lo3, hi3), a3);
+          if (t == r) break;
+          lo3 = lo2;
+          lo2 = lo1;
+          lo1 = lo0;
+          lo0 = hn::LoadU(d, c[-t - 1] + x);
+          hi0 = hi1;
+          hi1 = hi2;
+          hi2 = hi3;
+          hi3 = hn::LoadU(d, c[3 + t + 1] + x);
+        }
+        hn::StoreU(a0, d, scratch.row.row(0) + r + x);
+        hn::StoreU(a1, d, scratch.row.row(1) + r + x);
+        hn::StoreU(a2, d, scratch.row.row(2) + r + x);
+        hn::StoreU(a3, d, scratch.row.row(3) + r + x);
+      }
+    }
     for (; x + step4 <= wv; x += step4) {
       for (int g = 0; g < group; ++g) {
         const float* const* up = rows.data() + g + r;  // up[-t]: row y + g - t, up[t]: row y + g + t
@@ -411,7 +448,7 @@ void DescriptorAccumulate(const Plane& mag, const Plane& ori, const DescriptorGe
   float* w10 = scratch.samples.row(2);
   float* w11 = scratch.samples.row(3);
   float* obins = scratch.samples.row(4);    // orientation bin in [0, 8]
-  float* cells = scratch.samples.row(5);    // first float of cell (r0, c0)
+  float* cells = scratch.samples.row(5);    // int32: first float of cell (r0, c0) in the sample's copy
   float* span_lo = scratch.samples.row(6);  // columns of window row i0 + k: span_lo[k] .. span_hi[k]
   float* span_hi = scratch.samples.row(7);
   DescriptorRowSpans(g, span_lo, span_hi);
@@ -427,6 +464,8 @@ void DescriptorAccumulate(const Plane& mag, const Plane& ori, const DescriptorGe
   const auto bins = hn::Set(d, static_cast<float>(kDescBins)), zero = hn::Zero(d), one = hn::Set(d, 1.f);
   const auto row_floats = hn::Set(d, static_cast<float>(kRowFloats));
   const auto bin_count = hn::Set(d, static_cast<float>(kDescBins));
+  const hn::RebindToSigned<decltype(d)> dint;
+  const auto seven = hn::Set(dint, 7), copy_len = hn::Set(dint, kLen);
   // Histogram side: one cell's 8 bins per vector (at most 8 lanes: a wider vector over two cells would straddle
   // cache lines half the time, which defeats store-to-load forwarding on the next sample's update).
   const hn::CappedTag<float, kDescBins> dh;
@@ -477,7 +516,9 @@ void DescriptorAccumulate(const Plane& mag, const Plane& ori, const DescriptorGe
       hn::StoreU(hn::Sub(v_r1, v_rc11), d, w10 + k);
       hn::StoreU(v_rc11, d, w11 + k);
       hn::StoreU(obin, d, obins + k);
-      hn::StoreU(cell, d, cells + k);
+      // The sample's histogram copy (k % 8) folded in, so the per-sample loop below only adds it to `copies`.
+      const auto copy = hn::And(hn::Iota(dint, k), seven);
+      hn::StoreU(hn::BitCast(d, hn::Add(hn::Mul(copy, copy_len), hn::ConvertTo(dint, cell))), d, cells + k);
     }
     // A sample of zero weight adds exactly +0 to bins that are >= +0 (every weight is >= 0): the dead samples at
     // both ends of the row (the span's margin columns, outside the rotated window) are left out, and sample k keeps
@@ -488,7 +529,7 @@ void DescriptorAccumulate(const Plane& mag, const Plane& ori, const DescriptorGe
     int k_begin = 0;
     while (k_begin < k_end && dead(k_begin)) ++k_begin;
     for (int k = k_begin; k < k_end; ++k) {
-      float* h = copies + (k & 7) * kLen + static_cast<int>(cells[k]);
+      float* h = copies + std::bit_cast<std::int32_t>(cells[k]);
       const auto ob = hn::Set(dh, obins[k]);
       const auto a0 = hn::Set(dh, w00[k]), b0 = hn::Set(dh, w01[k]);
       const auto a1 = hn::Set(dh, w10[k]), b1 = hn::Set(dh, w11[k]);
