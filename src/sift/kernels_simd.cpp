@@ -117,15 +117,76 @@ void GaussianBlurRows(const Plane& src, Plane& dst, const GaussKernel& kernel, K
     }
     int x = 0;
     if (group == kBlurRowGroup && r >= 1) {
-      // Full group: the four output rows are the four independent chains, and the source rows slide through
-      // registers (tap t + 1 of output row g reads the rows tap t read for rows g + 1 and g - 1), so each tap loads
-      // two source vectors for four outputs instead of eight. Same operations per pixel, in the same order.
+      // Full group: the source rows slide through registers (tap t + 1 of output row g reads the rows tap t read for
+      // rows g + 1 and g - 1), so each tap loads two source vectors for four output rows instead of eight. Two
+      // column vectors per step give eight independent multiply-add chains (one column where there are only 16
+      // vector registers). Same operations per pixel, in the same order.
       static_assert(kBlurRowGroup == 4, "the sliding window below is written for four rows");
       const float* const* c = rows.data() + r;  // c[g]: centre of output row y + g
+#if HWY_TARGET == HWY_AVX2 || HWY_TARGET == HWY_SSE4 || HWY_TARGET == HWY_SSSE3
+      constexpr bool kTwoColumns = false;
+#else
+      constexpr bool kTwoColumns = true;
+#endif
+      if constexpr (kTwoColumns) {
+        for (; x + 2 * n <= wv; x += 2 * n) {
+          const int xb = x + n;
+          auto a0 = hn::Mul(k0, hn::LoadU(d, c[0] + x)), a1 = hn::Mul(k0, hn::LoadU(d, c[1] + x));
+          auto a2 = hn::Mul(k0, hn::LoadU(d, c[2] + x)), a3 = hn::Mul(k0, hn::LoadU(d, c[3] + x));
+          auto b0 = hn::Mul(k0, hn::LoadU(d, c[0] + xb)), b1 = hn::Mul(k0, hn::LoadU(d, c[1] + xb));
+          auto b2 = hn::Mul(k0, hn::LoadU(d, c[2] + xb)), b3 = hn::Mul(k0, hn::LoadU(d, c[3] + xb));
+          // lo_g = row y + g - t, hi_g = row y + g + t (column x); plo/phi the same at column x + n
+          auto lo0 = hn::LoadU(d, c[-1] + x), lo1 = hn::LoadU(d, c[0] + x);
+          auto lo2 = hn::LoadU(d, c[1] + x), lo3 = hn::LoadU(d, c[2] + x);
+          auto hi0 = hn::LoadU(d, c[1] + x), hi1 = hn::LoadU(d, c[2] + x);
+          auto hi2 = hn::LoadU(d, c[3] + x), hi3 = hn::LoadU(d, c[4] + x);
+          auto plo0 = hn::LoadU(d, c[-1] + xb), plo1 = hn::LoadU(d, c[0] + xb);
+          auto plo2 = hn::LoadU(d, c[1] + xb), plo3 = hn::LoadU(d, c[2] + xb);
+          auto phi0 = hn::LoadU(d, c[1] + xb), phi1 = hn::LoadU(d, c[2] + xb);
+          auto phi2 = hn::LoadU(d, c[3] + xb), phi3 = hn::LoadU(d, c[4] + xb);
+          for (int t = 1;; ++t) {
+            const auto kt = hn::Set(d, k[t]);
+            a0 = hn::MulAdd(kt, hn::Add(lo0, hi0), a0);
+            a1 = hn::MulAdd(kt, hn::Add(lo1, hi1), a1);
+            a2 = hn::MulAdd(kt, hn::Add(lo2, hi2), a2);
+            a3 = hn::MulAdd(kt, hn::Add(lo3, hi3), a3);
+            b0 = hn::MulAdd(kt, hn::Add(plo0, phi0), b0);
+            b1 = hn::MulAdd(kt, hn::Add(plo1, phi1), b1);
+            b2 = hn::MulAdd(kt, hn::Add(plo2, phi2), b2);
+            b3 = hn::MulAdd(kt, hn::Add(plo3, phi3), b3);
+            if (t == r) break;
+            const float* below = c[-t - 1];
+            const float* above = c[3 + t + 1];
+            lo3 = lo2;
+            lo2 = lo1;
+            lo1 = lo0;
+            lo0 = hn::LoadU(d, below + x);
+            hi0 = hi1;
+            hi1 = hi2;
+            hi2 = hi3;
+            hi3 = hn::LoadU(d, above + x);
+            plo3 = plo2;
+            plo2 = plo1;
+            plo1 = plo0;
+            plo0 = hn::LoadU(d, below + xb);
+            phi0 = phi1;
+            phi1 = phi2;
+            phi2 = phi3;
+            phi3 = hn::LoadU(d, above + xb);
+          }
+          hn::StoreU(a0, d, scratch.row.row(0) + r + x);
+          hn::StoreU(a1, d, scratch.row.row(1) + r + x);
+          hn::StoreU(a2, d, scratch.row.row(2) + r + x);
+          hn::StoreU(a3, d, scratch.row.row(3) + r + x);
+          hn::StoreU(b0, d, scratch.row.row(0) + r + xb);
+          hn::StoreU(b1, d, scratch.row.row(1) + r + xb);
+          hn::StoreU(b2, d, scratch.row.row(2) + r + xb);
+          hn::StoreU(b3, d, scratch.row.row(3) + r + xb);
+        }
+      }
       for (; x < wv; x += n) {
         auto a0 = hn::Mul(k0, hn::LoadU(d, c[0] + x)), a1 = hn::Mul(k0, hn::LoadU(d, c[1] + x));
         auto a2 = hn::Mul(k0, hn::LoadU(d, c[2] + x)), a3 = hn::Mul(k0, hn::LoadU(d, c[3] + x));
-        // lo_g = row y + g - t, hi_g = row y + g + t
         auto lo0 = hn::LoadU(d, c[-1] + x), lo1 = hn::LoadU(d, c[0] + x);
         auto lo2 = hn::LoadU(d, c[1] + x), lo3 = hn::LoadU(d, c[2] + x);
         auto hi0 = hn::LoadU(d, c[1] + x), hi1 = hn::LoadU(d, c[2] + x);
