@@ -7,7 +7,6 @@
 //
 #include <algorithm>
 #include <array>
-#include <bit>
 #include <cmath>
 #include <numbers>
 
@@ -509,7 +508,7 @@ void DescriptorAccumulate(const Plane& mag, const Plane& ori, const DescriptorGe
   float* w10 = scratch.samples.row(2);
   float* w11 = scratch.samples.row(3);
   float* obins = scratch.samples.row(4);    // orientation bin in [0, 8]
-  float* cells = scratch.samples.row(5);    // int32: first float of cell (r0, c0) in the sample's copy
+  float* cells = scratch.samples.row(5);    // first float of cell (r0, c0)
   float* span_lo = scratch.samples.row(6);  // columns of window row i0 + k: span_lo[k] .. span_hi[k]
   float* span_hi = scratch.samples.row(7);
   DescriptorRowSpans(g, span_lo, span_hi);
@@ -525,8 +524,6 @@ void DescriptorAccumulate(const Plane& mag, const Plane& ori, const DescriptorGe
   const auto bins = hn::Set(d, static_cast<float>(kDescBins)), zero = hn::Zero(d), one = hn::Set(d, 1.f);
   const auto row_floats = hn::Set(d, static_cast<float>(kRowFloats));
   const auto bin_count = hn::Set(d, static_cast<float>(kDescBins));
-  const hn::RebindToSigned<decltype(d)> dint;
-  const auto seven = hn::Set(dint, 7), copy_len = hn::Set(dint, kLen);
   // Histogram side: one cell's 8 bins per vector (at most 8 lanes: a wider vector over two cells would straddle
   // cache lines half the time, which defeats store-to-load forwarding on the next sample's update).
   const hn::CappedTag<float, kDescBins> dh;
@@ -577,9 +574,7 @@ void DescriptorAccumulate(const Plane& mag, const Plane& ori, const DescriptorGe
       hn::StoreU(hn::Sub(v_r1, v_rc11), d, w10 + k);
       hn::StoreU(v_rc11, d, w11 + k);
       hn::StoreU(obin, d, obins + k);
-      // The sample's histogram copy (k % 8) folded in, so the per-sample loop below only adds it to `copies`.
-      const auto copy = hn::And(hn::Iota(dint, k), seven);
-      hn::StoreU(hn::BitCast(d, hn::Add(hn::Mul(copy, copy_len), hn::ConvertTo(dint, cell))), d, cells + k);
+      hn::StoreU(cell, d, cells + k);
     }
     // A sample of zero weight adds exactly +0 to bins that are >= +0 (every weight is >= 0): the dead samples at
     // both ends of the row (the span's margin columns, outside the rotated window) are left out, and sample k keeps
@@ -590,7 +585,7 @@ void DescriptorAccumulate(const Plane& mag, const Plane& ori, const DescriptorGe
     int k_begin = 0;
     while (k_begin < k_end && dead(k_begin)) ++k_begin;
     for (int k = k_begin; k < k_end; ++k) {
-      float* h = copies + std::bit_cast<std::int32_t>(cells[k]);
+      float* h = copies + (k & 7) * kLen + static_cast<int>(cells[k]);
       const auto ob = hn::Set(dh, obins[k]);
       const auto a0 = hn::Set(dh, w00[k]), b0 = hn::Set(dh, w01[k]);
       const auto a1 = hn::Set(dh, w10[k]), b1 = hn::Set(dh, w11[k]);
