@@ -19,9 +19,7 @@ if(RANGESIFT_WITH_DDS AND TARGET rangesift)
     target_link_libraries(bench_dds PRIVATE rangesift_tap_shm bench_dds_types CycloneDDS::ddsc)
     target_compile_definitions(bench_dds PRIVATE RANGESIFT_BENCH_SHM=1
                                RANGESIFT_BENCH_ROUDI_CONFIG="${CMAKE_CURRENT_SOURCE_DIR}/roudi_shm.toml")
-  endif()
-  if(TARGET rangesift_tap_shm)
-    set(_shm --shm)  # starts its own RouDi: never beside the tap tests' (their lock)
+    set(_shm --shm)  # the smoke starts its own RouDi: never beside the tap tests' (their lock)
     set(_lock RESOURCE_LOCK roudi)
   endif()
   add_test(NAME bench_dds_smoke COMMAND bench_dds --smoke ${_shm} --cli $<TARGET_FILE:rangesift>

@@ -197,7 +197,7 @@ int main(int argc, char** argv) {
   app.add_flag("--smoke", smoke, "a few transport round trips and segments, 1 worker of each role, no shaping");
   app.add_flag("--transport", transport, "only the transport rows: ping-pong with an echo process, no work");
   app.add_flag("--shm", shm,
-               "with --transport: also over Cyclone's iceoryx shared memory (starts a RouDi if none runs)");
+               "with --transport or --smoke: also over Cyclone's iceoryx shared memory (starts a RouDi if none runs)");
   CLI11_PARSE(app, argc, argv);
   if (smoke) segments = 5;
   if (!transport && (cli.empty() || config_path.empty())) {
