@@ -12,6 +12,19 @@
 #include "dds/participant.hpp"
 #include "pinger.hpp"
 
+namespace rangesift::bench {
+
+config::DdsSection shared_memory_on_lo(int domain_id) {
+  config::DdsSection s;
+  s.interfaces = {"lo"};
+  s.domain_id = domain_id;
+  s.xml = dds::cyclone_xml(s);
+  s.xml.insert(s.xml.rfind("</Domain>"), "<SharedMemory><Enable>true</Enable><LogLevel>warn</LogLevel></SharedMemory>");
+  return s;
+}
+
+}  // namespace rangesift::bench
+
 namespace rangesift::bench::loaned {
 namespace {
 
@@ -125,15 +138,6 @@ class LoanLink {
 };
 
 }  // namespace
-
-config::DdsSection configuration() {
-  config::DdsSection s;
-  s.interfaces = {"lo"};
-  s.domain_id = 46;
-  s.xml = dds::cyclone_xml(s);
-  s.xml.insert(s.xml.rfind("</Domain>"), "<SharedMemory><Enable>true</Enable><LogLevel>warn</LogLevel></SharedMemory>");
-  return s;
-}
 
 int echo(const config::DdsSection& s) {
   auto e = BlobEndpoints::open(s, kPongTopic, kPingTopic);

@@ -8,10 +8,16 @@
 #include "forked.hpp"
 #include "transport.hpp"
 
+namespace rangesift::bench {
+
+// Cyclone on lo, domain `domain_id`, with its iceoryx shared memory on (needs a running RouDi).
+config::DdsSection shared_memory_on_lo(int domain_id);
+
+}  // namespace rangesift::bench
+
 namespace rangesift::bench::loaned {
 
-// Domain 46 on lo with shared memory on.
-config::DdsSection configuration();
+inline constexpr int kDomain = 46;  // its own domain: one Cyclone configuration per domain and process
 // The echo process's body: answers every ping but the kCountOnly ones with a pong (the same payload and the count
 // of kCountOnly pings taken so far), until stop_requested().
 int echo(const config::DdsSection& s);

@@ -50,19 +50,6 @@ std::vector<Transport> transports() {
   return {by_default, tuned};
 }
 
-// Cyclone's iceoryx shared memory (0.10, built with it in Debian): samples between processes on this host go through
-// RouDi's mempools, serialised into a chunk (SegmentSample is not a fixed-size type); discovery stays on UDP.
-Transport shared_memory() {
-  config::DdsSection base;
-  base.interfaces = {"lo"};
-  Transport shm{"shm", base, true};
-  shm.dds.domain_id = 45;
-  shm.dds.xml = dds::cyclone_xml(base);
-  shm.dds.xml.insert(shm.dds.xml.rfind("</Domain>"),
-                     "<SharedMemory><Enable>true</Enable><LogLevel>warn</LogLevel></SharedMemory>");
-  return shm;
-}
-
 // The echo process: counts the kCountOnly pings it takes, writes every other ping back as a pong stamped with that
 // count in frame_id; until told to stop (SIGTERM, also at its parent's end).
 int echo(const config::DdsSection& s) {
@@ -181,8 +168,9 @@ bool run_config(const Transport& t, std::unique_ptr<Forked> echo, const Transpor
 // The shared-memory rows, in a process of their own (Forked): the SegmentSample serialised into a chunk, then the
 // loaned fixed-size sample.
 int run_shm_rows(const TransportOptions& options) {
-  const Transport shm = shared_memory();
-  const config::DdsSection loaned_dds = loaned::configuration();
+  // Cyclone 0.10 (Debian's is built with iceoryx) serialises a SegmentSample into a chunk: not a fixed-size type.
+  const Transport shm{"shm", shared_memory_on_lo(45), true};
+  const config::DdsSection loaned_dds = shared_memory_on_lo(loaned::kDomain);
   auto shm_echo = std::make_unique<Forked>([&shm] { return echo(shm.dds); });  // forked before any DDS entity
   auto loaned_echo = std::make_unique<Forked>([&loaned_dds] { return loaned::echo(loaned_dds); });
   bool ok = run_config(shm, std::move(shm_echo), options);
