@@ -56,7 +56,8 @@ struct Kernels {
   // that read it.
   void (*find_extrema_layers_row)(const Plane* dog, int layers, int y, int x0, int x1, float threshold,
                                   std::vector<int>* xs);
-  // Adds the window's samples into the (guarded) descriptor histogram.
+  // Adds the window's samples into the (guarded) descriptor histogram's 4x4 cells; what it adds to the guard cells
+  // and bins (never read by descriptor_finish) is up to the implementation.
   void (*descriptor_accumulate)(const Plane& mag, const Plane& ori, const DescriptorGeometry& g,
                                 DescriptorScratch& scratch, float* hist);
   // The raw 36-bin orientation histogram of a window (orientation_histogram_scalar's contract).

@@ -489,32 +489,36 @@ void DescriptorRowSpans(const DescriptorGeometry& g, float* j_lo, float* j_hi) {
 
 void DescriptorAccumulate(const Plane& mag, const Plane& ori, const DescriptorGeometry& g, DescriptorScratch& scratch,
                           float* hist) {
-  // Two passes per window row. First, a vector of samples at a time: bin coordinates, the magnitude times the
-  // Gaussian window and the four spatial bilinear weights. Second, per sample, a vector over the histogram: the
-  // orientation interpolation max(0, 1 - circular distance to each of the 8 bins) is computed for all bins at once
-  // and added, times the spatial weights, into the four cells (one aligned vector of 8 bins each), instead of eight
-  // scalar read-modify-writes. Orientation bins are circular in this layout, so no guard bins.
+  // The spatial part of the trilinear interpolation is deferred. Each sample adds, into its base cell (r0, c0) only,
+  // four quantities per orientation bin: A = m, B = m rf, C = m cf, D = m rf cf (times the orientation weight); the
+  // four cells' weights m (1 - rf)(1 - cf), m (1 - rf) cf, m rf (1 - cf), m rf cf are recombined from them once per
+  // window (cell (r, c) = A - B - C + D of its own base, C - D of its left, B - D of its upper, D of its upper-left
+  // neighbour). A base cell's 4 x 8 values are 32 contiguous floats, so with 16-lane vectors a sample is two aligned
+  // read-modify-writes instead of four 8-lane ones.
+  // Two passes per window row. First, a vector of samples at a time: bin coordinates and the four quantities without
+  // the orientation weight. Second, per sample, a vector over the group: the orientation interpolation max(0, 1 -
+  // circular distance to each of the 8 bins) for all bins at once, times the quantities. Orientation bins are
+  // circular in this layout, so no guard bins.
   const hn::ScalableTag<float> d;
   const int n = static_cast<int>(hn::Lanes(d));
   constexpr float kTwoPi = 2.f * std::numbers::pi_v<float>;
   constexpr int kPrefetchRows = 3;
-  constexpr int kCells = (kDescWidth + 2) * (kDescWidth + 2);
-  constexpr int kLen = kCells * kDescBins;  // [row][column][bin], guard cells around the 4x4
-  constexpr int kRowFloats = (kDescWidth + 2) * kDescBins;
+  constexpr int kBase = kDescWidth + 1;  // base cell rows / columns: r0, c0 in [-1, kDescWidth - 1]
+  constexpr int kGroup = 4 * kDescBins;  // floats per base cell: A, B, C, D x 8 bins
+  constexpr int kLen = kBase * kBase * kGroup;
+  constexpr int kCopies = 8;
   const int span = 2 * g.radius + 1;
-  scratch.samples.resize(span + n, 9);
-  float* w00 = scratch.samples.row(0);  // weight of cell (r0, c0); w01: (r0, c0 + 1); w10: (r0 + 1, c0) ...
-  float* w01 = scratch.samples.row(1);
-  float* w10 = scratch.samples.row(2);
-  float* w11 = scratch.samples.row(3);
-  float* obins = scratch.samples.row(4);    // orientation bin in [0, 8]
-  float* cells = scratch.samples.row(5);    // first float of cell (r0, c0)
-  float* span_lo = scratch.samples.row(6);  // columns of window row i0 + k: span_lo[k] .. span_hi[k]
-  float* span_hi = scratch.samples.row(7);
+  const int stride = span + n;
+  scratch.samples.resize(4 * stride, 2);
+  float* quads = scratch.samples.row(0);  // sample k's A, B, C, D weights at 4k .. 4k + 3
+  float* obins = scratch.samples.row(1);  // orientation bin in [0, 8]
+  float* cells = obins + stride;          // first float of the sample's base cell group
+  float* span_lo = obins + 2 * stride;    // columns of window row i0 + k: span_lo[k] .. span_hi[k]
+  float* span_hi = obins + 3 * stride;
   DescriptorRowSpans(g, span_lo, span_hi);
-  // Neighbouring samples mostly hit the same cells: spreading them over 4 histogram copies breaks the
-  // load-add-store dependency chains. Fixed assignment (sample k -> copy k % 4) keeps results deterministic.
-  alignas(64) float copies[8 * kLen] = {};
+  // Neighbouring samples mostly hit the same base cell: spreading them over histogram copies breaks the
+  // load-add-store dependency chains. Fixed assignment (sample k -> copy k % kCopies) keeps results deterministic.
+  alignas(128) float copies[kCopies * kLen] = {};
   const auto cos_t = hn::Set(d, g.cos_t), sin_t = hn::Set(d, g.sin_t);
   const auto bins_per_rad = hn::Set(d, static_cast<float>(kDescBins) / kTwoPi);
   const auto angle = hn::Set(d, g.angle);
@@ -522,14 +526,16 @@ void DescriptorAccumulate(const Plane& mag, const Plane& ori, const DescriptorGe
   const auto minus_one = hn::Set(d, -1.f), width = hn::Set(d, static_cast<float>(kDescWidth));
   const auto width_minus_one = hn::Set(d, static_cast<float>(kDescWidth - 1));
   const auto bins = hn::Set(d, static_cast<float>(kDescBins)), zero = hn::Zero(d), one = hn::Set(d, 1.f);
-  const auto row_floats = hn::Set(d, static_cast<float>(kRowFloats));
-  const auto bin_count = hn::Set(d, static_cast<float>(kDescBins));
-  // Histogram side: one cell's 8 bins per vector (at most 8 lanes: a wider vector over two cells would straddle
-  // cache lines half the time, which defeats store-to-load forwarding on the next sample's update).
-  const hn::CappedTag<float, kDescBins> dh;
+  const auto base_floats = hn::Set(d, static_cast<float>(kBase * kGroup)),
+             group = hn::Set(d, static_cast<float>(kGroup));
+  // Group side: at most 32 lanes (one group). Lane l of chunk c holds bin (c nh + l) % 8 of quantity (c nh + l) / 8.
+  const hn::CappedTag<float, kGroup> dh;
+  const hn::RebindToSigned<decltype(dh)> dhi;
   const int nh = static_cast<int>(hn::Lanes(dh));
+  const int chunks = kGroup / nh;
   const auto h_bins = hn::Set(dh, static_cast<float>(kDescBins)), h_one = hn::Set(dh, 1.f);
   const auto h_zero = hn::Zero(dh);
+  const auto bin_mask = hn::Set(dhi, kDescBins - 1);
   const float* wcol = scratch.weights_col.data() + g.radius;
   for (int i = g.i0; i <= g.i1; ++i) {
     const int j_lo = static_cast<int>(span_lo[i - g.i0]), j_hi = static_cast<int>(span_hi[i - g.i0]);
@@ -566,47 +572,56 @@ void DescriptorAccumulate(const Plane& mag, const Plane& ori, const DescriptorGe
       // Dead lanes carry weight 0 but must still index inside the histogram.
       r0 = hn::Min(hn::Max(r0, minus_one), width_minus_one);
       c0 = hn::Min(hn::Max(c0, minus_one), width_minus_one);
-      const auto cell = hn::MulAdd(hn::Add(r0, one), row_floats, hn::Mul(hn::Add(c0, one), bin_count));
-      const auto v_r1 = hn::Mul(m, rf), v_r0 = hn::Sub(m, v_r1);
-      const auto v_rc11 = hn::Mul(v_r1, cf), v_rc01 = hn::Mul(v_r0, cf);
-      hn::StoreU(hn::Sub(v_r0, v_rc01), d, w00 + k);
-      hn::StoreU(v_rc01, d, w01 + k);
-      hn::StoreU(hn::Sub(v_r1, v_rc11), d, w10 + k);
-      hn::StoreU(v_rc11, d, w11 + k);
+      const auto cell = hn::MulAdd(hn::Add(r0, one), base_floats, hn::Mul(hn::Add(c0, one), group));
+      const auto m_r = hn::Mul(m, rf);
+      hn::StoreInterleaved4(m, m_r, hn::Mul(m, cf), hn::Mul(m_r, cf), d, quads + 4 * k);
       hn::StoreU(obin, d, obins + k);
       hn::StoreU(cell, d, cells + k);
     }
-    // A sample of zero weight adds exactly +0 to bins that are >= +0 (every weight is >= 0): the dead samples at
-    // both ends of the row (the span's margin columns, outside the rotated window) are left out, and sample k keeps
-    // copy k % 8, so the sums are the same.
-    auto dead = [&](int k) { return w00[k] == 0.f && w01[k] == 0.f && w10[k] == 0.f && w11[k] == 0.f; };
+    // A sample of zero weight adds exactly +0 to sums that are >= +0 (every weight is >= 0): the dead samples at both
+    // ends of the row (the span's margin columns, outside the rotated window) are left out, and sample k keeps its
+    // copy, so the sums are the same.
     int k_end = count;
-    while (k_end > 0 && dead(k_end - 1)) --k_end;
+    while (k_end > 0 && quads[4 * (k_end - 1)] == 0.f) --k_end;
     int k_begin = 0;
-    while (k_begin < k_end && dead(k_begin)) ++k_begin;
+    while (k_begin < k_end && quads[4 * k_begin] == 0.f) ++k_begin;
     for (int k = k_begin; k < k_end; ++k) {
-      float* h = copies + (k & 7) * kLen + static_cast<int>(cells[k]);
+      float* h = copies + (k % kCopies) * kLen + static_cast<int>(cells[k]);
       const auto ob = hn::Set(dh, obins[k]);
-      const auto a0 = hn::Set(dh, w00[k]), b0 = hn::Set(dh, w01[k]);
-      const auto a1 = hn::Set(dh, w10[k]), b1 = hn::Set(dh, w11[k]);
-      for (int v = 0; v < kDescBins; v += nh) {
-        const auto t = hn::Abs(hn::Sub(hn::Iota(dh, static_cast<float>(v)), ob));
+      const float* q = quads + 4 * k;
+      for (int c = 0; c < chunks; ++c) {
+        const auto lane = hn::Iota(dhi, c * nh);
+        const auto t = hn::Abs(hn::Sub(hn::ConvertTo(dh, hn::And(lane, bin_mask)), ob));
         const auto ow = hn::Max(h_zero, hn::Sub(h_one, hn::Min(t, hn::Sub(h_bins, t))));
-        float* p = h + v;
-        hn::Store(hn::MulAdd(ow, a0, hn::Load(dh, p)), dh, p);
-        hn::Store(hn::MulAdd(ow, b0, hn::Load(dh, p + kDescBins)), dh, p + kDescBins);
-        hn::Store(hn::MulAdd(ow, a1, hn::Load(dh, p + kRowFloats)), dh, p + kRowFloats);
-        hn::Store(hn::MulAdd(ow, b1, hn::Load(dh, p + kRowFloats + kDescBins)), dh, p + kRowFloats + kDescBins);
+        // Up to 8 lanes a chunk is one quantity (a broadcast); wider, the quantities are spread over the lanes.
+        const auto qv = nh <= kDescBins ? hn::Set(dh, q[c * nh / kDescBins])
+                                        : hn::TableLookupLanes(hn::LoadDup128(dh, q),
+                                                               hn::IndicesFromVec(dh, hn::ShiftRight<3>(lane)));
+        float* p = h + c * nh;
+        hn::Store(hn::MulAdd(ow, qv, hn::Load(dh, p)), dh, p);
       }
     }
   }
-  // Into the caller's layout (kDescBins + 2 bins per cell; the guard bins stay 0 here).
-  for (int c = 0; c < kCells; ++c) {
-    for (int b = 0; b < kDescBins; ++b) {
-      const int s = c * kDescBins + b;
-      hist[c * (kDescBins + 2) + b] +=
-          ((copies[s] + copies[kLen + s]) + (copies[2 * kLen + s] + copies[3 * kLen + s])) +
-          ((copies[4 * kLen + s] + copies[5 * kLen + s]) + (copies[6 * kLen + s] + copies[7 * kLen + s]));
+  // Sum the copies, then recombine each cell's bilinear weights from its own and its neighbours' base groups, into the
+  // caller's layout (kDescBins + 2 bins per cell; the guard cells and bins stay 0 here).
+  alignas(128) float sum[kLen];
+  for (int s = 0; s < kLen; s += nh) {
+    auto v = hn::Load(dh, copies + s);
+    for (int c = 1; c < kCopies; ++c) v = hn::Add(v, hn::Load(dh, copies + c * kLen + s));
+    hn::Store(v, dh, sum + s);
+  }
+  constexpr int kA = 0, kB = kDescBins, kC = 2 * kDescBins, kD = 3 * kDescBins;
+  for (int r = 0; r < kDescWidth; ++r) {
+    for (int c = 0; c < kDescWidth; ++c) {
+      const float* own = sum + ((r + 1) * kBase + (c + 1)) * kGroup;
+      const float* left = sum + ((r + 1) * kBase + c) * kGroup;
+      const float* up = sum + (r * kBase + (c + 1)) * kGroup;
+      const float* diag = sum + (r * kBase + c) * kGroup;
+      float* out = hist + ((r + 1) * (kDescWidth + 2) + (c + 1)) * (kDescBins + 2);
+      for (int b = 0; b < kDescBins; ++b) {
+        out[b] += ((own[kA + b] - own[kB + b]) - (own[kC + b] - own[kD + b])) + (left[kC + b] - left[kD + b]) +
+                  ((up[kB + b] - up[kD + b]) + diag[kD + b]);
+      }
     }
   }
 }
@@ -621,6 +636,7 @@ void OrientationHistogram(const Plane& mag, const Plane& ori, const OrientationW
   constexpr int kBins = kOrientationBins;
   constexpr int kSpan = 2 * kMaxOrientationRadius + 1;
   constexpr float kTwoPi = 2.f * std::numbers::pi_v<float>;
+  constexpr int kPrefetchRows = 4;
   alignas(64) float weights[kSpan + 64];
   alignas(64) std::int32_t bins[kSpan + 64];
   float copies[4 * kBins] = {};
@@ -631,6 +647,16 @@ void OrientationHistogram(const Plane& mag, const Plane& ori, const OrientationW
   for (int y = win.y0; y <= win.y1; ++y) {
     const float* m = mag.row(y) + win.x0;
     const float* o = ori.row(y) + win.x0;
+    if (y + kPrefetchRows <= win.y1) {
+      // The window's rows are a gradient-image row apart, a stride the hardware prefetcher does not follow: without
+      // this most of the histogram's time is spent waiting for them.
+      const float* mnext = mag.row(y + kPrefetchRows) + win.x0;
+      const float* onext = ori.row(y + kPrefetchRows) + win.x0;
+      for (int k = 0; k < count + 15; k += 16) {
+        hwy::Prefetch(mnext + k);
+        hwy::Prefetch(onext + k);
+      }
+    }
     const auto wy = hn::Set(d, win.wtab[y - win.r + win.rad]);
     for (int k = 0; k < count; k += n) {
       // Lanes past the window read padding (or the next columns) and are never added.

@@ -5,6 +5,8 @@
 #include <limits>
 #include <numbers>
 
+#include "hwy/cache_control.h"
+
 namespace rangesift::sift {
 namespace {
 
@@ -132,6 +134,19 @@ void orientation_histogram_scalar(const Plane& mag, const Plane& ori, const Orie
   }
 }
 
+void prefetch_orientation_window(const Plane& mag, const Plane& ori, int r, int c, float scale) {
+  constexpr int kRows = 4;  // OrientationHistogram prefetches the later rows itself
+  const int rad = std::min(static_cast<int>(std::lround(kOriRadiusFactor * scale)), kMaxOrientationRadius);
+  const int y0 = std::max(r - rad, 1), y1 = std::min({r - rad + kRows - 1, r + rad, mag.height() - 2});
+  const int x0 = std::max(c - rad, 1), x1 = std::min(c + rad, mag.width() - 2);
+  for (int y = y0; y <= y1; ++y) {
+    for (int x = x0; x <= x1 + 15; x += 16) {
+      hwy::Prefetch(mag.row(y) + x);
+      hwy::Prefetch(ori.row(y) + x);
+    }
+  }
+}
+
 int orientations(const Plane& mag, const Plane& ori, int r, int c, float scale,
                  std::array<float, kOrientationBins>& angles, OrientationHistogramFn histogram) {
   constexpr int n = kOrientationBins;
@@ -195,8 +210,8 @@ void reserve(DescriptorScratch& scratch, float max_scale) {
   const auto span = static_cast<std::size_t>(2 * descriptor_max_radius(max_scale) + 1);
   scratch.weights_row.reserve(span);
   scratch.weights_col.reserve(span + Plane::kAlign);
-  // The SIMD path's samples: (span + lanes) x 9, lanes <= kAlign.
-  scratch.samples.reserve(Plane::capacity_for(9 * (span + Plane::kAlign), 9));
+  // The SIMD path's samples: 2 rows of 4 (span + lanes), lanes <= kAlign.
+  scratch.samples.reserve(Plane::capacity_for(2 * 4 * (span + Plane::kAlign), 2));
 }
 
 DescriptorGeometry descriptor_geometry(const Plane& mag, float x, float y, float scale, float angle,

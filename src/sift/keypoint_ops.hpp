@@ -50,6 +50,10 @@ using OrientationHistogramFn = void (*)(const Plane& mag, const Plane& ori, cons
 void orientation_histogram_scalar(const Plane& mag, const Plane& ori, const OrientationWindow& w, float* hist);
 inline constexpr int kMaxOrientationRadius = 64;
 
+// Asks for the first rows of orientations()'s window of (r, c, scale), so that a caller can fetch the next keypoint's
+// while it works on this one (the windows of neighbouring keypoints share few columns).
+void prefetch_orientation_window(const Plane& mag, const Plane& ori, int r, int c, float scale);
+
 // Dominant orientations (radians, in the gradient images' y-up frame, [0, 2pi)): every smoothed-histogram peak
 // >= 80 % of the maximum, parabolically interpolated. Returns how many were written to `angles`. `histogram` computes
 // the raw histogram (the scalar reference or a SIMD kernel).
@@ -64,7 +68,7 @@ inline constexpr int kDescHistLen = (kDescWidth + 2) * (kDescWidth + 2) * (kDesc
 
 struct DescriptorScratch {
   std::vector<float> weights_row, weights_col;  // separable Gaussian window
-  Plane samples;                                // SIMD path: per-sample bin index and 8 trilinear weights
+  Plane samples;                                // SIMD path: per-sample bin coordinates and weights
 };
 
 // Largest descriptor window half-size (pixels) for a keypoint of sigma below max_scale (octave pixels).

@@ -375,6 +375,11 @@ class Sifter::Impl {
         for (int k = begin; k < end; ++k) {
           const Candidate& cand = candidates_[first_candidate + static_cast<std::size_t>(k)];
           const auto l = static_cast<std::size_t>(cand.layer - 1);
+          if (k + 1 < end) {
+            const Candidate& next = candidates_[first_candidate + static_cast<std::size_t>(k) + 1];
+            const auto nl = static_cast<std::size_t>(next.layer - 1);
+            prefetch_orientation_window(mags[nl], oris[nl], next.r, next.c, next.scale);
+          }
           Angles& a = angles_[static_cast<std::size_t>(k)];
           a.count = orientations(mags[l], oris[l], cand.r, cand.c, cand.scale, a.values, kn.orientation_histogram);
         }

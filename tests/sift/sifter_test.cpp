@@ -200,8 +200,8 @@ TEST(Kernels, ExtremaOfAllLayersSimdMatchesScalarPerLayer) {
 }
 
 TEST(Kernels, DescriptorHistogramSimdMatchesScalar) {
-  // Windows at many positions, angles and scales, some clipped by the image edge: the SIMD histogram (a vector over
-  // the orientation bins per sample) must equal the scalar reference's up to rounding.
+  // Windows at many positions, angles and scales, some clipped by the image edge: the SIMD histogram (spatial
+  // weights recombined per window) must equal the scalar reference's up to rounding.
   cv::Mat img = textured(120, 90, 5);
   Plane f, mag, ori;
   const Kernels& s = scalar_kernels();
@@ -220,7 +220,9 @@ TEST(Kernels, DescriptorHistogramSimdMatchesScalar) {
     descriptor_accumulate_scalar(mag, ori, g, scratch, a);
     simd_kernels().descriptor_accumulate(mag, ori, g, scratch, b);
     double total = 0, worst = 0;
-    for (int c = 0; c < kDescHistLen / n; ++c) {
+    for (int cell = 0; cell < kDescWidth * kDescWidth; ++cell) {
+      // The 4x4 cells descriptor_finish reads; the scalar path also spills into the guard cells around them.
+      const int c = (cell / kDescWidth + 1) * (kDescWidth + 2) + cell % kDescWidth + 1;
       for (int k = 0; k < kDescBins; ++k) {
         // The scalar path spills bin 7's upper neighbour into guard bin 8; the SIMD one wraps it into bin 0.
         const float ref = a[c * n + k] + (k < 2 ? a[c * n + kDescBins + k] : 0.f);
