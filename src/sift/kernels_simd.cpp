@@ -341,11 +341,13 @@ void GradientPolar(const Plane& img, Plane& mag, Plane& ori) {
     const float* dn = img.row(y + 1);
     float* m = mag.row(y);
     float* o = ori.row(y);
-    for (int x = 1; x < w - 1; x += n) {
+    // From column 0 so that the stores are aligned (unaligned ones straddle two cache lines each); column 0 reads the
+    // padding before the row and is overwritten below.
+    for (int x = 0; x < w - 1; x += n) {
       const auto dx = hn::Sub(hn::LoadU(d, mid + x + 1), hn::LoadU(d, mid + x - 1));
-      const auto dy = hn::Sub(hn::LoadU(d, up + x), hn::LoadU(d, dn + x));
-      hn::StoreU(hn::Sqrt(hn::MulAdd(dx, dx, hn::Mul(dy, dy))), d, m + x);
-      hn::StoreU(Atan2Positive(d, dy, dx), d, o + x);
+      const auto dy = hn::Sub(hn::Load(d, up + x), hn::Load(d, dn + x));
+      hn::Store(hn::Sqrt(hn::MulAdd(dx, dx, hn::Mul(dy, dy))), d, m + x);
+      hn::Store(Atan2Positive(d, dy, dx), d, o + x);
     }
     m[0] = m[w - 1] = 0.f;
     o[0] = o[w - 1] = 0.f;
