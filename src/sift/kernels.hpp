@@ -42,10 +42,6 @@ struct Kernels {
   void (*gaussian_blur)(const Plane& src, Plane& dst, const GaussKernel& kernel, KernelScratch& scratch, Plane* dog);
   // out = a - b (same size).
   void (*subtract)(const Plane& a, const Plane& b, Plane& out);
-  // Central-difference gradient (dx = I(x+1)-I(x-1), dy = I(y-1)-I(y+1), i.e. y
-  // up): magnitude and angle in [0, 2pi). The one-pixel frame gets magnitude 0
-  // so it never contributes.
-  void (*gradient_polar)(const Plane& img, Plane& mag, Plane& ori);
   // Columns x in [x0, x1) of row y of `cur` that are 26-neighbour extrema with
   // |v| > threshold (OpenCV's rule: v > 0 and >= all neighbours, or v < 0 and
   // <= all). Appends to `xs` in increasing order.
@@ -56,10 +52,10 @@ struct Kernels {
   // that read it.
   void (*find_extrema_layers_row)(const Plane* dog, int layers, int y, int x0, int x1, float threshold,
                                   std::vector<int>* xs);
-  // Adds the window's samples into the (guarded) descriptor histogram's 4x4 cells; what it adds to the guard cells
-  // and bins (never read by descriptor_finish) is up to the implementation.
-  void (*descriptor_accumulate)(const Plane& mag, const Plane& ori, const DescriptorGeometry& g,
-                                DescriptorScratch& scratch, float* hist);
+  // Adds the window's samples of the Gaussian image img (gradients as gradient_at) into the (guarded) descriptor
+  // histogram's 4x4 cells; what it adds to the guard cells and bins (never read by descriptor_finish) is up to the
+  // implementation.
+  void (*descriptor_accumulate)(const Plane& img, const DescriptorGeometry& g, DescriptorScratch& scratch, float* hist);
   // The raw 36-bin orientation histogram of a window (orientation_histogram_scalar's contract).
   OrientationHistogramFn orientation_histogram;
   // gaussian_blur's output rows [y0, y1) only, into dst (and dog) already sized as src; reads the source rows

@@ -108,27 +108,6 @@ void subtract(const Plane& a, const Plane& b, Plane& out) {
   }
 }
 
-void gradient_polar(const Plane& img, Plane& mag, Plane& ori) {
-  const int w = img.width(), h = img.height();
-  mag.resize(w, h);
-  ori.resize(w, h);
-  for (int y = 0; y < h; ++y) {
-    float* m = mag.row(y);
-    float* o = ori.row(y);
-    for (int x = 0; x < w; ++x) {
-      if (y == 0 || y == h - 1 || x == 0 || x == w - 1) {
-        m[x] = 0.f;
-        o[x] = 0.f;
-        continue;
-      }
-      const float dx = img.at(y, x + 1) - img.at(y, x - 1);
-      const float dy = img.at(y - 1, x) - img.at(y + 1, x);
-      m[x] = std::sqrt(dx * dx + dy * dy);
-      o[x] = atan2_positive(dy, dx);
-    }
-  }
-}
-
 void find_extrema_row(const Plane& prev, const Plane& cur, const Plane& next, int y, int x0, int x1, float threshold,
                       std::vector<int>& xs) {
   const Plane* layers[3] = {&prev, &cur, &next};
@@ -155,9 +134,8 @@ void find_extrema_layers_row(const Plane* dog, int layers, int y, int x0, int x1
   for (int l = 1; l <= layers; ++l) find_extrema_row(dog[l - 1], dog[l], dog[l + 1], y, x0, x1, threshold, xs[l - 1]);
 }
 
-void descriptor_accumulate(const Plane& mag, const Plane& ori, const DescriptorGeometry& g, DescriptorScratch& scratch,
-                           float* hist) {
-  descriptor_accumulate_scalar(mag, ori, g, scratch, hist);
+void descriptor_accumulate(const Plane& img, const DescriptorGeometry& g, DescriptorScratch& scratch, float* hist) {
+  descriptor_accumulate_scalar(img, g, scratch, hist);
 }
 
 }  // namespace
@@ -197,7 +175,6 @@ const Kernels& scalar_kernels() {
                                    downsample2x,
                                    gaussian_blur,
                                    subtract,
-                                   gradient_polar,
                                    find_extrema_row,
                                    find_extrema_layers_row,
                                    descriptor_accumulate,

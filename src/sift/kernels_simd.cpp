@@ -325,33 +325,14 @@ V Atan2Positive(D d, V y, V x) {
   return hn::IfThenElse(hn::Ge(r, two_pi), hn::Sub(r, two_pi), r);
 }
 
-void GradientPolar(const Plane& img, Plane& mag, Plane& ori) {
-  const hn::ScalableTag<float> d;
-  const int n = static_cast<int>(hn::Lanes(d));
-  const int w = img.width(), h = img.height();
-  mag.resize(w, h);
-  ori.resize(w, h);
-  std::fill(mag.row(0), mag.row(0) + w, 0.f);
-  std::fill(ori.row(0), ori.row(0) + w, 0.f);
-  std::fill(mag.row(h - 1), mag.row(h - 1) + w, 0.f);
-  std::fill(ori.row(h - 1), ori.row(h - 1) + w, 0.f);
-  for (int y = 1; y < h - 1; ++y) {
-    const float* up = img.row(y - 1);
-    const float* mid = img.row(y);
-    const float* dn = img.row(y + 1);
-    float* m = mag.row(y);
-    float* o = ori.row(y);
-    // From column 0 so that the stores are aligned (unaligned ones straddle two cache lines each); column 0 reads the
-    // padding before the row and is overwritten below.
-    for (int x = 0; x < w - 1; x += n) {
-      const auto dx = hn::Sub(hn::LoadU(d, mid + x + 1), hn::LoadU(d, mid + x - 1));
-      const auto dy = hn::Sub(hn::Load(d, up + x), hn::Load(d, dn + x));
-      hn::Store(hn::Sqrt(hn::MulAdd(dx, dx, hn::Mul(dy, dy))), d, m + x);
-      hn::Store(Atan2Positive(d, dy, dx), d, o + x);
-    }
-    m[0] = m[w - 1] = 0.f;
-    o[0] = o[w - 1] = 0.f;
-  }
+// gradient_at for the lanes of a vector: the central differences of row `mid` at columns p[0..lanes) (with the
+// rows above and below), magnitude and angle. One definition for every caller, so they all get the same bits.
+template <class D, class V = hn::VFromD<D>>
+HWY_INLINE void GradientAt(D d, const float* up, const float* mid, const float* dn, V& mag, V& ori) {
+  const auto dx = hn::Sub(hn::LoadU(d, mid + 1), hn::LoadU(d, mid - 1));
+  const auto dy = hn::Sub(hn::LoadU(d, up), hn::LoadU(d, dn));
+  mag = hn::Sqrt(hn::MulAdd(dx, dx, hn::Mul(dy, dy)));
+  ori = Atan2Positive(d, dy, dx);
 }
 
 void FindExtremaRow(const Plane& prev, const Plane& cur, const Plane& next, int y, int x0, int x1, float threshold,
@@ -489,8 +470,7 @@ void DescriptorRowSpans(const DescriptorGeometry& g, float* j_lo, float* j_hi) {
   }
 }
 
-void DescriptorAccumulate(const Plane& mag, const Plane& ori, const DescriptorGeometry& g, DescriptorScratch& scratch,
-                          float* hist) {
+void DescriptorAccumulate(const Plane& img, const DescriptorGeometry& g, DescriptorScratch& scratch, float* hist) {
   // The spatial part of the trilinear interpolation is deferred. Each sample adds, into its base cell (r0, c0) only,
   // four quantities per orientation bin: A = m, B = m rf, C = m cf, D = m rf cf (times the orientation weight); the
   // four cells' weights m (1 - rf)(1 - cf), m (1 - rf) cf, m rf (1 - cf), m rf cf are recombined from them once per
@@ -544,19 +524,16 @@ void DescriptorAccumulate(const Plane& mag, const Plane& ori, const DescriptorGe
     if (j_lo > j_hi) continue;
     const float di = static_cast<float>(i) - g.fy;
     const auto base_c = hn::Set(d, -di * g.sin_t), base_r = hn::Set(d, di * g.cos_t);
-    const float* mrow = mag.row(g.py + i) + g.px;
-    const float* orow = ori.row(g.py + i) + g.px;
+    const float* mid = img.row(g.py + i) + g.px;
+    const float* up = img.row(g.py + i - 1) + g.px;
+    const float* dn = img.row(g.py + i + 1) + g.px;
     const auto wr = hn::Set(d, scratch.weights_row[static_cast<std::size_t>(i + g.radius)]);
     const int count = j_hi - j_lo + 1;
     if (i + kPrefetchRows <= g.i1) {
-      // Window rows are far apart in the gradient images (cache misses the hardware prefetcher does not foresee):
-      // ask for a later row's span while this one is computed.
-      const float* mnext = mag.row(g.py + i + kPrefetchRows) + g.px;
-      const float* onext = ori.row(g.py + i + kPrefetchRows) + g.px;
-      for (int j = j_lo; j <= j_hi + 15; j += 16) {
-        hwy::Prefetch(mnext + j);
-        hwy::Prefetch(onext + j);
-      }
+      // Window rows are far apart in the image (cache misses the hardware prefetcher does not foresee): ask for a
+      // later row's span (the row below it: its central differences) while this one is computed.
+      const float* next = img.row(g.py + i + kPrefetchRows + 1) + g.px;
+      for (int j = j_lo - 1; j <= j_hi + 16; j += 16) hwy::Prefetch(next + j);
     }
     for (int k = 0; k < count; k += n) {
       const int j = j_lo + k;
@@ -566,8 +543,10 @@ void DescriptorAccumulate(const Plane& mag, const Plane& ori, const DescriptorGe
       const auto inside = hn::And(hn::And(hn::Gt(rbin, minus_one), hn::Lt(rbin, width)),
                                   hn::And(hn::Gt(cbin, minus_one), hn::Lt(cbin, width)));
       const auto live = hn::And(inside, hn::FirstN(d, static_cast<std::size_t>(count - k)));
-      const auto m = hn::IfThenElseZero(live, hn::Mul(hn::Mul(hn::LoadU(d, mrow + j), wr), hn::LoadU(d, wcol + j)));
-      auto obin = hn::Mul(hn::Sub(hn::LoadU(d, orow + j), angle), bins_per_rad);
+      hn::VFromD<decltype(d)> grad, grad_angle;
+      GradientAt(d, up + j, mid + j, dn + j, grad, grad_angle);
+      const auto m = hn::IfThenElseZero(live, hn::Mul(hn::Mul(grad, wr), hn::LoadU(d, wcol + j)));
+      auto obin = hn::Mul(hn::Sub(grad_angle, angle), bins_per_rad);
       obin = hn::IfThenElse(hn::Lt(obin, zero), hn::Add(obin, bins), obin);
       auto r0 = hn::Floor(rbin), c0 = hn::Floor(cbin);
       const auto rf = hn::Sub(rbin, r0), cf = hn::Sub(cbin, c0);
@@ -628,7 +607,7 @@ void DescriptorAccumulate(const Plane& mag, const Plane& ori, const DescriptorGe
   }
 }
 
-void OrientationHistogram(const Plane& mag, const Plane& ori, const OrientationWindow& win, float* hist) {
+void OrientationHistogram(const Plane& img, const OrientationWindow& win, float* hist) {
   // Weights and bins a vector of samples at a time, then a scalar add per sample into 4 histogram copies: a
   // gradient's neighbours mostly share its bin, and one copy would chain every add on the previous one's store.
   // Fixed assignment (sample k -> copy k % 4) keeps the result deterministic.
@@ -647,23 +626,22 @@ void OrientationHistogram(const Plane& mag, const Plane& ori, const OrientationW
   const int count = win.x1 - win.x0 + 1;
   const float* wx = win.wtab + win.x0 - win.c + win.rad;
   for (int y = win.y0; y <= win.y1; ++y) {
-    const float* m = mag.row(y) + win.x0;
-    const float* o = ori.row(y) + win.x0;
+    const float* mid = img.row(y) + win.x0;
+    const float* up = img.row(y - 1) + win.x0;
+    const float* dn = img.row(y + 1) + win.x0;
     if (y + kPrefetchRows <= win.y1) {
-      // The window's rows are a gradient-image row apart, a stride the hardware prefetcher does not follow: without
-      // this most of the histogram's time is spent waiting for them.
-      const float* mnext = mag.row(y + kPrefetchRows) + win.x0;
-      const float* onext = ori.row(y + kPrefetchRows) + win.x0;
-      for (int k = 0; k < count + 15; k += 16) {
-        hwy::Prefetch(mnext + k);
-        hwy::Prefetch(onext + k);
-      }
+      // The window's rows are an image row apart, a stride the hardware prefetcher does not follow: without this
+      // most of the histogram's time is spent waiting for them (the row below a later row: its central differences).
+      const float* next = img.row(y + kPrefetchRows + 1) + win.x0;
+      for (int k = -1; k < count + 16; k += 16) hwy::Prefetch(next + k);
     }
     const auto wy = hn::Set(d, win.wtab[y - win.r + win.rad]);
     for (int k = 0; k < count; k += n) {
       // Lanes past the window read padding (or the next columns) and are never added.
-      hn::Store(hn::Mul(hn::Mul(wy, hn::LoadU(d, wx + k)), hn::LoadU(d, m + k)), d, weights + k);
-      auto b = hn::ConvertTo(di, hn::MulAdd(bins_per_rad, hn::LoadU(d, o + k), half));  // o >= 0: truncation rounds
+      hn::VFromD<decltype(d)> m, o;
+      GradientAt(d, up + k, mid + k, dn + k, m, o);
+      hn::Store(hn::Mul(hn::Mul(wy, hn::LoadU(d, wx + k)), m), d, weights + k);
+      auto b = hn::ConvertTo(di, hn::MulAdd(bins_per_rad, o, half));  // o >= 0: truncation rounds
       b = hn::IfThenElse(hn::Gt(b, last), hn::Sub(b, wrap), b);
       hn::Store(b, di, bins + k);
     }
@@ -692,7 +670,6 @@ HWY_EXPORT(Downsample2x);
 HWY_EXPORT(GaussianBlur);
 HWY_EXPORT(GaussianBlurRows);
 HWY_EXPORT(Subtract);
-HWY_EXPORT(GradientPolar);
 HWY_EXPORT(FindExtremaRow);
 HWY_EXPORT(FindExtremaLayersRow);
 HWY_EXPORT(DescriptorAccumulate);
@@ -716,7 +693,6 @@ void gaussian_blur_rows(const Plane& src, Plane& dst, const GaussKernel& kernel,
   HWY_DYNAMIC_DISPATCH(GaussianBlurRows)(src, dst, kernel, scratch, dog, y0, y1);
 }
 void subtract(const Plane& a, const Plane& b, Plane& out) { HWY_DYNAMIC_DISPATCH(Subtract)(a, b, out); }
-void gradient_polar(const Plane& img, Plane& mag, Plane& ori) { HWY_DYNAMIC_DISPATCH(GradientPolar)(img, mag, ori); }
 void find_extrema_row(const Plane& prev, const Plane& cur, const Plane& next, int y, int x0, int x1, float threshold,
                       std::vector<int>& xs) {
   HWY_DYNAMIC_DISPATCH(FindExtremaRow)
@@ -726,12 +702,11 @@ void find_extrema_layers_row(const Plane* dog, int layers, int y, int x0, int x1
                              std::vector<int>* xs) {
   HWY_DYNAMIC_DISPATCH(FindExtremaLayersRow)(dog, layers, y, x0, x1, threshold, xs);
 }
-void descriptor_accumulate(const Plane& mag, const Plane& ori, const DescriptorGeometry& g, DescriptorScratch& scratch,
-                           float* hist) {
-  HWY_DYNAMIC_DISPATCH(DescriptorAccumulate)(mag, ori, g, scratch, hist);
+void descriptor_accumulate(const Plane& img, const DescriptorGeometry& g, DescriptorScratch& scratch, float* hist) {
+  HWY_DYNAMIC_DISPATCH(DescriptorAccumulate)(img, g, scratch, hist);
 }
-void orientation_histogram(const Plane& mag, const Plane& ori, const OrientationWindow& win, float* hist) {
-  HWY_DYNAMIC_DISPATCH(OrientationHistogram)(mag, ori, win, hist);
+void orientation_histogram(const Plane& img, const OrientationWindow& win, float* hist) {
+  HWY_DYNAMIC_DISPATCH(OrientationHistogram)(img, win, hist);
 }
 }  // namespace
 
@@ -741,7 +716,6 @@ const Kernels& simd_kernels() {
                                  downsample2x,
                                  gaussian_blur,
                                  subtract,
-                                 gradient_polar,
                                  find_extrema_row,
                                  find_extrema_layers_row,
                                  descriptor_accumulate,

@@ -6,6 +6,7 @@
 #include <numbers>
 
 #include "hwy/cache_control.h"
+#include "sift/kernels.hpp"
 
 namespace rangesift::sift {
 namespace {
@@ -119,41 +120,46 @@ bool refine_extremum(std::span<const Plane> dog, const RefineParams& params, int
   return true;
 }
 
-void orientation_histogram_scalar(const Plane& mag, const Plane& ori, const OrientationWindow& w, float* hist) {
+void gradient_at(const Plane& img, int y, int x, float& mag, float& ori) {
+  const float dx = img.at(y, x + 1) - img.at(y, x - 1);
+  const float dy = img.at(y - 1, x) - img.at(y + 1, x);
+  mag = std::sqrt(dx * dx + dy * dy);
+  ori = atan2_positive(dy, dx);
+}
+
+void orientation_histogram_scalar(const Plane& img, const OrientationWindow& w, float* hist) {
   constexpr int n = kOrientationBins;
   const float bins_per_rad = static_cast<float>(n) / kTwoPi;
   for (int y = w.y0; y <= w.y1; ++y) {
-    const float* m = mag.row(y);
-    const float* o = ori.row(y);
     const float wy = w.wtab[y - w.r + w.rad];
     for (int x = w.x0; x <= w.x1; ++x) {
-      int bin = static_cast<int>(bins_per_rad * o[x] + 0.5f);  // o >= 0: truncation rounds
+      float m = 0, o = 0;
+      gradient_at(img, y, x, m, o);
+      int bin = static_cast<int>(bins_per_rad * o + 0.5f);  // o >= 0: truncation rounds
       if (bin >= n) bin -= n;
-      hist[bin] += wy * w.wtab[x - w.c + w.rad] * m[x];
+      hist[bin] += wy * w.wtab[x - w.c + w.rad] * m;
     }
   }
 }
 
-void prefetch_orientation_window(const Plane& mag, const Plane& ori, int r, int c, float scale) {
+void prefetch_orientation_window(const Plane& img, int r, int c, float scale) {
   constexpr int kRows = 4;  // OrientationHistogram prefetches the later rows itself
   const int rad = std::min(static_cast<int>(std::lround(kOriRadiusFactor * scale)), kMaxOrientationRadius);
-  const int y0 = std::max(r - rad, 1), y1 = std::min({r - rad + kRows - 1, r + rad, mag.height() - 2});
-  const int x0 = std::max(c - rad, 1), x1 = std::min(c + rad, mag.width() - 2);
+  // The window's rows and the one above and below it (the central differences).
+  const int y0 = std::max(r - rad, 1) - 1, y1 = std::min({r - rad + kRows, r + rad, img.height() - 2}) + 1;
+  const int x0 = std::max(c - rad, 1) - 1, x1 = std::min(c + rad, img.width() - 2) + 1;
   for (int y = y0; y <= y1; ++y) {
-    for (int x = x0; x <= x1 + 15; x += 16) {
-      hwy::Prefetch(mag.row(y) + x);
-      hwy::Prefetch(ori.row(y) + x);
-    }
+    for (int x = x0; x <= x1 + 15; x += 16) hwy::Prefetch(img.row(y) + x);
   }
 }
 
-int orientations(const Plane& mag, const Plane& ori, int r, int c, float scale,
-                 std::array<float, kOrientationBins>& angles, OrientationHistogramFn histogram) {
+int orientations(const Plane& img, int r, int c, float scale, std::array<float, kOrientationBins>& angles,
+                 OrientationHistogramFn histogram) {
   constexpr int n = kOrientationBins;
   const int radius = static_cast<int>(std::lround(kOriRadiusFactor * scale));
   const float sigma = kOriSigmaFactor * scale;
   const float exp_scale = -1.f / (2.f * sigma * sigma);
-  const int rows = mag.height(), cols = mag.width();
+  const int rows = img.height(), cols = img.width();
   // Gaussian weight exp(-(i^2+j^2)/2s^2) is separable: one table serves rows
   // and columns.
   // Padded by a vector's worth: SIMD histograms read whole vectors past the window's last column (and ignore them).
@@ -172,7 +178,7 @@ int orientations(const Plane& mag, const Plane& ori, int r, int c, float scale,
   win.x0 = std::max(c - rad, 1);
   win.x1 = std::min(c + rad, cols - 2);
   win.wtab = wtab;
-  histogram(mag, ori, win, temp);
+  histogram(img, win, temp);
   temp[-1] = temp[n - 1];
   temp[-2] = temp[n - 2];
   temp[n] = temp[0];
@@ -214,11 +220,11 @@ void reserve(DescriptorScratch& scratch, float max_scale) {
   scratch.samples.reserve(Plane::capacity_for(2 * 4 * (span + Plane::kAlign), 2));
 }
 
-DescriptorGeometry descriptor_geometry(const Plane& mag, float x, float y, float scale, float angle,
+DescriptorGeometry descriptor_geometry(const Plane& img, float x, float y, float scale, float angle,
                                        DescriptorScratch& scratch) {
   constexpr int d = kDescWidth;
   DescriptorGeometry g;
-  const int rows = mag.height(), cols = mag.width();
+  const int rows = img.height(), cols = img.width();
   g.px = static_cast<int>(std::lround(x));
   g.py = static_cast<int>(std::lround(y));
   // Sub-pixel offsets are kept (Hess, VLFeat); OpenCV rounds the centre to the pixel.
@@ -272,16 +278,14 @@ bool descriptor_row_span(const DescriptorGeometry& g, int i, int& j_lo, int& j_h
   return j_lo <= j_hi;
 }
 
-void descriptor_accumulate_scalar(const Plane& mag, const Plane& ori, const DescriptorGeometry& g,
-                                  const DescriptorScratch& scratch, float* hist) {
+void descriptor_accumulate_scalar(const Plane& img, const DescriptorGeometry& g, const DescriptorScratch& scratch,
+                                  float* hist) {
   constexpr int d = kDescWidth, n = kDescBins;
   const float bins_per_rad = static_cast<float>(n) / kTwoPi;
   for (int i = g.i0; i <= g.i1; ++i) {
     int j_lo = 0, j_hi = 0;
     if (!descriptor_row_span(g, i, j_lo, j_hi)) continue;
     const float di = static_cast<float>(i) - g.fy;
-    const float* mrow = mag.row(g.py + i) + g.px;
-    const float* orow = ori.row(g.py + i) + g.px;
     const float wr = scratch.weights_row[static_cast<std::size_t>(i + g.radius)];
     for (int j = j_lo; j <= j_hi; ++j) {
       const float dj = static_cast<float>(j) - g.fx;
@@ -290,8 +294,10 @@ void descriptor_accumulate_scalar(const Plane& mag, const Plane& ori, const Desc
       float rbin = r_rot + d / 2 - 0.5f;
       float cbin = c_rot + d / 2 - 0.5f;
       if (!(rbin > -1 && rbin < d && cbin > -1 && cbin < d)) continue;
-      const float m = mrow[j] * wr * scratch.weights_col[static_cast<std::size_t>(j + g.radius)];
-      float obin = (orow[j] - g.angle) * bins_per_rad;
+      float grad = 0, grad_angle = 0;
+      gradient_at(img, g.py + i, g.px + j, grad, grad_angle);
+      const float m = grad * wr * scratch.weights_col[static_cast<std::size_t>(j + g.radius)];
+      float obin = (grad_angle - g.angle) * bins_per_rad;
       const int r0 = static_cast<int>(std::floor(rbin));
       const int c0 = static_cast<int>(std::floor(cbin));
       int o0 = static_cast<int>(std::floor(obin));
@@ -345,11 +351,11 @@ void descriptor_finish(float* hist, std::uint8_t* out) {
   }
 }
 
-void descriptor(const Plane& mag, const Plane& ori, float x, float y, float scale, float angle, std::uint8_t* out,
+void descriptor(const Plane& img, float x, float y, float scale, float angle, std::uint8_t* out,
                 DescriptorScratch& scratch) {
-  const DescriptorGeometry g = descriptor_geometry(mag, x, y, scale, angle, scratch);
+  const DescriptorGeometry g = descriptor_geometry(img, x, y, scale, angle, scratch);
   float hist[kDescHistLen] = {};
-  descriptor_accumulate_scalar(mag, ori, g, scratch, hist);
+  descriptor_accumulate_scalar(img, g, scratch, hist);
   descriptor_finish(hist, out);
 }
 

@@ -105,25 +105,26 @@ class Sifter::Impl {
     const int w0 = c.max_width * up, h0 = c.max_height * up;
     input_.reserve(Plane::capacity_for(px, c.max_height));
     if (up == 2) upsampled_.reserve(Plane::capacity_for(px0, h0));
-    for (Plane& p : gauss_) p.reserve(Plane::capacity_for(px0, h0));
+    const int skip = std::max(opt_.first_octave, 0);
+    // Layers 1..S of the octaves before the first one asked for are blurred in gauss_; those of the others straight
+    // into kept_ (see octave_image()).
+    for (std::size_t i = 0; i < gauss_.size(); ++i) {
+      const bool layer = i >= 1 && i <= static_cast<std::size_t>(opt_.intervals);
+      if (!layer || skip > 0) gauss_[i].reserve(Plane::capacity_for(px0, h0));
+    }
     for (Plane& p : dog_) p.reserve(Plane::capacity_for(px0, h0));
     // Octave o is (w0 >> o) x (h0 >> o); the octave count follows the shorter side, at most sqrt of the area.
     const int min_side = std::min({w0, h0, static_cast<int>(std::sqrt(static_cast<double>(px0)))});
     int available = 0;
     for (int m = min_side; m >= kMinOctaveSide; m /= 2) ++available;
-    const int skip = std::max(opt_.first_octave, 0);
     const int wanted = opt_.octaves > 0 ? std::min(skip + opt_.octaves, available) : available;
     const auto s = static_cast<std::size_t>(opt_.intervals);
-    if (mag_.size() < static_cast<std::size_t>(wanted)) {
-      mag_.resize(static_cast<std::size_t>(wanted));
-      ori_.resize(static_cast<std::size_t>(wanted));
-    }
+    if (kept_.size() < static_cast<std::size_t>(wanted)) kept_.resize(static_cast<std::size_t>(wanted));
     for (int o = skip; o < wanted; ++o) {
       const std::size_t need = Plane::capacity_for(px0 >> (2 * o), h0 >> o);
-      for (auto* layers : {&mag_[static_cast<std::size_t>(o)], &ori_[static_cast<std::size_t>(o)]}) {
-        if (layers->size() < s) layers->resize(s);
-        for (Plane& p : *layers) p.reserve(need);
-      }
+      auto& layers = kept_[static_cast<std::size_t>(o)];
+      if (layers.size() < s) layers.resize(s);
+      for (Plane& p : layers) p.reserve(need);
     }
     int radius = initial_kernel_.radius();
     for (const GaussKernel& k : layer_kernels_) radius = std::max(radius, k.radius());
@@ -137,11 +138,19 @@ class Sifter::Impl {
     const std::size_t candidates = c.max_candidates > 0 ? c.max_candidates : px / kPixelsPerCandidate;
     for (int l = 0; l < opt_.intervals; ++l)
       reserve_resident(xs_[static_cast<std::size_t>(l)], static_cast<std::size_t>(w0));
-    reserve_resident(layers_, s);
     reserve_resident(candidates_, candidates);
     reserve_resident(sorted_, candidates);
     reserve_resident(angles_, candidates);
     reserve_resident(oriented_, 2 * candidates);  // a candidate has 1.15-1.3 orientations on real images
+  }
+
+  // Image i (0..S+2) of octave o: layers 1..S of the octaves asked for are blurred straight into kept_, so nothing
+  // has to be copied out before the next octave reuses the scratch images.
+  Plane& octave_image(int o, int i) {
+    if (o >= skip_ && i >= 1 && i <= opt_.intervals) {
+      return kept_[static_cast<std::size_t>(o)][static_cast<std::size_t>(i - 1)];
+    }
+    return gauss_[static_cast<std::size_t>(i)];
   }
 
   // Images first..S+2 of an octave (from image first - 1) as one top-to-bottom sweep: a band of image i's rows is
@@ -150,15 +159,15 @@ class Sifter::Impl {
   // as whole-image blurs. After each step, on_band(rows) is told how many rows of every image (and DoG) exist, so
   // the extremum search can follow the sweep while the DoG rows are still in cache.
   template <class OnBand>
-  void blur_sweep(const Kernels& kn, int first, bool with_dog, OnBand&& on_band) {
+  void blur_sweep(const Kernels& kn, int o, int first, bool with_dog, OnBand&& on_band) {
     constexpr int kBand = 8;  // rows per step of the first blur
     const int last = opt_.intervals + 2;
-    const int w = gauss_[static_cast<std::size_t>(first - 1)].width();
-    const int h = gauss_[static_cast<std::size_t>(first - 1)].height();
+    const int w = octave_image(o, first - 1).width();
+    const int h = octave_image(o, first - 1).height();
     std::array<int, 16> done{};  // rows made so far, per image
     done[static_cast<std::size_t>(first - 1)] = h;
     for (int i = first; i <= last; ++i) {
-      gauss_[static_cast<std::size_t>(i)].resize(w, h);
+      octave_image(o, i).resize(w, h);
       if (with_dog) dog_[static_cast<std::size_t>(i - 1)].resize(w, h);
     }
     while (done[static_cast<std::size_t>(last)] < h) {
@@ -169,8 +178,8 @@ class Sifter::Impl {
         const int ready = done[ui - 1] >= h ? h : std::max(0, done[ui - 1] - kernel.radius());
         const int limit = i == first ? std::min(h, done[ui] + kBand) : ready;
         if (limit <= done[ui]) continue;
-        kn.gaussian_blur_rows(gauss_[ui - 1], gauss_[ui], kernel, scratch_, with_dog ? &dog_[ui - 1] : nullptr,
-                              done[ui], limit);
+        kn.gaussian_blur_rows(octave_image(o, i - 1), octave_image(o, i), kernel, scratch_,
+                              with_dog ? &dog_[ui - 1] : nullptr, done[ui], limit);
         done[ui] = limit;
       }
       on_band(done[static_cast<std::size_t>(last)]);
@@ -218,15 +227,13 @@ class Sifter::Impl {
     for (const auto* planes : {&gauss_, &dog_}) {
       for (const Plane& p : *planes) floats += p.capacity();
     }
-    for (const auto* octaves : {&mag_, &ori_}) {
-      for (const auto& layers : *octaves) {
-        for (const Plane& p : layers) floats += p.capacity();
-      }
+    for (const auto& layers : kept_) {
+      for (const Plane& p : layers) floats += p.capacity();
     }
     for (const DescriptorScratch& d : desc_scratch_) {
       floats += d.samples.capacity() + d.weights_row.capacity() + d.weights_col.capacity();
     }
-    return floats * sizeof(float) + grey_.total() + xs_capacity() * sizeof(int) + layers_.capacity() * sizeof(int) +
+    return floats * sizeof(float) + grey_.total() + xs_capacity() * sizeof(int) +
            (candidates_.capacity() + sorted_.capacity()) * sizeof(Candidate) + angles_.capacity() * sizeof(Angles) +
            oriented_.capacity() * sizeof(Oriented);
   }
@@ -277,11 +284,13 @@ class Sifter::Impl {
       ++available;
     }
     const int wanted = opt_.octaves > 0 ? std::min(skip + opt_.octaves, available) : available;
-    if (mag_.size() < static_cast<std::size_t>(wanted)) {
-      mag_.resize(static_cast<std::size_t>(wanted));
-      ori_.resize(static_cast<std::size_t>(wanted));
-    }
+    if (kept_.size() < static_cast<std::size_t>(wanted)) kept_.resize(static_cast<std::size_t>(wanted));
     const int s = opt_.intervals;
+    skip_ = skip;
+    for (int o = skip; o < wanted; ++o) {
+      auto& layers = kept_[static_cast<std::size_t>(o)];
+      if (layers.size() < static_cast<std::size_t>(s)) layers.resize(static_cast<std::size_t>(s));
+    }
     const RefineParams params{s, opt_.sigma, opt_.contrast_threshold, opt_.edge_threshold};
     // OpenCV's pre-threshold on the 0..255 scale (floor as in OpenCV).
     const float threshold = std::floor(0.5f * opt_.contrast_threshold / static_cast<float>(s) * 255.f);
@@ -297,7 +306,7 @@ class Sifter::Impl {
         // sigma at half the resolution): decimate them, and their DoGs, instead of blurring again. Increasing
         // order never overwrites a source still needed.
         for (int i = 0; i < 3; ++i) {
-          kn.downsample2x(gauss_[static_cast<std::size_t>(s + i)], gauss_[static_cast<std::size_t>(i)]);
+          kn.downsample2x(octave_image(o - 1, s + i), octave_image(o, i));
         }
         if (o > skip) {
           for (int i = 0; i < 2; ++i) {
@@ -305,8 +314,7 @@ class Sifter::Impl {
           }
         } else if (o == skip) {
           for (int i = 0; i < 2; ++i) {
-            kn.subtract(gauss_[static_cast<std::size_t>(i + 1)], gauss_[static_cast<std::size_t>(i)],
-                        dog_[static_cast<std::size_t>(i)]);
+            kn.subtract(octave_image(o, i + 1), octave_image(o, i), dog_[static_cast<std::size_t>(i)]);
           }
         }
         first_blur = 3;
@@ -328,9 +336,9 @@ class Sifter::Impl {
       };
       // The DoG comes out of the same pass (one sweep over memory less); skipped octaves need no DoG.
       if (o >= skip) {
-        blur_sweep(kn, first_blur, true, detect_rows);
+        blur_sweep(kn, o, first_blur, true, detect_rows);
       } else {
-        blur_sweep(kn, first_blur, false, [](int) {});
+        blur_sweep(kn, o, first_blur, false, [](int) {});
       }
       if (o < skip) {
         timing_.scale_space += monotonic_ns() - t;
@@ -346,28 +354,7 @@ class Sifter::Impl {
       timing_.detection += t2 - t;
       t = t2;
 
-      // Gradient images of the layers keypoints live on, kept for the
-      // descriptor pass after selection.
-      auto& mags = mag_[static_cast<std::size_t>(o)];
-      auto& oris = ori_[static_cast<std::size_t>(o)];
-      mags.resize(static_cast<std::size_t>(s));
-      oris.resize(static_cast<std::size_t>(s));
-      std::array<bool, 16> used{};
-      for (std::size_t i = first_candidate; i < candidates_.size(); ++i) {
-        used[static_cast<std::size_t>(candidates_[i].layer)] = true;
-      }
-      layers_.clear();
-      for (int layer = 1; layer <= s; ++layer) {
-        if (used[static_cast<std::size_t>(layer)]) layers_.push_back(layer);
-      }
-      auto gradients = [&](int, int begin, int end) {
-        for (int k = begin; k < end; ++k) {
-          const int layer = layers_[static_cast<std::size_t>(k)];
-          kn.gradient_polar(gauss_[static_cast<std::size_t>(layer)], mags[static_cast<std::size_t>(layer - 1)],
-                            oris[static_cast<std::size_t>(layer - 1)]);
-        }
-      };
-      pool_->run(static_cast<int>(layers_.size()), gradients);
+      const auto& kept = kept_[static_cast<std::size_t>(o)];
       // Orientations per candidate into fixed slots, flattened in candidate order afterwards.
       const std::size_t count = candidates_.size() - first_candidate;
       angles_.resize(count);
@@ -378,10 +365,10 @@ class Sifter::Impl {
           if (k + 1 < end) {
             const Candidate& next = candidates_[first_candidate + static_cast<std::size_t>(k) + 1];
             const auto nl = static_cast<std::size_t>(next.layer - 1);
-            prefetch_orientation_window(mags[nl], oris[nl], next.r, next.c, next.scale);
+            prefetch_orientation_window(kept[nl], next.r, next.c, next.scale);
           }
           Angles& a = angles_[static_cast<std::size_t>(k)];
-          a.count = orientations(mags[l], oris[l], cand.r, cand.c, cand.scale, a.values, kn.orientation_histogram);
+          a.count = orientations(kept[l], cand.r, cand.c, cand.scale, a.values, kn.orientation_histogram);
         }
       };
       pool_->run(static_cast<int>(count), orient);
@@ -416,9 +403,9 @@ class Sifter::Impl {
         const auto l = static_cast<std::size_t>(cand.layer - 1);
         const auto o = static_cast<std::size_t>(cand.octave);
         const DescriptorGeometry g =
-            descriptor_geometry(mag_[o][l], cand.x, cand.y, cand.scale, oriented_[i].angle, scratch);
+            descriptor_geometry(kept_[o][l], cand.x, cand.y, cand.scale, oriented_[i].angle, scratch);
         float hist[kDescHistLen] = {};
-        kn.descriptor_accumulate(mag_[o][l], ori_[o][l], g, scratch, hist);
+        kn.descriptor_accumulate(kept_[o][l], g, scratch, hist);
         descriptor_finish(hist, out.descriptors.data() + i * kDescriptorBytes);
         const float to_input = std::ldexp(1.f, base_octave + cand.octave);
         Keypoint& kp = out.keypoints[i];
@@ -457,7 +444,10 @@ class Sifter::Impl {
   cv::Mat grey_;
   Plane input_, upsampled_;
   std::vector<Plane> gauss_, dog_;
-  std::vector<std::vector<Plane>> mag_, ori_;  // [octave][layer - 1]
+  // [octave][layer - 1]: the Gaussian images of the layers of the octaves asked for, kept for the orientation and
+  // descriptor passes (which compute the gradients their windows need from them).
+  std::vector<std::vector<Plane>> kept_;
+  int skip_ = 0;  // octaves computed only to reach the first one asked for
   KernelScratch scratch_;
   std::vector<DescriptorScratch> desc_scratch_;  // one per worker
   std::unique_ptr<WorkerPool> pool_;
@@ -466,7 +456,6 @@ class Sifter::Impl {
     int count;
   };
   std::vector<Angles> angles_;
-  std::vector<int> layers_;
   std::array<std::vector<int>, kMaxIntervals> xs_;  // extremum columns of one row, per layer
   [[nodiscard]] std::size_t xs_capacity() const {
     std::size_t c = 0;

@@ -79,10 +79,10 @@ class Sifter {
   // Start-up reservation: allocates every buffer process() needs for any CV_8UC1 image within `capacity` (any
   // aspect ratio), so that warm calls allocate nothing whatever the image size (the caller's `out` is its own: reserve
   // it too). Kept and redone by set_options(). Memory, in float planes of the first octave's area F (F = 4 x the
-  // input area with first_octave -1, else the input area): S + 3 Gaussian, S + 2 DoG, 2 S x 4/3 gradient (all
-  // octaves) and the input/up-sampled image, plus row padding and ~13 bytes per input pixel of keypoint candidates;
-  // with the defaults (S = 3) ~376 bytes per input pixel (measured: 115.5 MB for 640x480, first_octave -1), about a
-  // quarter of that with first_octave 0. Returns footprint_bytes().
+  // input area with first_octave -1, else the input area): 3 scratch Gaussian (S + 3 if first_octave > 0), S x 4/3
+  // kept Gaussian layers (all octaves), S + 2 DoG and the input/up-sampled image, plus row padding and ~13 bytes per
+  // input pixel of keypoint candidates; with the defaults (S = 3) ~252 bytes per input pixel (measured: 77.4 MB for
+  // 640x480, first_octave -1; 24.3 MB with first_octave 0). Returns footprint_bytes().
   std::size_t reserve(const SiftCapacity& capacity);
   // Heap bytes the Sifter's buffers hold now.
   [[nodiscard]] std::size_t footprint_bytes() const;
@@ -97,7 +97,7 @@ class Sifter {
   struct Timing {
     Nanos scale_space = 0;  // grey/float conversion, up-sampling, Gaussian and DoG images
     Nanos detection = 0;    // extrema, sub-pixel refinement, contrast and edge tests
-    Nanos orientation = 0;  // gradient images and orientation histograms
+    Nanos orientation = 0;  // orientation histograms (gradients computed in their windows)
     Nanos descriptors = 0;
   };
   [[nodiscard]] const Timing& last_timing() const;

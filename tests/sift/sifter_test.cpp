@@ -104,7 +104,7 @@ TEST(Kernels, SimdMatchesScalarReference) {
     };
     EXPECT_EQ(max_diff(a, b), 0.f);
     KernelScratch sa0;
-    Plane ua, ub, ga, gb, da, db, ma, mb, oa, ob;
+    Plane ua, ub, ga, gb, da, db;
     s.upsample2x(a, ua, sa0);
     v.upsample2x(a, ub, sa0);
     EXPECT_EQ(max_diff(ua, ub), 0.f);
@@ -119,18 +119,6 @@ TEST(Kernels, SimdMatchesScalarReference) {
     s.subtract(ga, ua, da);
     v.subtract(ga, ua, db);
     EXPECT_EQ(max_diff(da, db), 0.f);
-    s.gradient_polar(ga, ma, oa);
-    v.gradient_polar(ga, mb, ob);
-    EXPECT_LT(max_diff(ma, mb), 1e-3f);
-    // Angles near the 0 / 2pi seam may land on either side: compare on the
-    // circle.
-    float worst = 0;
-    for (int y = 0; y < oa.height(); ++y)
-      for (int x = 0; x < oa.width(); ++x) {
-        const float dd = std::abs(oa.at(y, x) - ob.at(y, x));
-        worst = std::max(worst, std::min(dd, 6.2831853f - dd));
-      }
-    EXPECT_LT(worst, 1e-3f);
     Plane da2;
     s.downsample2x(ga, da2);
     EXPECT_EQ(da2.width(), ga.width() / 2);
@@ -203,10 +191,9 @@ TEST(Kernels, DescriptorHistogramSimdMatchesScalar) {
   // Windows at many positions, angles and scales, some clipped by the image edge: the SIMD histogram (spatial
   // weights recombined per window) must equal the scalar reference's up to rounding.
   cv::Mat img = textured(120, 90, 5);
-  Plane f, mag, ori;
+  Plane f;
   const Kernels& s = scalar_kernels();
   s.u8_to_float(img.ptr<std::uint8_t>(0), static_cast<std::ptrdiff_t>(img.step[0]), img.cols, img.rows, f);
-  s.gradient_polar(f, mag, ori);
   DescriptorScratch scratch;
   std::mt19937 rng(7);
   std::uniform_real_distribution<float> ux(2.f, 117.f), uy(2.f, 87.f), us(1.6f, 6.f), ua(0.f, 6.2831f);
@@ -215,10 +202,10 @@ TEST(Kernels, DescriptorHistogramSimdMatchesScalar) {
     // Axis-aligned angles first: one of the rotation's slopes is 0 or nearly 0 there (the row spans' edge cases).
     constexpr float kAxis[] = {0.f, 1.5707964f, 3.1415927f, 4.712389f};
     const float x = ux(rng), y = uy(rng), scale = us(rng), angle = t < 4 ? kAxis[t] : ua(rng);
-    const DescriptorGeometry g = descriptor_geometry(mag, x, y, scale, angle, scratch);
+    const DescriptorGeometry g = descriptor_geometry(f, x, y, scale, angle, scratch);
     float a[kDescHistLen] = {}, b[kDescHistLen] = {};
-    descriptor_accumulate_scalar(mag, ori, g, scratch, a);
-    simd_kernels().descriptor_accumulate(mag, ori, g, scratch, b);
+    descriptor_accumulate_scalar(f, g, scratch, a);
+    simd_kernels().descriptor_accumulate(f, g, scratch, b);
     double total = 0, worst = 0;
     for (int cell = 0; cell < kDescWidth * kDescWidth; ++cell) {
       // The 4x4 cells descriptor_finish reads; the scalar path also spills into the guard cells around them.
@@ -237,10 +224,9 @@ TEST(Kernels, DescriptorHistogramSimdMatchesScalar) {
 
 TEST(Kernels, OrientationHistogramSimdMatchesScalar) {
   cv::Mat img = textured(150, 110, 9);
-  Plane f, mag, ori;
+  Plane f;
   const Kernels& s = scalar_kernels();
   s.u8_to_float(img.ptr<std::uint8_t>(0), static_cast<std::ptrdiff_t>(img.step[0]), img.cols, img.rows, f);
-  s.gradient_polar(f, mag, ori);
   std::mt19937 rng(3);
   std::uniform_int_distribution<int> ur(0, 109), uc(0, 149), urad(1, kMaxOrientationRadius);
   float wtab[2 * kMaxOrientationRadius + 1 + Plane::kAlign] = {};
@@ -256,8 +242,8 @@ TEST(Kernels, OrientationHistogramSimdMatchesScalar) {
     w.x0 = std::max(w.c - w.rad, 1);
     w.x1 = std::min(w.c + w.rad, 148);
     float a[kOrientationBins] = {}, b[kOrientationBins] = {};
-    orientation_histogram_scalar(mag, ori, w, a);
-    simd_kernels().orientation_histogram(mag, ori, w, b);
+    orientation_histogram_scalar(f, w, a);
+    simd_kernels().orientation_histogram(f, w, b);
     double total = 0, worst = 0;
     for (int k = 0; k < kOrientationBins; ++k) {
       total += a[k];
