@@ -31,14 +31,13 @@ void u8_to_float(const std::uint8_t* src, std::ptrdiff_t stride, int width, int 
   }
 }
 
-void upsample2x(const Plane& src, Plane& dst, KernelScratch& scratch) {
+void upsample2x_rows(const Plane& src, Plane& dst, KernelScratch& scratch, int y0, int y1) {
   // Bilinear with pixel centres aligned (OpenCV INTER_LINEAR): output pixel X samples input X / 2 - 0.25, so
   // every output pixel gets the same 3:1 blend and the blur is uniform over the image.
   const int w = src.width(), h = src.height();
-  dst.resize(2 * w, 2 * h);
   scratch.row.resize(w + 2, 1);
   float* v = scratch.row.row(0) + 1;
-  for (int yy = 0; yy < 2 * h; ++yy) {
+  for (int yy = y0; yy < y1; ++yy) {
     const int y = yy / 2;
     const int y2 = (yy % 2 == 0) ? std::max(y - 1, 0) : std::min(y + 1, h - 1);
     const float* a = src.row(y);
@@ -171,7 +170,7 @@ float atan2_positive(float y, float x) {
 
 const Kernels& scalar_kernels() {
   static constexpr Kernels kScalar{u8_to_float,
-                                   upsample2x,
+                                   upsample2x_rows,
                                    downsample2x,
                                    gaussian_blur,
                                    subtract,

@@ -43,15 +43,14 @@ void U8ToFloat(const std::uint8_t* src, std::ptrdiff_t stride, int width, int he
   }
 }
 
-void Upsample2x(const Plane& src, Plane& dst, KernelScratch& scratch) {
+void Upsample2xRows(const Plane& src, Plane& dst, KernelScratch& scratch, int y0, int y1) {
   const hn::ScalableTag<float> d;
   const int n = static_cast<int>(hn::Lanes(d));
   const int w = src.width(), h = src.height();
-  dst.resize(2 * w, 2 * h);
   scratch.row.resize(w + 2 + n, 1);
   float* v = scratch.row.row(0) + 1;
   const auto three_quarters = hn::Set(d, 0.75f), quarter = hn::Set(d, 0.25f);
-  for (int yy = 0; yy < 2 * h; ++yy) {
+  for (int yy = y0; yy < y1; ++yy) {
     const int y = yy / 2;
     const int y2 = (yy % 2 == 0) ? std::max(y - 1, 0) : std::min(y + 1, h - 1);
     const float* a = src.row(y);
@@ -665,7 +664,7 @@ HWY_AFTER_NAMESPACE();
 namespace rangesift::sift {
 
 HWY_EXPORT(U8ToFloat);
-HWY_EXPORT(Upsample2x);
+HWY_EXPORT(Upsample2xRows);
 HWY_EXPORT(Downsample2x);
 HWY_EXPORT(GaussianBlur);
 HWY_EXPORT(GaussianBlurRows);
@@ -681,8 +680,8 @@ namespace {
 void u8_to_float(const std::uint8_t* src, std::ptrdiff_t stride, int width, int height, Plane& dst) {
   HWY_DYNAMIC_DISPATCH(U8ToFloat)(src, stride, width, height, dst);
 }
-void upsample2x(const Plane& src, Plane& dst, KernelScratch& scratch) {
-  HWY_DYNAMIC_DISPATCH(Upsample2x)(src, dst, scratch);
+void upsample2x_rows(const Plane& src, Plane& dst, KernelScratch& scratch, int y0, int y1) {
+  HWY_DYNAMIC_DISPATCH(Upsample2xRows)(src, dst, scratch, y0, y1);
 }
 void downsample2x(const Plane& src, Plane& dst) { HWY_DYNAMIC_DISPATCH(Downsample2x)(src, dst); }
 void gaussian_blur(const Plane& src, Plane& dst, const GaussKernel& kernel, KernelScratch& scratch, Plane* dog) {
@@ -711,16 +710,9 @@ void orientation_histogram(const Plane& img, const OrientationWindow& win, float
 }  // namespace
 
 const Kernels& simd_kernels() {
-  static constexpr Kernels kSimd{u8_to_float,
-                                 upsample2x,
-                                 downsample2x,
-                                 gaussian_blur,
-                                 subtract,
-                                 find_extrema_row,
-                                 find_extrema_layers_row,
-                                 descriptor_accumulate,
-                                 orientation_histogram,
-                                 gaussian_blur_rows};
+  static constexpr Kernels kSimd{
+      u8_to_float,      upsample2x_rows,         downsample2x,          gaussian_blur,         subtract,
+      find_extrema_row, find_extrema_layers_row, descriptor_accumulate, orientation_histogram, gaussian_blur_rows};
   return kSimd;
 }
 

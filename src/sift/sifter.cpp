@@ -156,33 +156,66 @@ class Sifter::Impl {
   // Images first..S+2 of an octave (from image first - 1) as one top-to-bottom sweep: a band of image i's rows is
   // made as soon as the rows of image i - 1 within its kernel radius exist, so each blur reads rows the previous one
   // has just written (still in cache) instead of streaming whole images through memory. Same arithmetic per pixel
-  // as whole-image blurs. After each step, on_band(rows) is told how many rows of every image (and DoG) exist, so
-  // the extremum search can follow the sweep while the DoG rows are still in cache.
+  // as whole-image blurs. first = 0 (octave 0) starts from the input: image 0 is its initial blur, of the up-sampled
+  // input with first_octave < 0, whose rows the sweep makes too. After each step, on_band(rows) is told how many rows
+  // of every image (and DoG) exist, so the extremum search can follow the sweep while the DoG rows are still in cache.
   template <class OnBand>
   void blur_sweep(const Kernels& kn, int o, int first, bool with_dog, OnBand&& on_band) {
-    constexpr int kBand = 8;  // rows per step of the first blur
-    const int last = opt_.intervals + 2;
-    const int w = octave_image(o, first - 1).width();
-    const int h = octave_image(o, first - 1).height();
-    std::array<int, 16> done{};  // rows made so far, per image
-    done[static_cast<std::size_t>(first - 1)] = h;
-    for (int i = first; i <= last; ++i) {
-      octave_image(o, i).resize(w, h);
-      if (with_dog) dog_[static_cast<std::size_t>(i - 1)].resize(w, h);
-    }
-    while (done[static_cast<std::size_t>(last)] < h) {
-      for (int i = first; i <= last; ++i) {
-        const auto ui = static_cast<std::size_t>(i);
-        const GaussKernel& kernel = layer_kernels_[ui - 1];
-        // Output row y reads source rows up to y + r (and reflected rows below r at the top).
-        const int ready = done[ui - 1] >= h ? h : std::max(0, done[ui - 1] - kernel.radius());
-        const int limit = i == first ? std::min(h, done[ui] + kBand) : ready;
-        if (limit <= done[ui]) continue;
-        kn.gaussian_blur_rows(octave_image(o, i - 1), octave_image(o, i), kernel, scratch_,
-                              with_dog ? &dog_[ui - 1] : nullptr, done[ui], limit);
-        done[ui] = limit;
+    constexpr int kBand = 8;  // rows per step of the first stage
+    struct Stage {
+      const Plane* src;
+      Plane* dst;
+      const GaussKernel* kernel;  // nullptr: 2x up-sampling
+      Plane* dog;
+    };
+    std::array<Stage, 18> stages{};
+    int count = 0;
+    int w = 0, h = 0;
+    if (first == 0) {
+      const Plane* src = &input_;
+      w = input_.width();
+      h = input_.height();
+      if (opt_.first_octave < 0) {
+        w *= 2;
+        h *= 2;
+        upsampled_.resize(w, h);
+        stages[static_cast<std::size_t>(count++)] = {&input_, &upsampled_, nullptr, nullptr};
+        src = &upsampled_;
       }
-      on_band(done[static_cast<std::size_t>(last)]);
+      stages[static_cast<std::size_t>(count++)] = {src, &octave_image(o, 0), &initial_kernel_, nullptr};
+    } else {
+      w = octave_image(o, first - 1).width();
+      h = octave_image(o, first - 1).height();
+    }
+    for (int i = std::max(first, 1); i <= opt_.intervals + 2; ++i) {
+      Plane* dog = with_dog ? &dog_[static_cast<std::size_t>(i - 1)] : nullptr;
+      stages[static_cast<std::size_t>(count++)] = {&octave_image(o, i - 1), &octave_image(o, i),
+                                                   &layer_kernels_[static_cast<std::size_t>(i - 1)], dog};
+    }
+    for (int k = 0; k < count; ++k) {
+      const Stage& st = stages[static_cast<std::size_t>(k)];
+      if (st.kernel != nullptr) st.dst->resize(w, h);
+      if (st.dog != nullptr) st.dog->resize(w, h);
+    }
+    std::array<int, 18> done{};  // rows made so far, per stage
+    const auto last = static_cast<std::size_t>(count - 1);
+    while (done[last] < h) {
+      for (int k = 0; k < count; ++k) {
+        const auto uk = static_cast<std::size_t>(k);
+        const Stage& st = stages[uk];
+        // The first stage's source is complete. A blur's output row y reads source rows up to y + r (and reflected
+        // rows below r at the top).
+        int limit = std::min(h, done[uk] + kBand);
+        if (k > 0) limit = done[uk - 1] >= h ? h : std::max(0, done[uk - 1] - st.kernel->radius());
+        if (limit <= done[uk]) continue;
+        if (st.kernel == nullptr) {
+          kn.upsample2x_rows(*st.src, *st.dst, scratch_, done[uk], limit);
+        } else {
+          kn.gaussian_blur_rows(*st.src, *st.dst, *st.kernel, scratch_, st.dog, done[uk], limit);
+        }
+        done[uk] = limit;
+      }
+      on_band(done[last]);
     }
   }
 
@@ -266,12 +299,6 @@ class Sifter::Impl {
     }
     kn.u8_to_float(grey->ptr<std::uint8_t>(0), static_cast<std::ptrdiff_t>(grey->step[0]), grey->cols, grey->rows,
                    input_);
-    if (opt_.first_octave < 0) {
-      kn.upsample2x(input_, upsampled_, scratch_);
-      kn.gaussian_blur(upsampled_, gauss_[0], initial_kernel_, scratch_, nullptr);
-    } else {
-      kn.gaussian_blur(input_, gauss_[0], initial_kernel_, scratch_, nullptr);
-    }
     const int base_octave = std::min(opt_.first_octave, 0);
     // Up-sampled pixel X is input pixel X / 2 - 0.25 (aligned pixel centres), and every octave inherits that.
     const float origin = base_octave < 0 ? -0.25f : 0.f;
@@ -280,7 +307,8 @@ class Sifter::Impl {
 
     // How many octaves fit.
     int available = 0;
-    for (int w = gauss_[0].width(), h = gauss_[0].height(); std::min(w, h) >= kMinOctaveSide; w /= 2, h /= 2) {
+    const int up = opt_.first_octave < 0 ? 2 : 1;
+    for (int w = input_.width() * up, h = input_.height() * up; std::min(w, h) >= kMinOctaveSide; w /= 2, h /= 2) {
       ++available;
     }
     const int wanted = opt_.octaves > 0 ? std::min(skip + opt_.octaves, available) : available;
@@ -300,7 +328,7 @@ class Sifter::Impl {
 
     for (int o = 0; o < wanted; ++o) {
       t = monotonic_ns();
-      int first_blur = 1;
+      int first_blur = 0;  // octave 0: from the input (see blur_sweep)
       if (o > 0) {
         // Images S, S+1, S+2 of the previous octave have the blur of images 0, 1, 2 of this one (twice the
         // sigma at half the resolution): decimate them, and their DoGs, instead of blurring again. Increasing
@@ -320,7 +348,8 @@ class Sifter::Impl {
         first_blur = 3;
       }
       const std::size_t first_candidate = candidates_.size();
-      const int w = gauss_[0].width(), h = gauss_[0].height();
+      const int w = o == 0 ? input_.width() * up : gauss_[0].width();
+      const int h = o == 0 ? input_.height() * up : gauss_[0].height();
       const float to_input = std::ldexp(1.f, base_octave + o);
       // Row by row over all layers, following the blur sweep: the rows of the S + 2 DoG images a search reads are
       // those the sweep has just written (still in cache); the layer order is restored below. A row is searched

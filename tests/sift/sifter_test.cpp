@@ -105,8 +105,12 @@ TEST(Kernels, SimdMatchesScalarReference) {
     EXPECT_EQ(max_diff(a, b), 0.f);
     KernelScratch sa0;
     Plane ua, ub, ga, gb, da, db;
-    s.upsample2x(a, ua, sa0);
-    v.upsample2x(a, ub, sa0);
+    // In two bands (as the sweep makes them), against the scalar reference in one.
+    ua.resize(2 * a.width(), 2 * a.height());
+    ub.resize(2 * a.width(), 2 * a.height());
+    s.upsample2x_rows(a, ua, sa0, 0, ua.height());
+    v.upsample2x_rows(a, ub, sa0, 0, 7);
+    v.upsample2x_rows(a, ub, sa0, 7, ub.height());
     EXPECT_EQ(max_diff(ua, ub), 0.f);
     KernelScratch sa, sb;
     for (double sigma : {0.8, 1.6, 3.1}) {
