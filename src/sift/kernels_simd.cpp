@@ -77,12 +77,20 @@ void Upsample2xRows(const Plane& src, Plane& dst, KernelScratch& scratch, int y0
 }
 
 void Downsample2x(const Plane& src, Plane& dst) {
+  // The even columns of two vectors at a time (the scalar loop, a strided copy, was 5 % of a 1296x964 full call).
   const int w = src.width() / 2, h = src.height() / 2;
   dst.resize(w, h);
   for (int y = 0; y < h; ++y) {
     const float* s = src.row(2 * y);
     float* o = dst.row(y);
-    for (int x = 0; x < w; ++x) o[x] = s[2 * x];
+    int x = 0;
+#if HWY_TARGET != HWY_SCALAR  // one lane: no ConcatEven, and nothing to gain
+    const hn::ScalableTag<float> d;
+    const int n = static_cast<int>(hn::Lanes(d));
+    for (; x + n <= w; x += n)
+      hn::StoreU(hn::ConcatEven(d, hn::LoadU(d, s + 2 * x + n), hn::LoadU(d, s + 2 * x)), d, o + x);
+#endif
+    for (; x < w; ++x) o[x] = s[2 * x];
   }
 }
 

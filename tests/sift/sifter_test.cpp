@@ -123,10 +123,12 @@ TEST(Kernels, SimdMatchesScalarReference) {
     s.subtract(ga, ua, da);
     v.subtract(ga, ua, db);
     EXPECT_EQ(max_diff(da, db), 0.f);
-    Plane da2;
+    Plane da2, db2;
     s.downsample2x(ga, da2);
+    v.downsample2x(ga, db2);
     EXPECT_EQ(da2.width(), ga.width() / 2);
     EXPECT_EQ(da2.at(3, 4), ga.at(6, 8));
+    EXPECT_EQ(max_diff(da2, db2), 0.f);  // every column, the vector part and the tail
   }
 }
 
