@@ -77,7 +77,8 @@ void Upsample2xRows(const Plane& src, Plane& dst, KernelScratch& scratch, int y0
 }
 
 void Downsample2x(const Plane& src, Plane& dst) {
-  // The even columns of two vectors at a time (the scalar loop, a strided copy, was 5 % of a 1296x964 full call).
+  // The even columns of two vectors at a time. Still ~5 % of a 1296x964 full call either way: it waits on memory
+  // (whole planes long out of cache), not on the copy.
   const int w = src.width() / 2, h = src.height() / 2;
   dst.resize(w, h);
   for (int y = 0; y < h; ++y) {
@@ -332,8 +333,8 @@ V Atan2Positive(D d, V y, V x) {
   return hn::IfThenElse(hn::Ge(r, two_pi), hn::Sub(r, two_pi), r);
 }
 
-// gradient_at for the lanes of a vector: the central differences of row `mid` at columns p[0..lanes) (with the
-// rows above and below), magnitude and angle. One definition for every caller, so they all get the same bits.
+// gradient_at for the lanes of a vector: the central differences at mid[0..lanes) (with the same columns of the rows
+// above and below), magnitude and angle. One definition for every caller, so they all get the same bits.
 template <class D, class V = hn::VFromD<D>>
 HWY_INLINE void GradientAt(D d, const float* up, const float* mid, const float* dn, V& mag, V& ori) {
   const auto dx = hn::Sub(hn::LoadU(d, mid + 1), hn::LoadU(d, mid - 1));
