@@ -142,42 +142,46 @@ void orientation_histogram_scalar(const Plane& img, const OrientationWindow& w, 
   }
 }
 
+namespace {
+// orientations()'s window of (r, c, scale) in img, inside the one-pixel frame (no weight table yet).
+OrientationWindow orientation_window(const Plane& img, int r, int c, float scale) {
+  OrientationWindow win;
+  win.r = r;
+  win.c = c;
+  win.rad = std::min(static_cast<int>(std::lround(kOriRadiusFactor * scale)), kMaxOrientationRadius);
+  win.y0 = std::max(r - win.rad, 1);
+  win.y1 = std::min(r + win.rad, img.height() - 2);
+  win.x0 = std::max(c - win.rad, 1);
+  win.x1 = std::min(c + win.rad, img.width() - 2);
+  return win;
+}
+}  // namespace
+
 void prefetch_orientation_window(const Plane& img, int r, int c, float scale) {
   constexpr int kRows = 4;  // OrientationHistogram prefetches the later rows itself
-  const int rad = std::min(static_cast<int>(std::lround(kOriRadiusFactor * scale)), kMaxOrientationRadius);
-  // The window's rows and the one above and below it (the central differences).
-  const int y0 = std::max(r - rad, 1) - 1, y1 = std::min({r - rad + kRows, r + rad, img.height() - 2}) + 1;
-  const int x0 = std::max(c - rad, 1) - 1, x1 = std::min(c + rad, img.width() - 2) + 1;
-  for (int y = y0; y <= y1; ++y) {
-    for (int x = x0; x <= x1 + 15; x += 16) hwy::Prefetch(img.row(y) + x);
+  const OrientationWindow win = orientation_window(img, r, c, scale);
+  // The window's first rows, with the row above and below them and a column either side (the central differences).
+  const int y1 = std::min(win.y0 + kRows - 1, win.y1) + 1;
+  for (int y = win.y0 - 1; y <= y1; ++y) {
+    for (int x = win.x0 - 1; x <= win.x1 + 1 + 15; x += 16) hwy::Prefetch(img.row(y) + x);
   }
 }
 
 int orientations(const Plane& img, int r, int c, float scale, std::array<float, kOrientationBins>& angles,
                  OrientationHistogramFn histogram) {
   constexpr int n = kOrientationBins;
-  const int radius = static_cast<int>(std::lround(kOriRadiusFactor * scale));
   const float sigma = kOriSigmaFactor * scale;
   const float exp_scale = -1.f / (2.f * sigma * sigma);
-  const int rows = img.height(), cols = img.width();
+  OrientationWindow win = orientation_window(img, r, c, scale);
   // Gaussian weight exp(-(i^2+j^2)/2s^2) is separable: one table serves rows
   // and columns.
   // Padded by a vector's worth: SIMD histograms read whole vectors past the window's last column (and ignore them).
   float wtab[kMaxOrientationRadius * 2 + 1 + Plane::kAlign] = {};
-  const int rad = std::min(radius, kMaxOrientationRadius);
-  for (int i = -rad; i <= rad; ++i) wtab[i + rad] = std::exp(static_cast<float>(i * i) * exp_scale);
+  for (int i = -win.rad; i <= win.rad; ++i) wtab[i + win.rad] = std::exp(static_cast<float>(i * i) * exp_scale);
+  win.wtab = wtab;
 
   float raw[n + 4] = {};
   float* temp = raw + 2;
-  OrientationWindow win;
-  win.r = r;
-  win.c = c;
-  win.rad = rad;
-  win.y0 = std::max(r - rad, 1);
-  win.y1 = std::min(r + rad, rows - 2);
-  win.x0 = std::max(c - rad, 1);
-  win.x1 = std::min(c + rad, cols - 2);
-  win.wtab = wtab;
   histogram(img, win, temp);
   temp[-1] = temp[n - 1];
   temp[-2] = temp[n - 2];

@@ -105,7 +105,7 @@ class Sifter::Impl {
     const int w0 = c.max_width * up, h0 = c.max_height * up;
     input_.reserve(Plane::capacity_for(px, c.max_height));
     if (up == 2) upsampled_.reserve(Plane::capacity_for(px0, h0));
-    const int skip = std::max(opt_.first_octave, 0);
+    const int skip = skipped_octaves();
     // Layers 1..S of the octaves before the first one asked for are blurred in gauss_; those of the others straight
     // into kept_ (see octave_image()).
     for (std::size_t i = 0; i < gauss_.size(); ++i) {
@@ -118,13 +118,10 @@ class Sifter::Impl {
     int available = 0;
     for (int m = min_side; m >= kMinOctaveSide; m /= 2) ++available;
     const int wanted = opt_.octaves > 0 ? std::min(skip + opt_.octaves, available) : available;
-    const auto s = static_cast<std::size_t>(opt_.intervals);
-    if (kept_.size() < static_cast<std::size_t>(wanted)) kept_.resize(static_cast<std::size_t>(wanted));
+    size_kept(wanted);
     for (int o = skip; o < wanted; ++o) {
       const std::size_t need = Plane::capacity_for(px0 >> (2 * o), h0 >> o);
-      auto& layers = kept_[static_cast<std::size_t>(o)];
-      if (layers.size() < s) layers.resize(s);
-      for (Plane& p : layers) p.reserve(need);
+      for (Plane& p : kept_[static_cast<std::size_t>(o)]) p.reserve(need);
     }
     int radius = initial_kernel_.radius();
     for (const GaussKernel& k : layer_kernels_) radius = std::max(radius, k.radius());
@@ -144,10 +141,23 @@ class Sifter::Impl {
     reserve_resident(oriented_, 2 * candidates);  // a candidate has 1.15-1.3 orientations on real images
   }
 
+  // Octaves computed only to reach the first one asked for.
+  [[nodiscard]] int skipped_octaves() const { return std::max(opt_.first_octave, 0); }
+
+  // kept_ holds S layer planes for each octave asked for, up to octave `wanted` (storage comes with their resize).
+  void size_kept(int wanted) {
+    if (kept_.size() < static_cast<std::size_t>(wanted)) kept_.resize(static_cast<std::size_t>(wanted));
+    const auto s = static_cast<std::size_t>(opt_.intervals);
+    for (int o = skipped_octaves(); o < wanted; ++o) {
+      auto& layers = kept_[static_cast<std::size_t>(o)];
+      if (layers.size() < s) layers.resize(s);
+    }
+  }
+
   // Image i (0..S+2) of octave o: layers 1..S of the octaves asked for are blurred straight into kept_, so nothing
   // has to be copied out before the next octave reuses the scratch images.
   Plane& octave_image(int o, int i) {
-    if (o >= skip_ && i >= 1 && i <= opt_.intervals) {
+    if (o >= skipped_octaves() && i >= 1 && i <= opt_.intervals) {
       return kept_[static_cast<std::size_t>(o)][static_cast<std::size_t>(i - 1)];
     }
     return gauss_[static_cast<std::size_t>(i)];
@@ -302,8 +312,7 @@ class Sifter::Impl {
     const int base_octave = std::min(opt_.first_octave, 0);
     // Up-sampled pixel X is input pixel X / 2 - 0.25 (aligned pixel centres), and every octave inherits that.
     const float origin = base_octave < 0 ? -0.25f : 0.f;
-    const int skip = std::max(opt_.first_octave,
-                              0);  // octaves computed only to reach the first one asked for
+    const int skip = skipped_octaves();
 
     // How many octaves fit.
     int available = 0;
@@ -312,13 +321,8 @@ class Sifter::Impl {
       ++available;
     }
     const int wanted = opt_.octaves > 0 ? std::min(skip + opt_.octaves, available) : available;
-    if (kept_.size() < static_cast<std::size_t>(wanted)) kept_.resize(static_cast<std::size_t>(wanted));
+    size_kept(wanted);
     const int s = opt_.intervals;
-    skip_ = skip;
-    for (int o = skip; o < wanted; ++o) {
-      auto& layers = kept_[static_cast<std::size_t>(o)];
-      if (layers.size() < static_cast<std::size_t>(s)) layers.resize(static_cast<std::size_t>(s));
-    }
     const RefineParams params{s, opt_.sigma, opt_.contrast_threshold, opt_.edge_threshold};
     // OpenCV's pre-threshold on the 0..255 scale (floor as in OpenCV).
     const float threshold = std::floor(0.5f * opt_.contrast_threshold / static_cast<float>(s) * 255.f);
@@ -476,7 +480,6 @@ class Sifter::Impl {
   // [octave][layer - 1]: the Gaussian images of the layers of the octaves asked for, kept for the orientation and
   // descriptor passes (which compute the gradients their windows need from them).
   std::vector<std::vector<Plane>> kept_;
-  int skip_ = 0;  // octaves computed only to reach the first one asked for
   KernelScratch scratch_;
   std::vector<DescriptorScratch> desc_scratch_;  // one per worker
   std::unique_ptr<WorkerPool> pool_;
