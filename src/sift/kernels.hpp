@@ -41,8 +41,8 @@ struct Kernels {
   // Separable Gaussian, reflect-101 borders. dst must not alias src. If `dog` is given it also receives
   // dst - src (the difference of Gaussians) from the same pass.
   void (*gaussian_blur)(const Plane& src, Plane& dst, const GaussKernel& kernel, KernelScratch& scratch, Plane* dog);
-  // out = a - b (same size).
-  void (*subtract)(const Plane& a, const Plane& b, Plane& out);
+  // Rows [y0, y1) of out = a - b (out already sized as a).
+  void (*subtract_rows)(const Plane& a, const Plane& b, Plane& out, int y0, int y1);
   // Columns x in [x0, x1) of row y of `cur` that are 26-neighbour extrema with
   // |v| > threshold (OpenCV's rule: v > 0 and >= all neighbours, or v < 0 and
   // <= all). Appends to `xs` in increasing order.

@@ -97,9 +97,8 @@ void gaussian_blur(const Plane& src, Plane& dst, const GaussKernel& kernel, Kern
   gaussian_blur_rows(src, dst, kernel, scratch, dog, 0, src.height());
 }
 
-void subtract(const Plane& a, const Plane& b, Plane& out) {
-  out.resize(a.width(), a.height());
-  for (int y = 0; y < a.height(); ++y) {
+void subtract_rows(const Plane& a, const Plane& b, Plane& out, int y0, int y1) {
+  for (int y = y0; y < y1; ++y) {
     const float* pa = a.row(y);
     const float* pb = b.row(y);
     float* po = out.row(y);
@@ -173,7 +172,7 @@ const Kernels& scalar_kernels() {
                                    upsample2x_rows,
                                    downsample2x,
                                    gaussian_blur,
-                                   subtract,
+                                   subtract_rows,
                                    find_extrema_row,
                                    find_extrema_layers_row,
                                    descriptor_accumulate,

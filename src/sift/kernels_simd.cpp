@@ -303,11 +303,10 @@ void GaussianBlur(const Plane& src, Plane& dst, const GaussKernel& kernel, Kerne
   GaussianBlurRows(src, dst, kernel, scratch, dog, 0, src.height());
 }
 
-void Subtract(const Plane& a, const Plane& b, Plane& out) {
+void SubtractRows(const Plane& a, const Plane& b, Plane& out, int y0, int y1) {
   const hn::ScalableTag<float> d;
   const int n = static_cast<int>(hn::Lanes(d));
-  out.resize(a.width(), a.height());
-  for (int y = 0; y < a.height(); ++y) {
+  for (int y = y0; y < y1; ++y) {
     const float* pa = a.row(y);
     const float* pb = b.row(y);
     float* po = out.row(y);
@@ -677,7 +676,7 @@ HWY_EXPORT(Upsample2xRows);
 HWY_EXPORT(Downsample2x);
 HWY_EXPORT(GaussianBlur);
 HWY_EXPORT(GaussianBlurRows);
-HWY_EXPORT(Subtract);
+HWY_EXPORT(SubtractRows);
 HWY_EXPORT(FindExtremaRow);
 HWY_EXPORT(FindExtremaLayersRow);
 HWY_EXPORT(DescriptorAccumulate);
@@ -700,7 +699,9 @@ void gaussian_blur_rows(const Plane& src, Plane& dst, const GaussKernel& kernel,
                         int y0, int y1) {
   HWY_DYNAMIC_DISPATCH(GaussianBlurRows)(src, dst, kernel, scratch, dog, y0, y1);
 }
-void subtract(const Plane& a, const Plane& b, Plane& out) { HWY_DYNAMIC_DISPATCH(Subtract)(a, b, out); }
+void subtract_rows(const Plane& a, const Plane& b, Plane& out, int y0, int y1) {
+  HWY_DYNAMIC_DISPATCH(SubtractRows)(a, b, out, y0, y1);
+}
 void find_extrema_row(const Plane& prev, const Plane& cur, const Plane& next, int y, int x0, int x1, float threshold,
                       std::vector<int>& xs) {
   HWY_DYNAMIC_DISPATCH(FindExtremaRow)
@@ -720,7 +721,7 @@ void orientation_histogram(const Plane& img, const OrientationWindow& win, float
 
 const Kernels& simd_kernels() {
   static constexpr Kernels kSimd{
-      u8_to_float,      upsample2x_rows,         downsample2x,          gaussian_blur,         subtract,
+      u8_to_float,      upsample2x_rows,         downsample2x,          gaussian_blur,         subtract_rows,
       find_extrema_row, find_extrema_layers_row, descriptor_accumulate, orientation_histogram, gaussian_blur_rows};
   return kSimd;
 }

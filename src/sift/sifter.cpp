@@ -104,20 +104,30 @@ class Sifter::Impl {
     const std::size_t px0 = px * static_cast<std::size_t>(up * up);
     const int w0 = c.max_width * up, h0 = c.max_height * up;
     input_.reserve(Plane::capacity_for(px, c.max_height));
-    if (up == 2) upsampled_.reserve(Plane::capacity_for(px0, h0));
     const int skip = skipped_octaves();
-    // Layers 1..S of the octaves before the first one asked for are blurred in gauss_; those of the others straight
-    // into kept_ (see octave_image()).
-    for (std::size_t i = 0; i < gauss_.size(); ++i) {
-      const bool layer = i >= 1 && i <= static_cast<std::size_t>(opt_.intervals);
-      if (!layer || skip > 0) gauss_[i].reserve(Plane::capacity_for(px0, h0));
-    }
-    for (Plane& p : dog_) p.reserve(Plane::capacity_for(px0, h0));
     // Octave o is (w0 >> o) x (h0 >> o); the octave count follows the shorter side, at most sqrt of the area.
     const int min_side = std::min({w0, h0, static_cast<int>(std::sqrt(static_cast<double>(px0)))});
     int available = 0;
     for (int m = min_side; m >= kMinOctaveSide; m /= 2) ++available;
     const int wanted = opt_.octaves > 0 ? std::min(skip + opt_.octaves, available) : available;
+    // The rings blur_sweep makes, or whole images.
+    const std::size_t whole = Plane::capacity_for(px0, h0);
+    const bool rings = !opt_.whole_planes;
+    auto ring = [&](int rows) { return rings ? Plane::ring_capacity_for(w0, rows) : whole; };
+    const int s = opt_.intervals;
+    if (up == 2) upsampled_.reserve(ring(image_ring_rows(initial_kernel_.radius())));
+    // Image 0: a ring in octave 0, decimated whole into the later ones.
+    gauss_[0].reserve(
+        std::max(ring(image_ring_rows(layer_radius(1))), wanted > 1 ? Plane::capacity_for(px0 >> 2, h0 >> 1) : 0));
+    // Layers 1..S of the octaves before the first one asked for are blurred in gauss_; those of the others straight
+    // into kept_ (see octave_image()).
+    if (skip > 0) {
+      for (int i = 1; i <= s; ++i) gauss_[static_cast<std::size_t>(i)].reserve(whole);
+    }
+    // Images S+1 and S+2: rings in the last octave only (the others decimate them into the next).
+    gauss_[static_cast<std::size_t>(s + 1)].reserve(wanted > 1 ? whole : ring(image_ring_rows(layer_radius(s + 2))));
+    gauss_[static_cast<std::size_t>(s + 2)].reserve(wanted > 1 ? whole : ring(kSweepBand + kBlurRowGroup));
+    for (int l = 0; l < s + 2; ++l) dog_[static_cast<std::size_t>(l)].reserve(ring(dog_ring_rows(radii_after(l))));
     size_kept(wanted);
     for (int o = skip; o < wanted; ++o) {
       const std::size_t need = Plane::capacity_for(px0 >> (2 * o), h0 >> o);
@@ -163,69 +173,159 @@ class Sifter::Impl {
     return gauss_[static_cast<std::size_t>(i)];
   }
 
+  // Rows per step of a sweep's stages whose source is complete.
+  static constexpr int kSweepBand = 8;
+  // Rows a ring read by a blur of radius r must hold: the 2 r + 1 source rows of an output row, plus the rows the
+  // sweep may add before the blur runs again.
+  static int image_ring_rows(int consumer_radius) { return 2 * consumer_radius + 1 + kSweepBand + kBlurRowGroup; }
+  // Rows a DoG ring must hold: the extremum search reads kRefineRowReach rows either side of the row it searches,
+  // which trails the slowest DoG by kRefineRowReach, and the blur making this DoG runs ahead of the slowest by the
+  // radii of the blurs after it (later_radii).
+  static int dog_ring_rows(int later_radii) {
+    return later_radii + 2 * kRefineRowReach + 1 + kSweepBand + kBlurRowGroup;
+  }
+  // Radius of the blur that makes image i (1..S+2) of an octave.
+  [[nodiscard]] int layer_radius(int i) const { return layer_kernels_[static_cast<std::size_t>(i - 1)].radius(); }
+  // The radii of the blurs making images after i + 1: how far the blur making DoG i (images i, i + 1) runs ahead of
+  // the last one.
+  [[nodiscard]] int radii_after(int i) const {
+    int sum = 0;
+    for (int j = i + 2; j <= opt_.intervals + 2; ++j) sum += layer_radius(j);
+    return sum;
+  }
+
   // Images first..S+2 of an octave (from image first - 1) as one top-to-bottom sweep: a band of image i's rows is
   // made as soon as the rows of image i - 1 within its kernel radius exist, so each blur reads rows the previous one
   // has just written (still in cache) instead of streaming whole images through memory. Same arithmetic per pixel
   // as whole-image blurs. first = 0 (octave 0) starts from the input: image 0 is its initial blur, of the up-sampled
-  // input with first_octave < 0, whose rows the sweep makes too. After each step, on_band(rows) is told how many rows
-  // of every image (and DoG) exist, so the extremum search can follow the sweep while the DoG rows are still in cache.
+  // input with first_octave < 0, whose rows the sweep makes too. first = 3 with the DoG: DoGs 0 and 1 are made from
+  // the (decimated, complete) images 0..2 as well.
+  // Images that nothing reads after the sweep are rings (Plane::resize_ring) of a few dozen rows, which stay in
+  // cache: the up-sampled input, image 0 of octave 0, the DoGs, and images S+1, S+2 of the last octave. A stage never
+  // writes a ring row that a later stage or the extremum search still has to read: it waits for them (the ring sizes
+  // above let it run ahead as far as the sweep needs).
+  // After each step, on_band(ready) is told how many rows of every DoG exist (of the last image without the DoG);
+  // it runs the extremum search on them and returns the first DoG row it may still read.
+  // Returns false only if the sweep stalls, which the ring sizes rule out (an internal error).
   template <class OnBand>
-  void blur_sweep(const Kernels& kn, int o, int first, bool with_dog, OnBand&& on_band) {
-    constexpr int kBand = 8;  // rows per step of the first stage
+  [[nodiscard]] bool blur_sweep(const Kernels& kn, int o, int first, bool with_dog, bool last_octave,
+                                OnBand&& on_band) {
+    enum class Kind : std::uint8_t { upsample, blur, subtract };
     struct Stage {
-      const Plane* src;
-      Plane* dst;
-      const GaussKernel* kernel;  // nullptr: 2x up-sampling
-      Plane* dog;
+      Kind kind;
+      const Plane* src;   // subtract: a of a - b
+      const Plane* src2;  // subtract: b
+      Plane* dst;         // the image made (subtract: the DoG)
+      const GaussKernel* kernel;
+      Plane* dog;  // blur: its DoG too, or nullptr
+      int source;  // the stage making src, or -1 if src is complete
+      int radius;  // source rows read either side of an output row
     };
-    std::array<Stage, 18> stages{};
+    std::array<Stage, 20> stages{};
     int count = 0;
     int w = 0, h = 0;
+    const bool rings = !opt_.whole_planes;
+    const int s = opt_.intervals;
+    auto ring = [&](Plane& p, int rows) { p.resize_ring(w, h, rings ? rows : h); };
     if (first == 0) {
       const Plane* src = &input_;
       w = input_.width();
       h = input_.height();
+      int source = -1;
       if (opt_.first_octave < 0) {
         w *= 2;
         h *= 2;
-        upsampled_.resize(w, h);
-        stages[static_cast<std::size_t>(count++)] = {&input_, &upsampled_, nullptr, nullptr};
+        ring(upsampled_, image_ring_rows(initial_kernel_.radius()));
+        stages[static_cast<std::size_t>(count++)] = {Kind::upsample, &input_, nullptr, &upsampled_,
+                                                     nullptr,        nullptr, -1,      0};
         src = &upsampled_;
+        source = 0;
       }
-      stages[static_cast<std::size_t>(count++)] = {src, &octave_image(o, 0), &initial_kernel_, nullptr};
+      ring(octave_image(o, 0), image_ring_rows(layer_radius(1)));
+      stages[static_cast<std::size_t>(count++)] = {Kind::blur,       src,     nullptr, &octave_image(o, 0),
+                                                   &initial_kernel_, nullptr, source,  initial_kernel_.radius()};
     } else {
       w = octave_image(o, first - 1).width();
       h = octave_image(o, first - 1).height();
+      if (with_dog) {
+        for (int i = 0; i + 1 < first; ++i) {
+          Plane& dog = dog_[static_cast<std::size_t>(i)];
+          ring(dog, dog_ring_rows(0));
+          stages[static_cast<std::size_t>(count++)] = {
+              Kind::subtract, &octave_image(o, i + 1), &octave_image(o, i), &dog, nullptr, nullptr, -1, 0};
+        }
+      }
     }
-    for (int i = std::max(first, 1); i <= opt_.intervals + 2; ++i) {
-      Plane* dog = with_dog ? &dog_[static_cast<std::size_t>(i - 1)] : nullptr;
-      stages[static_cast<std::size_t>(count++)] = {&octave_image(o, i - 1), &octave_image(o, i),
-                                                   &layer_kernels_[static_cast<std::size_t>(i - 1)], dog};
+    for (int i = std::max(first, 1); i <= s + 2; ++i) {
+      Plane& dst = octave_image(o, i);
+      if (last_octave && i == s + 1) {
+        ring(dst, image_ring_rows(layer_radius(s + 2)));
+      } else if (last_octave && i == s + 2) {
+        ring(dst, kSweepBand + kBlurRowGroup);  // read by nothing: only its DoG is used
+      } else {
+        dst.resize(w, h);
+      }
+      Plane* dog = nullptr;
+      if (with_dog) {
+        dog = &dog_[static_cast<std::size_t>(i - 1)];
+        ring(*dog, dog_ring_rows(radii_after(i - 1)));
+      }
+      const int source = i > first ? count - 1 : -1;  // image i - 1 made by the previous stage, or complete
+      stages[static_cast<std::size_t>(count++)] = {
+          Kind::blur, &octave_image(o, i - 1), nullptr, &dst, &layer_kernels_[static_cast<std::size_t>(i - 1)], dog,
+          source,     layer_radius(i)};
     }
-    for (int k = 0; k < count; ++k) {
-      const Stage& st = stages[static_cast<std::size_t>(k)];
-      if (st.kernel != nullptr) st.dst->resize(w, h);
-      if (st.dog != nullptr) st.dog->resize(w, h);
-    }
-    std::array<int, 18> done{};  // rows made so far, per stage
-    const auto last = static_cast<std::size_t>(count - 1);
-    while (done[last] < h) {
+    std::array<int, 20> done{};  // rows made so far, per stage
+    int dog_needed = 0;          // first DoG row the extremum search may still read
+    for (;;) {
+      bool progress = false;
       for (int k = 0; k < count; ++k) {
         const auto uk = static_cast<std::size_t>(k);
         const Stage& st = stages[uk];
-        // The first stage's source is complete. A blur's output row y reads source rows up to y + r (and reflected
-        // rows below r at the top).
-        int limit = std::min(h, done[uk] + kBand);
-        if (k > 0) limit = done[uk - 1] >= h ? h : std::max(0, done[uk - 1] - st.kernel->radius());
+        if (done[uk] >= h) continue;
+        int limit = std::min(h, done[uk] + kSweepBand);
+        if (st.source >= 0) {
+          // Output row y reads source rows up to y + radius (and reflected rows below the radius at the top).
+          const int made = done[static_cast<std::size_t>(st.source)];
+          limit = made >= h ? h : std::max(0, made - st.radius);
+        }
+        // Ring rows still to be read are not overwritten.
+        if (st.dst->ring_rows() < h) {
+          for (int c = k + 1; c < count; ++c) {
+            const auto uc = static_cast<std::size_t>(c);
+            if (stages[uc].source == k && done[uc] < h) {
+              limit = std::min(limit, std::max(0, done[uc] - stages[uc].radius) + st.dst->ring_rows());
+            }
+          }
+        }
+        const Plane* dog = st.kind == Kind::subtract ? st.dst : st.dog;
+        if (dog != nullptr && dog->ring_rows() < h) limit = std::min(limit, dog_needed + dog->ring_rows());
         if (limit <= done[uk]) continue;
-        if (st.kernel == nullptr) {
-          kn.upsample2x_rows(*st.src, *st.dst, scratch_, done[uk], limit);
-        } else {
-          kn.gaussian_blur_rows(*st.src, *st.dst, *st.kernel, scratch_, st.dog, done[uk], limit);
+        switch (st.kind) {
+          case Kind::upsample:
+            kn.upsample2x_rows(*st.src, *st.dst, scratch_, done[uk], limit);
+            break;
+          case Kind::blur:
+            kn.gaussian_blur_rows(*st.src, *st.dst, *st.kernel, scratch_, st.dog, done[uk], limit);
+            break;
+          case Kind::subtract:
+            kn.subtract_rows(*st.src, *st.src2, *st.dst, done[uk], limit);
+            break;
         }
         done[uk] = limit;
+        progress = true;
       }
-      on_band(done[last]);
+      int ready = h;  // rows of every DoG (of the last image without them)
+      for (int k = 0; k < count; ++k) {
+        const Stage& st = stages[static_cast<std::size_t>(k)];
+        if (!with_dog || st.dog != nullptr || st.kind == Kind::subtract) {
+          ready = std::min(ready, done[static_cast<std::size_t>(k)]);
+        }
+      }
+      const int needed = on_band(ready);
+      if (ready >= h) return true;
+      if (!progress && needed == dog_needed) return false;
+      dog_needed = needed;
     }
   }
 
@@ -335,19 +435,10 @@ class Sifter::Impl {
       int first_blur = 0;  // octave 0: from the input (see blur_sweep)
       if (o > 0) {
         // Images S, S+1, S+2 of the previous octave have the blur of images 0, 1, 2 of this one (twice the
-        // sigma at half the resolution): decimate them, and their DoGs, instead of blurring again. Increasing
-        // order never overwrites a source still needed.
+        // sigma at half the resolution): decimate them instead of blurring again (the sweep makes DoGs 0 and 1 from
+        // them: the decimated difference, bit for bit). Increasing order never overwrites a source still needed.
         for (int i = 0; i < 3; ++i) {
           kn.downsample2x(octave_image(o - 1, s + i), octave_image(o, i));
-        }
-        if (o > skip) {
-          for (int i = 0; i < 2; ++i) {
-            kn.downsample2x(dog_[static_cast<std::size_t>(s + i)], dog_[static_cast<std::size_t>(i)]);
-          }
-        } else if (o == skip) {
-          for (int i = 0; i < 2; ++i) {
-            kn.subtract(octave_image(o, i + 1), octave_image(o, i), dog_[static_cast<std::size_t>(i)]);
-          }
         }
         first_blur = 3;
       }
@@ -362,17 +453,18 @@ class Sifter::Impl {
       Nanos detect_ns = 0;
       auto detect_rows = [&](int ready) {
         const int end = ready >= h ? h - kImageBorder : std::min(h - kImageBorder, ready - kRefineRowReach);
-        if (next_row >= end) return;
-        const Nanos t0 = monotonic_ns();
-        for (; next_row < end; ++next_row) detect_row(kn, params, mask, o, to_input, origin, threshold, w, next_row);
-        detect_ns += monotonic_ns() - t0;
+        if (next_row < end) {
+          const Nanos t0 = monotonic_ns();
+          for (; next_row < end; ++next_row) detect_row(kn, params, mask, o, to_input, origin, threshold, w, next_row);
+          detect_ns += monotonic_ns() - t0;
+        }
+        return ready >= h ? h : std::max(0, next_row - kRefineRowReach);  // the rows a search of next_row reads
       };
       // The DoG comes out of the same pass (one sweep over memory less); skipped octaves need no DoG.
-      if (o >= skip) {
-        blur_sweep(kn, o, first_blur, true, detect_rows);
-      } else {
-        blur_sweep(kn, o, first_blur, false, [](int) {});
-      }
+      const bool last_octave = o == wanted - 1;
+      const bool swept = o >= skip ? blur_sweep(kn, o, first_blur, true, last_octave, detect_rows)
+                                   : blur_sweep(kn, o, first_blur, false, last_octave, [h](int) { return h; });
+      if (!swept) return fail(Errc::internal, fmt("sift: scale-space sweep of octave %d stalled", o));
       if (o < skip) {
         timing_.scale_space += monotonic_ns() - t;
         continue;

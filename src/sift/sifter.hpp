@@ -24,6 +24,7 @@ struct SiftOptions {
   int threads = 1;                  // 1 = the calling thread only; n > 1 = a fixed pool of n-1 workers
   // Additions to the fixed contract:
   bool scalar_reference = false;  // run the scalar reference kernels instead of SIMD (tests)
+  bool whole_planes = false;  // keep every scale-space image whole, not as row rings (tests: same output, more memory)
 };
 
 // The largest job a Sifter must run without allocating (Sifter::reserve).
@@ -61,7 +62,7 @@ Status validate(const SiftOptions& options);
 // - Descriptors: 128 bytes, min(255, 512 v) of the normalised, 0.2-clamped, renormalised 4x4x8 histogram.
 // threads > 1 runs gradients, orientations and descriptors on a fixed pool created here (the scale space and the
 // extremum search stay on the calling thread); results are bit-identical for every thread count.
-// Memory: about 19 float images of the first octave's size (first_octave -1 doubles each side).
+// Memory: about 9 float images of the first octave's size (first_octave -1 doubles each side); see reserve().
 class Sifter {
  public:
   explicit Sifter(SiftOptions options = {});
@@ -79,10 +80,12 @@ class Sifter {
   // Start-up reservation: allocates every buffer process() needs for any CV_8UC1 image within `capacity` (any
   // aspect ratio), so that warm calls allocate nothing whatever the image size (the caller's `out` is its own: reserve
   // it too). Kept and redone by set_options(). Memory, in float planes of the first octave's area F (F = 4 x the
-  // input area with first_octave -1, else the input area): 3 scratch Gaussian (S + 3 if first_octave > 0), S x 4/3
-  // kept Gaussian layers (all octaves), S + 2 DoG and the input/up-sampled image, plus row padding and ~13 bytes per
-  // input pixel of keypoint candidates; with the defaults (S = 3) ~252 bytes per input pixel (measured: 77.4 MB for
-  // 640x480, first_octave -1; 24.3 MB with first_octave 0). Returns footprint_bytes().
+  // input area with first_octave -1, else the input area): S x 4/3 kept Gaussian layers (all octaves), 2 1/4 scratch
+  // Gaussian when there is more than one octave (S + 3 if first_octave > 0), the input image, row rings of a few
+  // dozen rows for the S + 2 DoG, the up-sampled input and the other scratch images (SiftOptions::whole_planes: whole
+  // planes), plus row padding and ~13 bytes per input pixel of keypoint candidates; with the defaults (S = 3) ~140
+  // bytes per input pixel (measured: 42.8 MB for 640x480, first_octave -1; 16.7 MB with first_octave 0; 11.7 MB
+  // with first_octave 0, octaves 1). Returns footprint_bytes().
   std::size_t reserve(const SiftCapacity& capacity);
   // Heap bytes the Sifter's buffers hold now.
   [[nodiscard]] std::size_t footprint_bytes() const;

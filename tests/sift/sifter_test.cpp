@@ -120,8 +120,9 @@ TEST(Kernels, SimdMatchesScalarReference) {
       EXPECT_LT(max_diff(da, db), 1e-3f);
       EXPECT_LT(max_diff(ga, gb), 1e-3f) << "sigma " << sigma << " size " << size;
     }
-    s.subtract(ga, ua, da);
-    v.subtract(ga, ua, db);
+    s.subtract_rows(ga, ua, da, 0, ga.height());
+    v.subtract_rows(ga, ua, db, 0, 5);  // in two bands, as the sweep makes them
+    v.subtract_rows(ga, ua, db, 5, ga.height());
     EXPECT_EQ(max_diff(da, db), 0.f);
     Plane da2, db2;
     s.downsample2x(ga, da2);
@@ -422,7 +423,8 @@ TEST(Sifter, ReservedSifterAllocatesNothingForAnyImageWithinItsCapacity) {
   struct Case {
     int first_octave, octaves, threads, max_keypoints;
   };
-  for (const Case c : {Case{-1, 0, 1, 0}, Case{-1, 1, 1, 0}, Case{0, 0, 2, 0}, Case{1, 2, 1, 0}, Case{-1, 0, 2, 40}}) {
+  for (const Case c : {Case{-1, 0, 1, 0}, Case{-1, 1, 1, 0}, Case{0, 0, 2, 0}, Case{0, 1, 1, 0}, Case{1, 2, 1, 0},
+                       Case{-1, 0, 2, 40}}) {
     SiftOptions o;
     o.first_octave = c.first_octave;
     o.octaves = c.octaves;
@@ -489,6 +491,55 @@ TEST(Sifter, BitIdenticalAcrossThreadCounts) {
   ASSERT_TRUE(pooled.set_options(SiftOptions{}));
   ASSERT_TRUE(pooled.process(img, again));
   EXPECT_EQ(one.descriptors, again.descriptors);
+}
+
+TEST(Sifter, RowRingsGiveTheSameOutputAsWholePlanes) {
+  // The sweep keeps the up-sampled input, the DoGs and the scratch Gaussian images as row rings; a ring row
+  // overwritten too early would change keypoints or descriptors. Kernel radii from sigma 0.6 to 8 and 1 to 10
+  // intervals set the ring sizes; short, tall and wide images put the rings at, above and below the image height.
+  struct Case {
+    int first_octave, octaves, intervals;
+    float sigma;
+    bool scalar;
+  };
+  const Case cases[] = {{-1, 0, 3, 1.6f, false}, {0, 1, 3, 1.6f, false},   {1, 0, 3, 1.6f, false},
+                        {0, 0, 1, 1.6f, false},  {-1, 0, 10, 1.6f, false}, {0, 2, 5, 8.f, false},
+                        {0, 1, 3, 0.6f, false},  {-1, 2, 3, 1.6f, true}};
+  const cv::Mat images[] = {textured(200, 150, 21), textured(48, 400, 22), textured(400, 40, 23)};
+  std::size_t compared = 0;
+  for (const Case& c : cases) {
+    SiftOptions o;
+    o.first_octave = c.first_octave;
+    o.octaves = c.octaves;
+    o.intervals = c.intervals;
+    o.sigma = c.sigma;
+    o.scalar_reference = c.scalar;
+    Sifter rings(o);
+    o.whole_planes = true;
+    Sifter whole(o);
+    SiftCapacity capacity;
+    capacity.max_width = 400;
+    capacity.max_height = 400;
+    EXPECT_LT(rings.reserve(capacity), whole.reserve(capacity)) << "the rings are in use";
+    for (const cv::Mat& img : images) {
+      Features a, b;
+      ASSERT_TRUE(rings.process(img, a));
+      ASSERT_TRUE(whole.process(img, b));
+      const std::string where = std::to_string(img.cols) + "x" + std::to_string(img.rows) + " first_octave " +
+                                std::to_string(c.first_octave) + " intervals " + std::to_string(c.intervals) +
+                                " sigma " + std::to_string(c.sigma);
+      ASSERT_EQ(a.size(), b.size()) << where;
+      EXPECT_EQ(a.descriptors, b.descriptors) << where;
+      for (std::size_t i = 0; i < a.size(); ++i) {
+        EXPECT_EQ(a.keypoints[i].x, b.keypoints[i].x) << where;
+        EXPECT_EQ(a.keypoints[i].y, b.keypoints[i].y) << where;
+        EXPECT_EQ(a.keypoints[i].sigma, b.keypoints[i].sigma) << where;
+        EXPECT_EQ(a.keypoints[i].angle, b.keypoints[i].angle) << where;
+      }
+      compared += a.size();
+    }
+  }
+  EXPECT_GT(compared, 1000u);
 }
 
 TEST(Sifter, ScalarReferenceAgreesWithSimd) {
