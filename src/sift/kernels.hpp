@@ -31,8 +31,9 @@ struct KernelScratch {
 };
 
 struct Kernels {
-  // dst = src (8-bit grey, `stride` bytes per row) as float 0..255.
-  void (*u8_to_float)(const std::uint8_t* src, std::ptrdiff_t stride, int width, int height, Plane& dst);
+  // Rows [y0, y1) of dst (already sized) = those of src (8-bit grey from row 0, `stride` bytes per row) as float
+  // 0..255. In row bands, so that the first blur can follow it in one sweep.
+  void (*u8_to_float_rows)(const std::uint8_t* src, std::ptrdiff_t stride, Plane& dst, int y0, int y1);
   // Rows [y0, y1) of the 2x up-sampled src into dst (already sized 2w x 2h), bilinear with aligned pixel centres:
   // dst(X) = src(X / 2 - 0.25), edges replicated. In row bands, so that the first blur can follow it in one sweep.
   void (*upsample2x_rows)(const Plane& src, Plane& dst, KernelScratch& scratch, int y0, int y1);

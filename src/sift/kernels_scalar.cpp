@@ -22,12 +22,11 @@ int reflect101(int i, int n) {
   return i;
 }
 
-void u8_to_float(const std::uint8_t* src, std::ptrdiff_t stride, int width, int height, Plane& dst) {
-  dst.resize(width, height);
-  for (int y = 0; y < height; ++y) {
+void u8_to_float_rows(const std::uint8_t* src, std::ptrdiff_t stride, Plane& dst, int y0, int y1) {
+  for (int y = y0; y < y1; ++y) {
     const std::uint8_t* s = src + y * stride;
     float* d = dst.row(y);
-    for (int x = 0; x < width; ++x) d[x] = static_cast<float>(s[x]);
+    for (int x = 0; x < dst.width(); ++x) d[x] = static_cast<float>(s[x]);
   }
 }
 
@@ -168,15 +167,9 @@ float atan2_positive(float y, float x) {
 }
 
 const Kernels& scalar_kernels() {
-  static constexpr Kernels kScalar{u8_to_float,
-                                   upsample2x_rows,
-                                   downsample2x,
-                                   gaussian_blur,
-                                   subtract_rows,
-                                   find_extrema_row,
-                                   find_extrema_layers_row,
-                                   descriptor_accumulate,
-                                   orientation_histogram_scalar,
+  static constexpr Kernels kScalar{u8_to_float_rows,        upsample2x_rows,       downsample2x,
+                                   gaussian_blur,           subtract_rows,         find_extrema_row,
+                                   find_extrema_layers_row, descriptor_accumulate, orientation_histogram_scalar,
                                    gaussian_blur_rows};
   return kScalar;
 }

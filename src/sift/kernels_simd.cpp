@@ -27,13 +27,13 @@ inline int Reflect101(int i, int n) {
   return i;
 }
 
-void U8ToFloat(const std::uint8_t* src, std::ptrdiff_t stride, int width, int height, Plane& dst) {
+void U8ToFloatRows(const std::uint8_t* src, std::ptrdiff_t stride, Plane& dst, int y0, int y1) {
   const hn::ScalableTag<float> d;
   const hn::Rebind<std::int32_t, decltype(d)> di;
   const hn::Rebind<std::uint8_t, decltype(d)> du8;
   const int n = static_cast<int>(hn::Lanes(d));
-  dst.resize(width, height);
-  for (int y = 0; y < height; ++y) {
+  const int width = dst.width();
+  for (int y = y0; y < y1; ++y) {
     const std::uint8_t* s = src + y * stride;
     float* o = dst.row(y);
     int x = 0;
@@ -671,7 +671,7 @@ HWY_AFTER_NAMESPACE();
 #if HWY_ONCE
 namespace rangesift::sift {
 
-HWY_EXPORT(U8ToFloat);
+HWY_EXPORT(U8ToFloatRows);
 HWY_EXPORT(Upsample2xRows);
 HWY_EXPORT(Downsample2x);
 HWY_EXPORT(GaussianBlur);
@@ -685,8 +685,8 @@ HWY_EXPORT(OrientationHistogram);
 namespace {
 // Thin wrappers: HWY_DYNAMIC_DISPATCH resolves the best compiled target for
 // this CPU on first use.
-void u8_to_float(const std::uint8_t* src, std::ptrdiff_t stride, int width, int height, Plane& dst) {
-  HWY_DYNAMIC_DISPATCH(U8ToFloat)(src, stride, width, height, dst);
+void u8_to_float_rows(const std::uint8_t* src, std::ptrdiff_t stride, Plane& dst, int y0, int y1) {
+  HWY_DYNAMIC_DISPATCH(U8ToFloatRows)(src, stride, dst, y0, y1);
 }
 void upsample2x_rows(const Plane& src, Plane& dst, KernelScratch& scratch, int y0, int y1) {
   HWY_DYNAMIC_DISPATCH(Upsample2xRows)(src, dst, scratch, y0, y1);
@@ -721,7 +721,7 @@ void orientation_histogram(const Plane& img, const OrientationWindow& win, float
 
 const Kernels& simd_kernels() {
   static constexpr Kernels kSimd{
-      u8_to_float,      upsample2x_rows,         downsample2x,          gaussian_blur,         subtract_rows,
+      u8_to_float_rows, upsample2x_rows,         downsample2x,          gaussian_blur,         subtract_rows,
       find_extrema_row, find_extrema_layers_row, descriptor_accumulate, orientation_histogram, gaussian_blur_rows};
   return kSimd;
 }

@@ -103,7 +103,6 @@ class Sifter::Impl {
     const int up = opt_.first_octave < 0 ? 2 : 1;
     const std::size_t px0 = px * static_cast<std::size_t>(up * up);
     const int w0 = c.max_width * up, h0 = c.max_height * up;
-    input_.reserve(Plane::capacity_for(px, c.max_height));
     const int skip = skipped_octaves();
     // Octave o is (w0 >> o) x (h0 >> o); the octave count follows the shorter side, at most sqrt of the area.
     const int min_side = std::min({w0, h0, static_cast<int>(std::sqrt(static_cast<double>(px0)))});
@@ -115,6 +114,10 @@ class Sifter::Impl {
     const bool rings = !opt_.whole_planes;
     auto ring = [&](int rows) { return rings ? Plane::ring_capacity_for(w0, rows) : whole; };
     const int s = opt_.intervals;
+    // The float input: a ring unless the up-sampling reads it.
+    input_.reserve(up == 2 || !rings
+                       ? Plane::capacity_for(px, c.max_height)
+                       : Plane::ring_capacity_for(c.max_width, image_ring_rows(initial_kernel_.radius())));
     if (up == 2) upsampled_.reserve(ring(image_ring_rows(initial_kernel_.radius())));
     // Image 0: a ring in octave 0, decimated whole into the later ones.
     gauss_[0].reserve(
@@ -198,19 +201,20 @@ class Sifter::Impl {
   // made as soon as the rows of image i - 1 within its kernel radius exist, so each blur reads rows the previous one
   // has just written (still in cache) instead of streaming whole images through memory. Same arithmetic per pixel
   // as whole-image blurs. first = 0 (octave 0) starts from the input: image 0 is its initial blur, of the up-sampled
-  // input with first_octave < 0, whose rows the sweep makes too. first = 3 with the DoG: DoGs 0 and 1 are made from
-  // the (decimated, complete) images 0..2 as well.
+  // input with first_octave < 0, whose rows the sweep makes too; `grey`, if given, is converted into input_ in the
+  // sweep as well. first = 3 with the DoG: DoGs 0 and 1 are made from the (decimated, complete) images 0..2.
   // Images that nothing reads after the sweep are rings (Plane::resize_ring) of a few dozen rows, which stay in
-  // cache: the up-sampled input, image 0 of octave 0, the DoGs, and images S+1, S+2 of the last octave. A stage never
+  // cache: the float input and up-sampled input, image 0 of octave 0, the DoGs, and images S+1, S+2 of the last
+  // octave (process() makes input_ a ring when the sweep converts it). A stage never
   // writes a ring row that a later stage or the extremum search still has to read: it waits for them (the ring sizes
   // above let it run ahead as far as the sweep needs).
   // After each step, on_band(ready) is told how many rows of every DoG exist (of the last image without the DoG);
   // it runs the extremum search on them and returns the first DoG row it may still read.
   // Returns false only if the sweep stalls, which the ring sizes rule out (an internal error).
   template <class OnBand>
-  [[nodiscard]] bool blur_sweep(const Kernels& kn, int o, int first, bool with_dog, bool last_octave,
-                                OnBand&& on_band) {
-    enum class Kind : std::uint8_t { upsample, blur, subtract };
+  [[nodiscard]] bool blur_sweep(const Kernels& kn, int o, int first, const cv::Mat* grey, bool with_dog,
+                                bool last_octave, OnBand&& on_band) {
+    enum class Kind : std::uint8_t { convert, upsample, blur, subtract };
     struct Stage {
       Kind kind;
       const Plane* src;   // subtract: a of a - b
@@ -232,6 +236,10 @@ class Sifter::Impl {
       w = input_.width();
       h = input_.height();
       int source = -1;
+      if (grey != nullptr) {
+        stages[static_cast<std::size_t>(count++)] = {Kind::convert, nullptr, nullptr, &input_, nullptr, nullptr, -1, 0};
+        source = count - 1;
+      }
       if (opt_.first_octave < 0) {
         w *= 2;
         h *= 2;
@@ -239,7 +247,7 @@ class Sifter::Impl {
         stages[static_cast<std::size_t>(count++)] = {Kind::upsample, &input_, nullptr, &upsampled_,
                                                      nullptr,        nullptr, -1,      0};
         src = &upsampled_;
-        source = 0;
+        source = count - 1;
       }
       ring(octave_image(o, 0), image_ring_rows(layer_radius(1)));
       stages[static_cast<std::size_t>(count++)] = {Kind::blur,       src,     nullptr, &octave_image(o, 0),
@@ -302,6 +310,10 @@ class Sifter::Impl {
         if (dog != nullptr && dog->ring_rows() < h) limit = std::min(limit, dog_needed + dog->ring_rows());
         if (limit <= done[uk]) continue;
         switch (st.kind) {
+          case Kind::convert:
+            kn.u8_to_float_rows(grey->ptr<std::uint8_t>(0), static_cast<std::ptrdiff_t>(grey->step[0]), *st.dst,
+                                done[uk], limit);
+            break;
           case Kind::upsample:
             kn.upsample2x_rows(*st.src, *st.dst, scratch_, done[uk], limit);
             break;
@@ -407,8 +419,15 @@ class Sifter::Impl {
       cv::cvtColor(image, grey_, cv::COLOR_BGR2GRAY);
       grey = &grey_;
     }
-    kn.u8_to_float(grey->ptr<std::uint8_t>(0), static_cast<std::ptrdiff_t>(grey->step[0]), grey->cols, grey->rows,
-                   input_);
+    // Converted in octave 0's sweep, into a ring the initial blur reads, unless the up-sampling reads it (in bands of
+    // half the rows: whole, now).
+    const bool convert_in_sweep = opt_.first_octave >= 0;
+    input_.resize_ring(grey->cols, grey->rows,
+                       convert_in_sweep && !opt_.whole_planes ? image_ring_rows(initial_kernel_.radius()) : grey->rows);
+    if (!convert_in_sweep) {
+      kn.u8_to_float_rows(grey->ptr<std::uint8_t>(0), static_cast<std::ptrdiff_t>(grey->step[0]), input_, 0,
+                          grey->rows);
+    }
     const int base_octave = std::min(opt_.first_octave, 0);
     // Up-sampled pixel X is input pixel X / 2 - 0.25 (aligned pixel centres), and every octave inherits that.
     const float origin = base_octave < 0 ? -0.25f : 0.f;
@@ -462,8 +481,10 @@ class Sifter::Impl {
       };
       // The DoG comes out of the same pass (one sweep over memory less); skipped octaves need no DoG.
       const bool last_octave = o == wanted - 1;
-      const bool swept = o >= skip ? blur_sweep(kn, o, first_blur, true, last_octave, detect_rows)
-                                   : blur_sweep(kn, o, first_blur, false, last_octave, [h](int) { return h; });
+      const cv::Mat* to_convert = o == 0 && convert_in_sweep ? grey : nullptr;
+      const bool swept = o >= skip
+                             ? blur_sweep(kn, o, first_blur, to_convert, true, last_octave, detect_rows)
+                             : blur_sweep(kn, o, first_blur, to_convert, false, last_octave, [h](int) { return h; });
       if (!swept) return fail(Errc::internal, fmt("sift: scale-space sweep of octave %d stalled", o));
       if (o < skip) {
         timing_.scale_space += monotonic_ns() - t;

@@ -92,8 +92,10 @@ TEST(Kernels, SimdMatchesScalarReference) {
   for (cv::Size size : {cv::Size(37, 23), cv::Size(16, 16), cv::Size(200, 131)}) {
     cv::Mat img = textured(size.width, size.height, 3);
     Plane a, b;
-    s.u8_to_float(img.ptr<std::uint8_t>(0), static_cast<std::ptrdiff_t>(img.step[0]), img.cols, img.rows, a);
-    v.u8_to_float(img.ptr<std::uint8_t>(0), static_cast<std::ptrdiff_t>(img.step[0]), img.cols, img.rows, b);
+    a.resize(img.cols, img.rows);
+    s.u8_to_float_rows(img.ptr<std::uint8_t>(0), static_cast<std::ptrdiff_t>(img.step[0]), a, 0, img.rows);
+    b.resize(img.cols, img.rows);
+    v.u8_to_float_rows(img.ptr<std::uint8_t>(0), static_cast<std::ptrdiff_t>(img.step[0]), b, 0, img.rows);
     auto max_diff = [](const Plane& p, const Plane& q) {
       float m = 0;
       EXPECT_EQ(p.width(), q.width());
@@ -152,7 +154,8 @@ TEST(Kernels, ExtremaSimdMatchesScalar) {
   const Kernels& v = simd_kernels();
   for (int i = 0; i < 3; ++i) {
     cv::Mat f = textured(97, 61, 20 + static_cast<unsigned>(i));
-    s.u8_to_float(f.ptr<std::uint8_t>(0), static_cast<std::ptrdiff_t>(f.step[0]), f.cols, f.rows, p[i]);
+    p[i].resize(f.cols, f.rows);
+    s.u8_to_float_rows(f.ptr<std::uint8_t>(0), static_cast<std::ptrdiff_t>(f.step[0]), p[i], 0, f.rows);
     for (int y = 0; y < 61; ++y)
       for (int x = 0; x < 97; ++x) p[i].row(y)[x] -= 127.f;
   }
@@ -175,7 +178,8 @@ TEST(Kernels, ExtremaOfAllLayersSimdMatchesScalarPerLayer) {
   const Kernels& v = simd_kernels();
   for (int i = 0; i < 6; ++i) {
     cv::Mat f = textured(83, 47, 40 + static_cast<unsigned>(i));
-    s.u8_to_float(f.ptr<std::uint8_t>(0), static_cast<std::ptrdiff_t>(f.step[0]), f.cols, f.rows, p[i]);
+    p[i].resize(f.cols, f.rows);
+    s.u8_to_float_rows(f.ptr<std::uint8_t>(0), static_cast<std::ptrdiff_t>(f.step[0]), p[i], 0, f.rows);
     for (int y = 0; y < 47; ++y)
       for (int x = 0; x < 83; ++x) p[i].row(y)[x] -= 127.f;
   }
@@ -200,7 +204,8 @@ TEST(Kernels, DescriptorHistogramSimdMatchesScalar) {
   cv::Mat img = textured(120, 90, 5);
   Plane f;
   const Kernels& s = scalar_kernels();
-  s.u8_to_float(img.ptr<std::uint8_t>(0), static_cast<std::ptrdiff_t>(img.step[0]), img.cols, img.rows, f);
+  f.resize(img.cols, img.rows);
+  s.u8_to_float_rows(img.ptr<std::uint8_t>(0), static_cast<std::ptrdiff_t>(img.step[0]), f, 0, img.rows);
   DescriptorScratch scratch;
   std::mt19937 rng(7);
   std::uniform_real_distribution<float> ux(2.f, 117.f), uy(2.f, 87.f), us(1.6f, 6.f), ua(0.f, 6.2831f);
@@ -233,7 +238,8 @@ TEST(Kernels, OrientationHistogramSimdMatchesScalar) {
   cv::Mat img = textured(150, 110, 9);
   Plane f;
   const Kernels& s = scalar_kernels();
-  s.u8_to_float(img.ptr<std::uint8_t>(0), static_cast<std::ptrdiff_t>(img.step[0]), img.cols, img.rows, f);
+  f.resize(img.cols, img.rows);
+  s.u8_to_float_rows(img.ptr<std::uint8_t>(0), static_cast<std::ptrdiff_t>(img.step[0]), f, 0, img.rows);
   std::mt19937 rng(3);
   std::uniform_int_distribution<int> ur(0, 109), uc(0, 149), urad(1, kMaxOrientationRadius);
   float wtab[2 * kMaxOrientationRadius + 1 + Plane::kAlign] = {};
@@ -267,7 +273,8 @@ TEST(Kernels, BlurInRowBandsEqualsWholeImageBlur) {
   for (const Kernels* k : {&scalar_kernels(), &simd_kernels()}) {
     Plane src, whole, whole_dog, banded, banded_dog;
     KernelScratch scratch;
-    k->u8_to_float(img.ptr<std::uint8_t>(0), static_cast<std::ptrdiff_t>(img.step[0]), img.cols, img.rows, src);
+    src.resize(img.cols, img.rows);
+    k->u8_to_float_rows(img.ptr<std::uint8_t>(0), static_cast<std::ptrdiff_t>(img.step[0]), src, 0, img.rows);
     const GaussKernel kernel = make_gauss_kernel(2.7);
     k->gaussian_blur(src, whole, kernel, scratch, &whole_dog);
     banded.resize(src.width(), src.height());
