@@ -81,11 +81,11 @@ class Sifter {
   // aspect ratio), so that warm calls allocate nothing whatever the image size (the caller's `out` is its own: reserve
   // it too). Kept and redone by set_options(). Memory, in float planes of the first octave's area F (F = 4 x the
   // input area with first_octave -1, else the input area): S x 4/3 kept Gaussian layers (all octaves), 2 1/4 scratch
-  // Gaussian when there is more than one octave (S + 3 if first_octave > 0), the input image, row rings of a few
-  // dozen rows for the S + 2 DoG, the up-sampled input and the other scratch images (SiftOptions::whole_planes: whole
-  // planes), plus row padding and ~13 bytes per input pixel of keypoint candidates; with the defaults (S = 3) ~140
-  // bytes per input pixel (measured: 42.8 MB for 640x480, first_octave -1; 16.7 MB with first_octave 0; 11.7 MB
-  // with first_octave 0, octaves 1). Returns footprint_bytes().
+  // Gaussian when there is more than one octave (S + 3 if first_octave > 0), the float input (first_octave -1), row
+  // rings of a few dozen rows for the S + 2 DoG, the float or up-sampled input and the other scratch images
+  // (SiftOptions::whole_planes: whole planes), plus row padding and ~13 bytes per input pixel of keypoint candidates;
+  // with the defaults (S = 3) ~140 bytes per input pixel (measured: 42.8 MB for 640x480, first_octave -1; 15.4 MB
+  // with first_octave 0; 10.4 MB with first_octave 0, octaves 1). Returns footprint_bytes().
   std::size_t reserve(const SiftCapacity& capacity);
   // Heap bytes the Sifter's buffers hold now.
   [[nodiscard]] std::size_t footprint_bytes() const;
