@@ -1037,8 +1037,8 @@ Result<std::unique_ptr<Pipeline>> Pipeline::create(const config::Config& cfg, Ta
   // The largest SIFT job: a segment fits its job slot (job_px bytes) and is at most as tall as the colour frame (cut
   // from it, or shrunk; an upscaled one may be taller and then grows the worker's buffers once, counted). Each worker
   // reserves for it at start-up: ~140 bytes per job_px pixel with first_octave = -1 (42.8 MB per worker for
-  // 640x480), about 40 % of that with first_octave = 0; daemon.max_segment_px caps it (rangesift.toml). Mapped, touched
-  // only by segments that large.
+  // 640x480), about a third of that with first_octave = 0; daemon.max_segment_px caps it (rangesift.toml). Mapped,
+  // touched only by segments that large.
   m.sift_capacity.max_height = std::max(1, m.colour.config.settings.height);
   m.sift_capacity.max_width = std::max(1, m.colour.config.settings.width);
   if (cfg.rescale.enabled && cfg.rescale.allow_upscale) {
