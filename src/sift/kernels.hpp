@@ -23,6 +23,10 @@ GaussKernel make_gauss_kernel(double sigma);
 
 // Output rows per step of the SIMD blur (KernelScratch::row holds this many padded rows).
 inline constexpr int kBlurRowGroup = 4;
+// Columns on each side of the SIMD blur's row buffer: the radius, and at least this many, so that the buffer's
+// columns start on a 64-byte boundary for the AVX-512 horizontal pass (its rows are 64-byte aligned).
+inline constexpr int kBlurMinPad = 16;
+[[nodiscard]] constexpr int blur_pad(int radius) { return radius > kBlurMinPad ? radius : kBlurMinPad; }
 
 // Scratch a kernel call may use; owned by the caller so warm calls allocate
 // nothing.

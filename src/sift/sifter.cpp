@@ -138,9 +138,9 @@ class Sifter::Impl {
     }
     int radius = initial_kernel_.radius();
     for (const GaussKernel& k : layer_kernels_) radius = std::max(radius, k.radius());
-    // Blur: kBlurRowGroup rows of w + 2 r + lanes; up-sampling: one of w + 2 + lanes (lanes <= kAlign).
+    // Blur: kBlurRowGroup rows of w + 2 blur_pad(r) + lanes; up-sampling: one of w + 2 + lanes (lanes <= kAlign).
     scratch_.row.reserve(Plane::capacity_for(
-        static_cast<std::size_t>(w0 + 2 * radius + 2 + Plane::kAlign) * kBlurRowGroup, kBlurRowGroup));
+        static_cast<std::size_t>(w0 + 2 * blur_pad(radius) + 2 + Plane::kAlign) * kBlurRowGroup, kBlurRowGroup));
     // Refined keypoints have sigma < sigma0 * 2^((S + 1.5) / S) octave pixels (layer <= S, |offset| < 1.5).
     const float max_scale =
         opt_.sigma * std::pow(2.f, (static_cast<float>(opt_.intervals) + 1.5f) / static_cast<float>(opt_.intervals));

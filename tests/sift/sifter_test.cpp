@@ -115,8 +115,11 @@ TEST(Kernels, SimdMatchesScalarReference) {
     v.upsample2x_rows(a, ub, sa0, 7, ub.height());
     EXPECT_EQ(max_diff(ua, ub), 0.f);
     KernelScratch sa, sb;
-    for (double sigma : {0.8, 1.6, 3.1}) {
+    // Every radius 1..17 (radius = 4 sigma): AVX-512 takes its aligned horizontal pass up to 15.
+    for (int radius = 1; radius <= 17; ++radius) {
+      const double sigma = radius / 4.0;
       const GaussKernel k = make_gauss_kernel(sigma);
+      ASSERT_EQ(k.radius(), radius);
       s.gaussian_blur(ua, ga, k, sa, &da);
       v.gaussian_blur(ua, gb, k, sb, &db);
       EXPECT_LT(max_diff(da, db), 1e-3f);
