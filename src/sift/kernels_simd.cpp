@@ -452,21 +452,36 @@ void FindExtremaLayersRow(const Plane* dog, int layers, int y, int x0, int x1, f
   const auto thr = hn::Set(d, threshold);
   const auto zero = hn::Zero(d);
   alignas(64) float flags[64];  // up to 2048-bit vectors
-  for (int x = x0; x < x1; x += n) {
-    const auto in_range = hn::FirstN(d, static_cast<std::size_t>(x1 - x));
-    auto plane_max = [&](int p, auto& hi, auto& lo) {
-      const float* rows[3] = {dog[p].row(y - 1) + x, dog[p].row(y) + x, dog[p].row(y + 1) + x};
-      hi = hn::Max(hn::LoadU(d, rows[1] - 1), hn::LoadU(d, rows[1] + 1));
-      lo = hn::Min(hn::LoadU(d, rows[1] - 1), hn::LoadU(d, rows[1] + 1));
-      const auto c = hn::LoadU(d, rows[1]);
-      hi = hn::Max(hi, c);
-      lo = hn::Min(lo, c);
-      for (int r : {0, 2}) {
-        for (int dx = -1; dx <= 1; ++dx) {
-          const auto a = hn::LoadU(d, rows[r] + dx);
-          hi = hn::Max(hi, a);
-          lo = hn::Min(lo, a);
-        }
+  using V = hn::VFromD<decltype(d)>;
+#if HWY_ARCH_X86 && HWY_TARGET <= HWY_AVX3
+  // From a 16-aligned column: each row's x - 1 and x + 1 neighbours come from aligned vectors by valignd (as the
+  // blur's horizontal pass) instead of loads that straddle cache lines. Lanes left of x0 are masked out.
+  const int start = x0 / n * n;
+  auto row3 = [&](const float* p, V& left, V& centre, V& right) {
+    centre = hn::Load(d, p);
+    left = V{ShiftedLeft<1>(hn::Load(d, p - n).raw, centre.raw)};
+    right = V{ShiftedRight<1>(centre.raw, hn::Load(d, p + n).raw)};
+  };
+#else
+  const int start = x0;
+  auto row3 = [&](const float* p, V& left, V& centre, V& right) {
+    left = hn::LoadU(d, p - 1);
+    centre = hn::LoadU(d, p);
+    right = hn::LoadU(d, p + 1);
+  };
+#endif
+  for (int x = start; x < x1; x += n) {
+    auto in_range = hn::FirstN(d, static_cast<std::size_t>(x1 - x));
+    if (x < x0) in_range = hn::AndNot(hn::FirstN(d, static_cast<std::size_t>(x0 - x)), in_range);
+    auto plane_max = [&](int p, V& hi, V& lo) {
+      V l, c, r;
+      row3(dog[p].row(y) + x, l, c, r);
+      hi = hn::Max(hn::Max(l, r), c);
+      lo = hn::Min(hn::Min(l, r), c);
+      for (int dy : {-1, 1}) {
+        row3(dog[p].row(y + dy) + x, l, c, r);
+        hi = hn::Max(hi, hn::Max(hn::Max(l, c), r));
+        lo = hn::Min(lo, hn::Min(hn::Min(l, c), r));
       }
     };
     auto hi0 = zero, lo0 = zero, hi1 = zero, lo1 = zero, hi2 = zero, lo2 = zero;
