@@ -68,12 +68,12 @@ class Plane {
   [[nodiscard]] static constexpr std::ptrdiff_t stride_for(int width) noexcept {
     return (static_cast<std::ptrdiff_t>(width) + kAlign - 1) / kAlign * kAlign + kAlign;
   }
-  // Rows a ring of at least `rows` holds in an image of `height` rows: a power of two, or the height.
   [[nodiscard]] static constexpr int power_of_two_at_least(int rows) noexcept {
     int held = 1;
     while (held < rows) held *= 2;
     return held;
   }
+  // Rows a ring of at least `rows` holds in an image of `height` rows: a power of two, or the height.
   [[nodiscard]] static constexpr int ring_size(int height, int rows) noexcept {
     return rows >= height ? height : std::min(power_of_two_at_least(rows), height);
   }
