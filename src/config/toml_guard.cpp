@@ -42,10 +42,18 @@ bool starts(std::string_view text, std::size_t i, std::string_view what) noexcep
   return text.substr(i, what.size()) == what;
 }
 
+// Where a quote opens a string for toml++: at a key or value start, i.e. after a line start, '=', '[', ',', '{' or a
+// dotted key's '.' (spaces aside). Elsewhere it sits inside a bare token (invalid TOML), and toml++'s value scanner
+// reads on past it, through what would look like a string's contents (the fuzzer's fourth find).
+constexpr bool opens_string_after(char prev) noexcept {
+  return prev == '\n' || prev == '=' || prev == '[' || prev == ',' || prev == '{' || prev == '.';
+}
+
 }  // namespace
 
 Status check_toml_text(std::string_view text, const std::string& name) {
   Where where = Where::bare;
+  char prev = '\n';       // the last character outside strings and comments, spaces aside
   bool trimming = false;  // after a line-ending backslash in a multi-line basic string: toml++ skips whitespace
   int line = 1, column = 1;
   for (std::size_t i = 0; i < text.size();) {
@@ -64,21 +72,24 @@ Status check_toml_text(std::string_view text, const std::string& name) {
       const bool space = ch == ' ' || ch == '\t' || ch == '\r' || ch == '\n';
       if (trimming && !space) trimming = false;
       switch (where) {
-        case Where::bare:
+        case Where::bare: {
+          const bool opens = opens_string_after(prev);
           if (ch == '#') {
             where = Where::comment;
-          } else if (starts(text, i, R"(""")")) {
+          } else if (opens && starts(text, i, R"(""")")) {
             where = Where::ml_basic, len = 3;
-          } else if (starts(text, i, "'''")) {
+          } else if (opens && starts(text, i, "'''")) {
             where = Where::ml_literal, len = 3;
-          } else if (ch == '"') {
+          } else if (opens && ch == '"') {
             where = Where::basic;
-          } else if (ch == '\'') {
+          } else if (opens && ch == '\'') {
             where = Where::literal;
           }
+          if (ch == '\n' || !space) prev = ch;
           break;
+        }
         case Where::comment:
-          if (ch == '\n') where = Where::bare;
+          if (ch == '\n') where = Where::bare, prev = '\n';
           break;
         case Where::basic:
           if (ch == '\\' && i + 1 < text.size() && text[i + 1] != '\n') {

@@ -35,6 +35,19 @@ TEST(TomlGuard, NonAsciiInStringsAndCommentsIsFine) {
   EXPECT_TRUE(check_toml_text("k = 1\n\xc2\xa0", "f.toml"));  // U+00A0 itself is whitespace toml++ knows
 }
 
+// A quote inside a bare token (after "-5[") opens no string for toml++: its value scanner reads on past it, so a
+// U+03CC further on reaches the same unreachable branch (the fuzzer's fourth find).
+TEST(TomlGuard, AQuoteInsideABareTokenOpensNoString) {
+  constexpr std::string_view kFind = "toff2 = -5[seoY__NSt6localez:x\"oe\x01``\xcf\x8c`_kx.\"";
+  auto st = check_toml_text(kFind, "f.toml");
+  ASSERT_FALSE(st);
+  EXPECT_EQ(st.error().message(), "f.toml:1:37: character U+03CC outside a string or comment");
+  EXPECT_FALSE(check_toml_text("k = 5\"\xcf\x8c\"\n", "f.toml"));
+  // Quotes at a key or value start still open strings, also after a comment or on the next line of an array.
+  EXPECT_TRUE(check_toml_text("a = 1 # x\n\"\xcf\x8c\" = 2\nb = [\n  \"\xcf\x8c\",  # y\n  '\xcf\x8c'\n]\n", "f.toml"));
+  EXPECT_TRUE(check_toml_text("t = {k=\"\xcf\x8c\"}\nd.\"\xcf\x8c\" = 1\n[\"\xcf\x8c\"]\n", "f.toml"));
+}
+
 TEST(TomlGuard, ALineEndingBackslashSkipsWhitespaceUpToTheNextCharacter) {
   auto st = check_toml_text("a = 1\nml = \"\"\"x \\\n   \xd0\x96\"\"\"\n", "f.toml");
   ASSERT_FALSE(st);
