@@ -204,10 +204,10 @@ class Sifter::Impl {
   // input with first_octave < 0, whose rows the sweep makes too; `grey`, if given, is converted into input_ in the
   // sweep as well. first = 3 with the DoG: DoGs 0 and 1 are made from the (decimated, complete) images 0..2.
   // Images that nothing reads after the sweep are rings (Plane::resize_ring) of a few dozen rows, which stay in
-  // cache: the float input and up-sampled input, image 0 of octave 0, the DoGs, and images S+1, S+2 of the last
-  // octave (process() makes input_ a ring when the sweep converts it). A stage never
-  // writes a ring row that a later stage or the extremum search still has to read: it waits for them (the ring sizes
-  // above let it run ahead as far as the sweep needs).
+  // cache: the float input (process() makes it a ring when the sweep converts it), the up-sampled input, image 0 of
+  // octave 0, the DoGs, and images S+1, S+2 of the last octave. A stage never writes a ring row that a later stage
+  // or the extremum search still has to read: it waits for them (the ring sizes above let it run ahead as far as the
+  // sweep needs).
   // After each step, on_band(ready) is told how many rows of every DoG exist (of the last image without the DoG);
   // it runs the extremum search on them and returns the first DoG row it may still read.
   // Returns false only if the sweep stalls, which the ring sizes rule out (an internal error).
@@ -419,8 +419,8 @@ class Sifter::Impl {
       cv::cvtColor(image, grey_, cv::COLOR_BGR2GRAY);
       grey = &grey_;
     }
-    // Converted in octave 0's sweep, into a ring the initial blur reads, unless the up-sampling reads it (in bands of
-    // half the rows: whole, now).
+    // With first_octave >= 0 the grey image is converted in octave 0's sweep, into a ring the initial blur reads. The
+    // up-sampling reads its source at half its own row rate, which the sweep's stages do not model: converted whole.
     const bool convert_in_sweep = opt_.first_octave >= 0;
     input_.resize_ring(grey->cols, grey->rows,
                        convert_in_sweep && !opt_.whole_planes ? image_ring_rows(initial_kernel_.radius()) : grey->rows);
