@@ -504,7 +504,7 @@ TEST(Sifter, BitIdenticalAcrossThreadCounts) {
 }
 
 TEST(Sifter, RowRingsGiveTheSameOutputAsWholePlanes) {
-  // The sweep keeps the up-sampled input, the DoGs and the scratch Gaussian images as row rings; a ring row
+  // The sweep keeps the float and up-sampled input, the DoGs and the scratch Gaussian images as row rings; a ring row
   // overwritten too early would change keypoints or descriptors. Kernel radii from sigma 0.6 to 8 and 1 to 10
   // intervals set the ring sizes; short, tall and wide images put the rings at, above and below the image height.
   struct Case {
