@@ -62,7 +62,8 @@ Status validate(const SiftOptions& options);
 // - Descriptors: 128 bytes, min(255, 512 v) of the normalised, 0.2-clamped, renormalised 4x4x8 histogram.
 // threads > 1 runs gradients, orientations and descriptors on a fixed pool created here (the scale space and the
 // extremum search stay on the calling thread); results are bit-identical for every thread count.
-// Memory: about 9 float images of the first octave's size (first_octave -1 doubles each side); see reserve().
+// Memory: about 9 float images of the first octave's size with first_octave -1 (which doubles each side), about 12
+// with first_octave 0 (the candidate buffers weigh more there); see reserve().
 class Sifter {
  public:
   explicit Sifter(SiftOptions options = {});
