@@ -223,7 +223,8 @@ class Sifter::Impl {
       const GaussKernel* kernel;
       Plane* dog;  // blur: its DoG too, or nullptr
       int source;  // the stage making src, or -1 if src is complete
-      int radius;  // source rows read either side of an output row
+      // Source rows read either side of an output row.
+      [[nodiscard]] int radius() const { return kernel != nullptr ? kernel->radius() : 0; }
     };
     std::array<Stage, 20> stages{};
     int count = 0;
@@ -237,7 +238,7 @@ class Sifter::Impl {
       h = input_.height();
       int source = -1;
       if (grey != nullptr) {
-        stages[static_cast<std::size_t>(count++)] = {Kind::convert, nullptr, nullptr, &input_, nullptr, nullptr, -1, 0};
+        stages[static_cast<std::size_t>(count++)] = {Kind::convert, nullptr, nullptr, &input_, nullptr, nullptr, -1};
         source = count - 1;
       }
       if (opt_.first_octave < 0) {
@@ -245,13 +246,13 @@ class Sifter::Impl {
         h *= 2;
         ring(upsampled_, image_ring_rows(initial_kernel_.radius()));
         stages[static_cast<std::size_t>(count++)] = {Kind::upsample, &input_, nullptr, &upsampled_,
-                                                     nullptr,        nullptr, -1,      0};
+                                                     nullptr,        nullptr, -1};
         src = &upsampled_;
         source = count - 1;
       }
       ring(octave_image(o, 0), image_ring_rows(layer_radius(1)));
       stages[static_cast<std::size_t>(count++)] = {Kind::blur,       src,     nullptr, &octave_image(o, 0),
-                                                   &initial_kernel_, nullptr, source,  initial_kernel_.radius()};
+                                                   &initial_kernel_, nullptr, source};
     } else {
       w = octave_image(o, first - 1).width();
       h = octave_image(o, first - 1).height();
@@ -260,7 +261,7 @@ class Sifter::Impl {
           Plane& dog = dog_[static_cast<std::size_t>(i)];
           ring(dog, dog_ring_rows(0));
           stages[static_cast<std::size_t>(count++)] = {
-              Kind::subtract, &octave_image(o, i + 1), &octave_image(o, i), &dog, nullptr, nullptr, -1, 0};
+              Kind::subtract, &octave_image(o, i + 1), &octave_image(o, i), &dog, nullptr, nullptr, -1};
         }
       }
     }
@@ -281,7 +282,7 @@ class Sifter::Impl {
       const int source = i > first ? count - 1 : -1;  // image i - 1 made by the previous stage, or complete
       stages[static_cast<std::size_t>(count++)] = {
           Kind::blur, &octave_image(o, i - 1), nullptr, &dst, &layer_kernels_[static_cast<std::size_t>(i - 1)], dog,
-          source,     layer_radius(i)};
+          source};
     }
     std::array<int, 20> done{};  // rows made so far, per stage
     int dog_needed = 0;          // first DoG row the extremum search may still read
@@ -295,14 +296,14 @@ class Sifter::Impl {
         if (st.source >= 0) {
           // Output row y reads source rows up to y + radius (and reflected rows below the radius at the top).
           const int made = done[static_cast<std::size_t>(st.source)];
-          limit = made >= h ? h : std::max(0, made - st.radius);
+          limit = made >= h ? h : std::max(0, made - st.radius());
         }
         // Ring rows still to be read are not overwritten.
         if (st.dst->ring_rows() < h) {
           for (int c = k + 1; c < count; ++c) {
             const auto uc = static_cast<std::size_t>(c);
             if (stages[uc].source == k && done[uc] < h) {
-              limit = std::min(limit, std::max(0, done[uc] - stages[uc].radius) + st.dst->ring_rows());
+              limit = std::min(limit, std::max(0, done[uc] - stages[uc].radius()) + st.dst->ring_rows());
             }
           }
         }
